@@ -1,0 +1,115 @@
+"""Validated material parameters and the three models of the paper.
+
+Units: E in Pa, rates in 1/s (or 1/pseudo-time — the scene says which), angles in degrees
+where the name says `_deg`; everything else dimensionless.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from .errors import ParameterError, require, require_finite, warn
+from .laws import (ConstantFriction, Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy,
+                   plane_strain_sin_phi)
+
+MODELS = ("rate-dependent", "rate-independent", "no-dilatancy")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Elastic–plastic cone F = q + μp, Q = q + βp with μ = β(εs) + μ̄(ε̇s).
+
+    E [Pa], nu [-]: isotropic elasticity.  mu_l, mu_u [-], rate_star [1/s]: Eq 2.10.
+    dilatancy: `Eq29Dilatancy` or `TableDilatancy`.  model: one of `MODELS` —
+    ``rate-dependent`` (full), ``rate-independent`` (μ̄ = μ̄l), ``no-dilatancy`` (β = 0).
+    """
+
+    E: float
+    nu: float
+    mu_l: float
+    mu_u: float
+    rate_star: float
+    dilatancy: object = field(default_factory=lambda: Eq29Dilatancy(0.2, 0.05))
+    model: str = "rate-dependent"
+
+    def __post_init__(self):
+        require_finite("E", self.E)
+        require("E", self.E, self.E > 0, "> 0 (Pa)")
+        require_finite("nu", self.nu)
+        require("nu", self.nu, -1.0 < self.nu < 0.5, "in (-1, 0.5)")
+        require("model", self.model, self.model in MODELS, f"one of {MODELS}")
+        ResidualFriction(self.mu_l, self.mu_u, self.rate_star)  # validates the three
+        require("dilatancy", type(self.dilatancy).__name__,
+                isinstance(self.dilatancy, (Eq29Dilatancy, TableDilatancy, NoDilatancy)),
+                "Eq29Dilatancy, TableDilatancy or NoDilatancy")
+
+    @property
+    def K(self):
+        """Bulk modulus [Pa]."""
+        return self.E / (3.0 * (1.0 - 2.0 * self.nu))
+
+    @property
+    def G(self):
+        """Shear modulus [Pa]."""
+        return self.E / (2.0 * (1.0 + self.nu))
+
+    @property
+    def beta_law(self):
+        return NoDilatancy() if self.model == "no-dilatancy" else self.dilatancy
+
+    @property
+    def mu_bar_law(self):
+        if self.model == "rate-independent":
+            return ConstantFriction(self.mu_l)
+        return ResidualFriction(self.mu_l, self.mu_u, self.rate_star)
+
+    def with_model(self, model):
+        return replace(self, model=model)
+
+    def check_plane_strain(self, refuse=False):
+        """Warn (or raise) when μ = β + μ̄ can reach sin φ_ps >= 1 in plane strain."""
+        beta = self.beta_law.beta_max
+        mu_bar = self.mu_l if self.model == "rate-independent" else self.mu_u
+        s = float(plane_strain_sin_phi(beta + mu_bar, beta))
+        if s >= 1.0 or (beta + mu_bar) * beta >= 9.0:
+            name = "mu_l" if self.model == "rate-independent" else "mu_u"
+            msg = (f"plane strain: {name} = {mu_bar:g} with max beta = {beta:g} gives "
+                   f"sin(phi_ps) = {s:.3f} >= 1: no plane-strain limit state exists at that friction "
+                   f"(needs mu < sqrt(3) at beta = 0, less with dilatancy)")
+            if refuse:
+                raise ParameterError(msg)
+            warn(msg)
+        return s
+
+    @classmethod
+    def from_dict(cls, d, base_dir="."):
+        """Build from a scene-file table (keys as the field names; dilatancy as a sub-table
+        ``{law = "eq29", beta_star, eps_star}`` or ``{law = "table", file, psi_mapping}``)."""
+        d = dict(d)
+        known = {"E", "nu", "mu_l", "mu_u", "rate_star", "dilatancy", "model"}
+        unknown = set(d) - known
+        require("material keys", sorted(unknown), not unknown, f"a subset of {sorted(known)}")
+        dil = dict(d.pop("dilatancy", {"law": "eq29", "beta_star": 0.2, "eps_star": 0.05}))
+        law = dil.pop("law", "eq29")
+        if law == "eq29":
+            d["dilatancy"] = Eq29Dilatancy(**dil)
+        elif law == "table":
+            path = Path(dil.pop("file"))
+            if not path.is_absolute():
+                path = Path(base_dir) / path
+            d["dilatancy"] = TableDilatancy.from_csv(path, dil.pop("psi_mapping", "tan"))
+        elif law == "tan-psi":
+            d["dilatancy"] = Eq29Dilatancy(math.tan(math.radians(dil.pop("psi_star_deg"))), dil.pop("eps_star"))
+        else:
+            raise ParameterError(f"dilatancy.law = {law!r} is not allowed; expected 'eq29', 'tan-psi' or 'table'")
+        return cls(**d)
+
+
+def triaxial_calibration(model="rate-dependent", E=20e6, nu=0.25):
+    """The paper's §3 calibration: μ̄l = 0.9, μ̄u = 1.6, ε̇s* = 0.0085 /s, β* = 0.2, εs* = 0.05.
+
+    E and ν are not given in the paper (rigid-plastic in §2); 20 MPa and 0.25 make the elastic
+    strain at 25 kPa confinement negligible next to the plastic one."""
+    return Material(E=E, nu=nu, mu_l=0.9, mu_u=1.6, rate_star=0.0085,
+                    dilatancy=Eq29Dilatancy(0.2, 0.05), model=model)

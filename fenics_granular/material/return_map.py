@@ -130,8 +130,12 @@ def return_map(mat, state, strain, dt, *, tangent=True, tol=1e-12, maxiter=30):
     # cone: safeguarded Newton on r(Δλ), shrinking the active set as points converge
     pc, qc, e0 = p_tr[cone], q_tr[cone], state.eps_s[cone]
     lo, hi = np.zeros(len(cone)), qc / (3.0 * G)
-    dl = np.clip(f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone]), 0.0, hi)
+    # warm start from the last step's plastic rate; the frozen-law linear cone return otherwise
+    guess = np.where(state.rate[cone] > 0, state.rate[cone] * dt,
+                     f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone]))
+    dl = np.clip(guess, 0.0, hi)
     act = np.arange(len(cone))
+    rate_scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
     for it in range(1, maxiter + 1):
         r, dr, *_ = _consistency(mat, pc[act], qc[act], e0[act], dl[act], dt)
         rel = np.abs(r) / qc[act]
@@ -143,7 +147,11 @@ def return_map(mat, state, strain, dt, *, tangent=True, tol=1e-12, maxiter=30):
             break
         lo[act] = np.where(r > 0, dl[act], lo[act])
         hi[act] = np.where(r < 0, dl[act], hi[act])
-        step = dl[act] - r / np.where(dr < 0, dr, -1.0)
+        # Newton on (1 + Δλ/(Δt ε̇s*))·r, same root: it clears the rational pole of Eq 2.10
+        # and leaves r nearly quadratic in Δλ (far fewer bisections at the first plastic step)
+        w = 1.0 + dl[act] * rate_scale
+        dr = w * dr + rate_scale * r
+        step = dl[act] - w * r / np.where(dr < 0, dr, -1.0)
         inside = (dr < 0) & (step > lo[act]) & (step < hi[act])
         dl[act] = np.where(inside, step, 0.5 * (lo[act] + hi[act]))
     failed = len(act)

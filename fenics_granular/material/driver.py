@@ -1,0 +1,116 @@
+"""Homogeneous material-point paths under mixed stress/strain control.
+
+Axial direction is y (Mandel index 1), compression negative.  Each step prescribes the axial
+strain and the zero strain components, and solves the stress-controlled components (the
+lateral stresses) by a small Newton on the consistent tangent's free–free block.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ParameterError, require, require_positive
+from .return_map import State, return_map
+from .tensors import SQRT23, deviator, norm, p_q, principal
+
+
+class DriverError(RuntimeError):
+    """The mixed-control Newton of a homogeneous path did not converge."""
+
+
+def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=25,
+                  keep_residuals=False):
+    """Drive one point through the given axial strains (compression negative, index 1).
+
+    `free` are the Mandel indices whose stress is held at `target` [Pa]; every other component
+    but the axial one keeps its strain from `strain0`.  Returns the list of accepted updates and
+    the global Newton iteration counts."""
+    strain = np.array(strain0, dtype=float).reshape(1, -1)
+    free = np.asarray(free)
+    target = np.asarray(target, dtype=float)
+    scale = max(np.abs(target).max(), np.abs(state.stress).max(), 1.0)
+    updates, its = [], []
+    for step, eps_a in enumerate(axial_strains, start=1):
+        strain[0, 1] = eps_a
+        for k in range(1, maxiter + 1):
+            upd = return_map(mat, state, strain, dt)
+            if not upd.ok:
+                raise DriverError(f"local return map did not converge at step {step}")
+            res = upd.stress[0, free] - target
+            if np.abs(res).max() <= tol * scale:
+                break
+            jac = upd.tangent[0][np.ix_(free, free)]
+            strain[0, free] -= np.linalg.solve(jac, res)
+        else:
+            raise DriverError(f"mixed-control Newton did not converge at step {step} "
+                              f"(axial strain {eps_a:.4g}, residual {np.abs(res).max():.3g} Pa)")
+        state.commit(upd)
+        if not keep_residuals:
+            upd.tangent = None
+        updates.append(upd)
+        its.append(k)
+    return updates, np.array(its)
+
+
+def _history(updates, its, time, axial):
+    stress = np.array([u.stress[0] for u in updates])
+    strain = np.array([u.strain[0] for u in updates])
+    p, q = p_q(stress)
+    sig = principal(stress)
+    return {
+        "time": time,
+        "axial_strain": -axial,  # compression reported positive
+        "shear_strain": SQRT23 * norm(deviator(strain)),
+        "volumetric_strain": strain[:, :3].sum(axis=1),
+        "p": p,
+        "q": q,
+        "stress_ratio": np.divide(-q, p, out=np.zeros_like(q), where=p != 0),
+        "sigma1_sigma3": np.divide(sig[:, 0], sig[:, -1], out=np.ones_like(q), where=sig[:, -1] != 0),
+        "eps_s": np.array([u.eps_s[0] for u in updates]),
+        "eps_v": np.array([u.eps_v[0] for u in updates]),
+        "rate": np.array([u.rate[0] for u in updates]),
+        "mu_bar": np.array([u.mu_bar[0] for u in updates]),
+        "beta": np.array([u.beta[0] for u in updates]),
+        "regime": np.array([u.regime[0] for u in updates]),
+        "local_iterations": np.array([u.iterations[0] for u in updates]),
+        "global_iterations": its,
+        "stress": stress,
+        "strain": strain,
+        "local_residuals": [u.residuals for u in updates],
+    }
+
+
+def _axial_schedule(axial_rate, axial_strain, n_steps):
+    require_positive("axial_rate", axial_rate)
+    require_positive("axial_strain", axial_strain)
+    require("n_steps", n_steps, int(n_steps) == n_steps and n_steps >= 1, "an integer >= 1")
+    dt = axial_strain / axial_rate / n_steps
+    time = dt * np.arange(1, n_steps + 1)
+    return dt, time, -axial_rate * time
+
+
+def triaxial(mat, *, confining=25e3, axial_rate=0.002, axial_strain=0.5, n_steps=1000):
+    """Triaxial compression: isotropic consolidation to −`confining` [Pa], then the axial
+    strain rises at `axial_rate` [1/s] to `axial_strain` while the lateral stresses stay."""
+    require_positive("confining", confining)
+    dt, time, axial = _axial_schedule(axial_rate, axial_strain, n_steps)
+    s0 = np.array([-confining] * 3 + [0.0] * 3)
+    state = State.initial(1, 6, stress=s0)
+    updates, its = mixed_control(mat, state, np.zeros(6), axial, dt, [0, 2], [-confining] * 2)
+    return _history(updates, its, time, axial)
+
+
+def plane_strain(mat, *, sigma_lateral=-105e3, sigma_axial0=-210e3, sigma_out0=None,
+                 axial_rate=0.085, axial_strain=0.085, n_steps=200):
+    """Plane-strain compression (εzz = 0) from the consolidated state σxx = `sigma_lateral`,
+    σyy = `sigma_axial0`, σzz = `sigma_out0` [Pa] (default: `sigma_lateral`), held lateral
+    stress, axial strain at `axial_rate` [1/s] to `axial_strain`.  4-comp Mandel rows."""
+    for name, v in (("sigma_lateral", sigma_lateral), ("sigma_axial0", sigma_axial0)):
+        require(name, v, np.isfinite(v) and v < 0, "< 0 (compression, Pa)")
+    sigma_out0 = sigma_lateral if sigma_out0 is None else sigma_out0
+    dt, time, axial = _axial_schedule(axial_rate, axial_strain, n_steps)
+    state = State.initial(1, 4, stress=np.array([sigma_lateral, sigma_axial0, sigma_out0, 0.0]))
+    updates, its = mixed_control(mat, state, np.zeros(4), axial, dt, [0], [sigma_lateral])
+    return _history(updates, its, time, axial)
+
+
+__all__ = ["DriverError", "ParameterError", "mixed_control", "plane_strain", "triaxial"]

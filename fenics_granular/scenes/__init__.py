@@ -1,0 +1,1 @@
+"""Declarative scenes read from TOML: each uses only the rooms it needs."""

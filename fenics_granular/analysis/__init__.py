@@ -1,0 +1,1 @@
+"""Post-processing of fields: localization (acoustic tensor) and shear-band detection."""

@@ -1,0 +1,173 @@
+"""Localization (bifurcation) analysis from the acoustic tensor of a plane-strain tangent.
+
+A planar band with unit normal n can form when the acoustic tensor A(n)_jk = n_i C_ijkl n_l of
+the tangent C = dσ/dε loses positive definiteness, i.e. when min_n det A(n) <= 0 (Rudnicki &
+Rice 1975).  In plane strain only normals in the x–y plane matter (the out-of-plane row of A
+decouples), so A is 2×2 and n = (cos φ, sin φ).
+
+Angle conventions used everywhere in `fenics_granular.analysis`:
+- φ is the angle of the band *normal* from the +x (horizontal, lateral) axis, counter-clockwise.
+- A band *inclination* is the angle of the band plane from the horizontal, in [0°, 180°),
+  counter-clockwise: inclination = (φ + 90°) mod 180°.  Its acute reading ("63° from the
+  horizontal", as the paper reports) is min(a, 180° − a).
+- Rudnicki–Rice's θ is the angle between the band normal and the most compressive principal
+  axis σ1, which equals the angle between the band plane and the least compressive axis σ3.
+  Under axial (y) compression σ3 is the lateral x axis, so θ_RR is directly the acute
+  inclination from the horizontal.
+
+Tangents are Mandel matrices, tension positive: 4 components [xx, yy, zz, √2 xy] (the
+material package's plane-strain layout) or 3 components [xx, yy, √2 xy] (in-plane only).
+Everything is vectorised over leading point axes.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..material.errors import require
+from ..material.tensors import deviator, principal
+
+SQRT2 = np.sqrt(2.0)
+_IN_PLANE = {3: [0, 1, 2], 4: [0, 1, 3]}
+_PAIR = np.array([[0, 2], [2, 1]])          # (i, j) -> in-plane Mandel index
+_WEIGHT = np.array([1.0, 1.0, SQRT2])
+
+
+def in_plane_tensor(tangent):
+    """Mandel tangent (..., 3|4, 3|4) → the in-plane 4th-order tensor C_ijkl (..., 2, 2, 2, 2)."""
+    T = np.asarray(tangent, dtype=float)
+    nc = T.shape[-1]
+    require("tangent shape", T.shape, T.ndim >= 2 and T.shape[-2] == nc and nc in _IN_PLANE,
+            "(..., 3, 3) [xx, yy, √2xy] or (..., 4, 4) [xx, yy, zz, √2xy]")
+    idx = _IN_PLANE[nc]
+    D = T[..., idx, :][..., :, idx] / np.outer(_WEIGHT, _WEIGHT)
+    return D[..., _PAIR[:, :, None, None], _PAIR[None, None, :, :]]
+
+
+def normals(phi_deg):
+    phi = np.radians(np.asarray(phi_deg, dtype=float))
+    return np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+
+
+def acoustic_tensor(tangent, phi_deg):
+    """A(n) (..., M, 2, 2) for the normal angles `phi_deg` (M,) [degrees from +x]."""
+    C = in_plane_tensor(tangent)
+    n = normals(np.atleast_1d(phi_deg))
+    return np.einsum("mi,...ijkl,ml->...mjk", n, C, n)
+
+
+def acoustic_det(tangent, phi_deg):
+    """det A(n) (..., M).  For isotropic elasticity it is (λ + 2G)·G at every angle."""
+    A = acoustic_tensor(tangent, phi_deg)
+    return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+
+
+def inclination_from_normal(phi_deg):
+    """Band-plane inclination from the horizontal in [0, 180) for a normal at `phi_deg`."""
+    return np.mod(np.asarray(phi_deg, dtype=float) + 90.0, 180.0)
+
+
+def acute(inclination_deg):
+    """Acute reading min(a, 180 − a) of an inclination a in [0, 180)."""
+    a = np.mod(np.asarray(inclination_deg, dtype=float), 180.0)
+    return np.minimum(a, 180.0 - a)
+
+
+def _parabola_vertex(f0, f1, f2, h):
+    """Offset of the vertex of the parabola through (−h, f0), (0, f1), (h, f2)."""
+    den = f0 - 2.0 * f1 + f2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        off = np.where(den > 0, 0.5 * h * (f0 - f2) / den, 0.0)
+    return np.clip(off, -h, h)
+
+
+def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
+    """Minimise det A(φ) over band normals, for every point.
+
+    Returns a dict of arrays over the leading point axes:
+      ``det_min``       min det A, divided by `scale` (default: det A of the elastic part is not
+                        known here, so the maximum of det A over φ is used); <= 0 means the
+                        tangent admits a band (loss of ellipticity);
+      ``phi_deg``       (..., 2) normals of the two lowest local minima (conjugate bands),
+                        NaN where det has a single minimum;
+      ``inclination_deg`` (..., 2) the corresponding band inclinations from the horizontal;
+      ``det_at``        (..., 2) normalised det A at those two minima.
+    The minima are located on a `resolution_deg` grid, then refined `refine` times by
+    successive parabolic fits on a grid shrunk tenfold each time (error well below 0.01°)."""
+    T = np.asarray(tangent, dtype=float)
+    lead = T.shape[:-2]
+    T = T.reshape((-1,) + T.shape[-2:])
+    phi = np.arange(0.0, 180.0, resolution_deg)
+    det = acoustic_det(T, phi)                              # (P, M)
+    norm = np.max(np.abs(det), axis=1) if scale is None else np.broadcast_to(
+        np.asarray(scale, dtype=float), lead).reshape(-1)
+    # local minima on the periodic grid (period 180°)
+    left, right = np.roll(det, 1, axis=1), np.roll(det, -1, axis=1)
+    is_min = (det <= left) & (det < right)
+    masked = np.where(is_min, det, np.inf)
+    order = np.argsort(masked, axis=1)[:, :2]               # two lowest local minima
+    P = T.shape[0]
+    rows = np.arange(P)[:, None]
+    found = np.isfinite(masked[rows, order])
+    best = phi[order]
+    h = resolution_deg
+    for _ in range(refine + 1):
+        trio = np.stack([_det_at(T, best + d) for d in (-h, 0.0, h)], axis=-1)
+        best = best + _parabola_vertex(trio[..., 0], trio[..., 1], trio[..., 2], h)
+        h /= 10.0
+    det_best = _det_at(T, best) / norm[:, None]
+    best = np.mod(best, 180.0)
+    # sort the pair by det so column 0 is the global minimum
+    swap = det_best[:, 1] < det_best[:, 0]
+    for a in (best, det_best, found):
+        a[swap] = a[swap][:, ::-1]
+    best = np.where(found, best, np.nan)
+    det_best = np.where(found, det_best, np.nan)
+    out = {
+        "det_min": np.nanmin(np.where(found, det_best, np.inf), axis=1),
+        "phi_deg": best,
+        "inclination_deg": inclination_from_normal(best),
+        "det_at": det_best,
+    }
+    return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
+
+
+def _det_at(T, phi_deg):
+    """det A at one normal angle per point and column: T (P, n, n), phi (P, k) → (P, k)."""
+    C = in_plane_tensor(T)
+    n = normals(phi_deg)                                     # (P, k, 2)
+    A = np.einsum("pmi,pijkl,pml->pmjk", n, C, n)
+    return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+
+
+def rudnicki_rice(mu, beta, N, nu):
+    """Rudnicki–Rice (1975) prediction for the cone F = q + μp, Q = q + βp (q = √(3 J2)).
+
+    With μ_R = μ/√3, β_R = β/√3 (their coefficients on τ̄ = √J2) and N = s_II/τ̄ the
+    intermediate principal deviatoric stress over τ̄ (tension positive):
+      α = [(2/3)(1+ν)(μ_R+β_R) − N(1−2ν)] / √(4−3N²),
+      θ = 45° + ½ arcsin α   (band plane from the σ3 axis = from the horizontal under axial
+                              compression; NaN when |α| > 1),
+      h_crit/G = (1+ν)/(9(1−ν))·(β_R−μ_R)² − (1+ν)/2·(N + (β_R+μ_R)/3)².
+    h is the slope dτ̄/dγ̄ᵖ of the yield stress at fixed pressure, γ̄ᵖ = √3 εs; for this model
+    h = −p·dμ/dεs / 3 (see `hardening_modulus`)."""
+    mu_r, beta_r = np.asarray(mu) / np.sqrt(3.0), np.asarray(beta) / np.sqrt(3.0)
+    N = np.asarray(N, dtype=float)
+    alpha = ((2.0 / 3.0) * (1.0 + nu) * (mu_r + beta_r) - N * (1.0 - 2.0 * nu)) / np.sqrt(4.0 - 3.0 * N**2)
+    with np.errstate(invalid="ignore"):
+        theta = 45.0 + 0.5 * np.degrees(np.arcsin(alpha))
+    h_crit = ((1.0 + nu) / (9.0 * (1.0 - nu)) * (beta_r - mu_r) ** 2
+              - 0.5 * (1.0 + nu) * (N + (beta_r + mu_r) / 3.0) ** 2)
+    return {"alpha": alpha, "theta_deg": theta, "h_crit_over_G": h_crit}
+
+
+def hardening_modulus(p, dmu_deps_s):
+    """Rudnicki–Rice h = dτ̄/dγ̄ᵖ [Pa] of F = q + μ(εs) p at pressure p [Pa] (tension positive).
+
+    F/√3 = τ̄ + μ_R p, and γ̄ᵖ = √3 εs, so dτ̄ = −(dμ/dεs) p dεs /√3 = −(dμ/dεs) p dγ̄ᵖ / 3."""
+    return -np.asarray(p) * np.asarray(dmu_deps_s) / 3.0
+
+
+def intermediate_deviator_ratio(stress):
+    """N = s_II / √J2 for Mandel stress rows (tension positive)."""
+    s = principal(deviator(stress))
+    return s[..., 1] / np.sqrt(0.5 * np.sum(s * s, axis=-1))

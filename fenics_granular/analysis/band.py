@@ -1,0 +1,192 @@
+"""Automatic shear-band detection from cell fields (pure numpy; MPI only through a passed comm).
+
+Input: cell centroids (N, 2) [m], cell areas (N,) [m²] and cell averages of the plastic shear
+strain rate ε̇s [1/s] (or of the increment of εs over the last steps — any field that is large
+where the material is shearing now).
+
+In-band criterion (documented, one knob): a cell is in the band when its rate exceeds
+``k`` times the area-weighted mean rate of the whole sample (default k = 2).  Before
+localization the rate is nearly uniform and few or no cells pass; once a band carries the
+deformation and the rest unloads, the band passes as long as it covers less than 1/k of the
+area.  The mean, not the median, is the reference because after localization most cells unload
+elastically (rate exactly 0), which would make a median threshold zero.
+
+Angles follow `analysis.acoustic`: inclinations in degrees from the horizontal in [0, 180),
+counter-clockwise; ``acute`` = min(a, 180 − a).
+
+With smooth platens the band reflects at the platens into several straight segments (a chevron
+or a closed diamond).  `fit_segments` peels them off one at a time: a weighted Hough vote over
+(normal angle, offset) picks the strongest line, its strip of cells is refined by weighted
+principal axes (total least squares), removed, and the search repeats on the rest.  The dominant
+segment is the one with the largest weight (area × rate).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..material.errors import require
+
+
+def gather_cells(comm, centroids, *fields):
+    """All-gather owned-cell arrays onto every rank and sort them by centroid (x, then y).
+
+    The sort makes every later reduction independent of the partition and rank count.
+    `comm` is an mpi4py communicator or None (serial)."""
+    arrays = [np.asarray(centroids, dtype=float)] + [np.asarray(f, dtype=float) for f in fields]
+    if comm is not None and comm.size > 1:
+        arrays = [np.concatenate(comm.allgather(a), axis=0) for a in arrays]
+    xy = arrays[0]
+    key = np.round(xy / 1e-9)                 # centroids differ by round-off between partitions
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    return [a[order] for a in arrays]
+
+
+def weighted_mean(values, weights):
+    w = np.asarray(weights, dtype=float)
+    return float(np.sum(w * values) / np.sum(w)) if np.sum(w) > 0 else float("nan")
+
+
+def in_band(rate, area, k=2.0):
+    """Boolean mask of in-band cells: rate > k × area-weighted mean rate (see module doc)."""
+    require("band k", k, k > 1.0, "> 1")
+    rate = np.asarray(rate, dtype=float)
+    mean = weighted_mean(rate, area)
+    if not mean > 0.0:
+        return np.zeros(rate.shape, dtype=bool)
+    return rate > k * mean
+
+
+@dataclass
+class Segment:
+    """One straight band segment: inclination from the horizontal [deg], centre [m],
+    length and width [m], and its share of the in-band weight."""
+
+    inclination_deg: float
+    acute_deg: float
+    center: tuple
+    length: float
+    width: float
+    weight_fraction: float
+    cells: int
+
+
+def _principal_axis(xy, w):
+    """Weighted centroid, inclination [deg, 0–180) of the major axis and the spread across it."""
+    c = np.sum(w[:, None] * xy, axis=0) / np.sum(w)
+    d = xy - c
+    cov = (w[:, None, None] * d[:, :, None] * d[:, None, :]).sum(axis=0) / np.sum(w)
+    vals, vecs = np.linalg.eigh(cov)
+    t = vecs[:, 1]
+    return c, float(np.mod(np.degrees(np.arctan2(t[1], t[0])), 180.0)), float(np.sqrt(max(vals[0], 0.0)))
+
+
+def _hough_peak(xy, w, bin_width, angle_res_deg):
+    """(normal angle [deg], offset [m]) of the heaviest strip of width 2·bin_width."""
+    phi = np.radians(np.arange(0.0, 180.0, angle_res_deg))
+    rho = xy @ np.stack([np.cos(phi), np.sin(phi)])                  # (n, M)
+    lo = rho.min()
+    idx = np.floor((rho - lo) / bin_width).astype(np.int64)
+    nb = int(idx.max()) + 2
+    acc = np.zeros((len(phi), nb))
+    for m in range(len(phi)):
+        acc[m] = np.bincount(idx[:, m], weights=w, minlength=nb)
+    acc = acc[:, :-1] + acc[:, 1:]                                    # strips of two bins
+    m, b = np.unravel_index(np.argmax(acc), acc.shape)
+    return float(np.degrees(phi[m])), lo + (b + 1) * bin_width
+
+
+def _along(xy, center, inclination_deg):
+    t = np.radians(inclination_deg)
+    return (xy - center) @ np.array([np.cos(t), np.sin(t)])
+
+
+def _strip(xy, center, inclination_deg, half_width):
+    t = np.radians(inclination_deg)
+    normal = np.array([-np.sin(t), np.cos(t)])
+    return np.abs((xy - center) @ normal) <= half_width
+
+
+def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
+                 angle_res_deg=0.5, refine=4, trim=0.15):
+    """Fit straight segments to in-band cells (centroids `xy`, `area`, `weight` = area × rate).
+
+    `cell_size` [m] sets the Hough bin (two cells) and the smallest strip half-width; the final
+    angle is fitted with a fraction `trim` of the segment length cut from each end.
+    Stops when the remaining weight falls below `min_fraction` of the total or after
+    `max_segments`.  Returns segments sorted by weight, dominant first."""
+    xy = np.asarray(xy, dtype=float)
+    weight = np.asarray(weight, dtype=float)
+    area = np.asarray(area, dtype=float)
+    total = weight.sum()
+    left = np.ones(len(xy), dtype=bool)
+    segments = []
+    while total > 0 and len(segments) < max_segments and weight[left].sum() > min_fraction * total:
+        sub = np.flatnonzero(left)
+        phi, rho = _hough_peak(xy[sub], weight[sub], 2.0 * cell_size, angle_res_deg)
+        incl = np.mod(phi + 90.0, 180.0)
+        normal = np.array([np.cos(np.radians(phi)), np.sin(np.radians(phi))])
+        center = rho * normal
+        half = 2.0 * cell_size
+        for _ in range(refine):
+            pick = sub[_strip(xy[sub], center, incl, half)]
+            if len(pick) < 3:
+                break
+            center, incl, spread = _principal_axis(xy[pick], weight[pick])
+            half = max(1.5 * np.sqrt(3.0) * spread, cell_size)   # uniform band: half width √3·σ
+        pick = sub[_strip(xy[sub], center, incl, half)]
+        if len(pick) < 3:
+            break
+        along = _along(xy[pick], center, incl)
+        # final fit without the segment ends, where it meets its reflection or a crossing band
+        lo, hi = np.percentile(along, [100 * trim, 100 * (1 - trim)])
+        core = pick[(along >= lo) & (along <= hi)]
+        if len(core) >= 3:
+            center, incl, _ = _principal_axis(xy[core], weight[core])
+        along = _along(xy[pick], center, incl)
+        length = float(np.ptp(along)) + cell_size
+        segments.append(Segment(incl, float(min(incl, 180.0 - incl)), tuple(float(c) for c in center),
+                                length, float(area[pick].sum() / length),
+                                float(weight[pick].sum() / total), int(len(pick))))
+        left[pick] = False
+    segments.sort(key=lambda s: -s.weight_fraction)
+    return segments
+
+
+@dataclass
+class BandReport:
+    """Band state of one step; averages are area-weighted, NaN where the set is empty."""
+
+    band_fraction: float
+    mu_bar_in_band: float
+    mu_bar_out_band: float
+    beta_in_band: float
+    beta_out_band: float
+    rate_in_band: float
+    rate_out_band: float
+    segments: list = field(default_factory=list)
+
+    @property
+    def dominant(self):
+        return self.segments[0] if self.segments else None
+
+    def as_dict(self):
+        d = asdict(self)
+        d["segments"] = [asdict(s) for s in self.segments]
+        return d
+
+
+def analyse(xy, area, rate, mu_bar, beta, cell_size, k=2.0, fit=True, **fit_options):
+    """In/out-of-band averages of μ̄ and β, band fraction and (optionally) fitted segments."""
+    mask = in_band(rate, area, k)
+    out = ~mask
+
+    def avg(values, m):
+        return weighted_mean(values[m], area[m]) if m.any() else float("nan")
+
+    segments = []
+    if fit and mask.sum() >= 3:
+        segments = fit_segments(xy[mask], area[mask], area[mask] * rate[mask], cell_size, **fit_options)
+    return BandReport(float(area[mask].sum() / area.sum()), avg(mu_bar, mask), avg(mu_bar, out),
+                      avg(beta, mask), avg(beta, out), avg(rate, mask), avg(rate, out), segments)

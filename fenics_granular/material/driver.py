@@ -29,10 +29,17 @@ def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1
     target = np.asarray(target, dtype=float)
     scale = max(np.abs(target).max(), np.abs(state.stress).max(), 1.0)
     updates, its = [], []
+    last = np.zeros(len(free))
     for step, eps_a in enumerate(axial_strains, start=1):
         strain[0, 1] = eps_a
+        start = strain[0, free].copy()
+        strain[0, free] += last  # predictor: repeat the last step's lateral increment
+        guess, worst = None, None
         for k in range(1, maxiter + 1):
-            upd = return_map(mat, state, strain, dt)
+            upd = return_map(mat, state, strain, dt, guess=guess)
+            guess = upd.eps_s - state.eps_s
+            if worst is None or upd.iterations.max() > worst.iterations.max():
+                worst = upd
             if not upd.ok:
                 raise DriverError(f"local return map did not converge at step {step}")
             res = upd.stress[0, free] - target
@@ -43,7 +50,10 @@ def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1
         else:
             raise DriverError(f"mixed-control Newton did not converge at step {step} "
                               f"(axial strain {eps_a:.4g}, residual {np.abs(res).max():.3g} Pa)")
+        last = strain[0, free] - start
         state.commit(upd)
+        # report the hardest local solve of the step (its first global iteration, typically)
+        upd.iterations, upd.residuals = worst.iterations, worst.residuals
         if not keep_residuals:
             upd.tangent = None
         updates.append(upd)

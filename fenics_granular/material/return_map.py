@@ -89,9 +89,10 @@ def _consistency(mat, p_tr, q_tr, eps_s0, dl, dt):
     return r, dr, b, db, mu, m
 
 
-def return_map(mat, state, strain, dt, *, tangent=True, tol=1e-12, maxiter=30):
+def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, maxiter=30):
     """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].
 
+    `guess` (N,) optional starting Δλ per point (only its cone points are used).
     Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
     strain = np.asarray(strain, dtype=float)
     require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
@@ -130,10 +131,11 @@ def return_map(mat, state, strain, dt, *, tangent=True, tol=1e-12, maxiter=30):
     # cone: safeguarded Newton on r(Δλ), shrinking the active set as points converge
     pc, qc, e0 = p_tr[cone], q_tr[cone], state.eps_s[cone]
     lo, hi = np.zeros(len(cone)), qc / (3.0 * G)
-    # warm start from the last step's plastic rate; the frozen-law linear cone return otherwise
-    guess = np.where(state.rate[cone] > 0, state.rate[cone] * dt,
-                     f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone]))
-    dl = np.clip(guess, 0.0, hi)
+    # warm start: the caller's Δλ (e.g. from the previous global iteration), else the last
+    # step's plastic rate, else the linear cone return with the laws frozen
+    linear = f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone])
+    warm = state.rate[cone] * dt if guess is None else guess[cone]
+    dl = np.clip(np.where(warm > 0, warm, linear), 0.0, hi)
     act = np.arange(len(cone))
     rate_scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
     for it in range(1, maxiter + 1):

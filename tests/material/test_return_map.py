@@ -1,0 +1,95 @@
+"""Closed-form properties of the backward-Euler cone/apex return."""
+import numpy as np
+import pytest
+
+from fenics_granular.material import (APEX, CONE, ELASTIC, Eq29Dilatancy, Material, ParameterError,
+                                      State, return_map)
+from fenics_granular.material.tensors import SQRT32, deviator, elastic_matrix, identity, norm, p_q
+
+MAT = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
+
+
+def compressed(n, ncomp=6, seed=0):
+    rng = np.random.default_rng(seed)
+    st = State.initial(n, ncomp, stress=np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)])
+    st.eps_s[:] = rng.uniform(0, 0.1, n)
+    strain = rng.normal(0, 3e-3, (n, ncomp))
+    return st, strain
+
+
+def test_cone_points_satisfy_yield_and_flow_rule():
+    st, strain = compressed(4000)
+    dt = 0.02
+    u = return_map(MAT, st, strain, dt)
+    c = u.regime == CONE
+    assert c.sum() > 1000
+    p, q = p_q(u.stress[c])
+    dl = u.eps_s[c] - st.eps_s[c]
+    beta = MAT.dilatancy(u.eps_s[c])[0]
+    mu = beta + MAT.mu_bar_law(dl / dt)[0]
+    np.testing.assert_allclose(q + mu * p, 0.0, atol=1e-10 * np.abs(p).max())
+    np.testing.assert_allclose(u.beta[c], beta)
+    # plastic strain increment = Δλ (β/3 1 + √(3/2) n̂), n̂ ∥ dev σ
+    C = elastic_matrix(MAT.K, MAT.G, 6)
+    deps_p = (strain - st.strain)[c] - np.linalg.solve(C, (u.stress - st.stress)[c].T).T
+    s = deviator(u.stress[c])
+    flow = beta[:, None] / 3 * identity(6) + SQRT32 * s / norm(s)[:, None]
+    np.testing.assert_allclose(deps_p, dl[:, None] * flow, atol=1e-12)
+    np.testing.assert_allclose(u.eps_v[c] - st.eps_v[c], beta * dl, atol=1e-15)
+    np.testing.assert_allclose(u.rate[c], dl / dt)
+
+
+def test_local_newton_converges_quadratically_below_1e12():
+    st, strain = compressed(4000, seed=3)
+    u = return_map(MAT, st, strain, 1e-3)
+    assert u.ok and u.iterations.max() <= 6
+    r = np.array(u.residuals)
+    assert r[-1] <= 1e-12
+    tail = r[(r > 1e-14) & (r < 1e-2)]
+    ratios = np.log(tail[1:]) / np.log(tail[:-1])
+    assert ratios.max() > 1.8, r
+
+
+def test_apex_returns_zero_stress_without_nan():
+    n = 6
+    st = State.initial(n, 6)
+    strain = np.zeros((n, 6))
+    strain[1, :3] = 1e-3                       # pure tension from zero stress
+    strain[2] = [1e-3, -1e-4, 0, 0, 0, 1e-4]   # tension with shear
+    st.stress[3, :3] = -1e3                     # confined point pulled into tension
+    strain[3, :3] = 1e-3
+    st.stress[4, :3] = -1e3                     # zero increment at a confined point
+    u = return_map(MAT, st, strain, 0.1)
+    assert np.isfinite(u.stress).all() and np.isfinite(u.tangent).all()
+    assert list(u.regime) == [ELASTIC, APEX, APEX, APEX, ELASTIC, ELASTIC]
+    assert np.all(u.stress[1:4] == 0.0) and np.all(u.tangent[1:4] == 0.0)
+    np.testing.assert_allclose(u.eps_v[1], 3e-3)  # all trial elastic strain becomes plastic
+    np.testing.assert_array_equal(u.stress[4], st.stress[4])
+
+
+def test_vectorised_equals_point_by_point():
+    st, strain = compressed(50, seed=5)
+    u = return_map(MAT, st, strain, 0.01)
+    for i in range(0, 50, 7):
+        one = State(*(a[i:i + 1] for a in (st.stress, st.strain, st.eps_s, st.eps_v, st.rate)))
+        ui = return_map(MAT, one, strain[i:i + 1], 0.01)
+        np.testing.assert_allclose(ui.stress[0], u.stress[i], rtol=1e-13, atol=1e-9)
+        np.testing.assert_allclose(ui.tangent[0], u.tangent[i], rtol=1e-12, atol=1e-6)
+
+
+def test_commit_only_on_request():
+    st, strain = compressed(10)
+    before = st.copy()
+    u = return_map(MAT, st, strain, 0.01)
+    np.testing.assert_array_equal(st.stress, before.stress)
+    st.commit(u)
+    np.testing.assert_array_equal(st.stress, u.stress)
+
+
+def test_non_finite_strain_and_bad_dt_are_refused():
+    st, strain = compressed(5)
+    strain[2, 1] = np.nan
+    with pytest.raises(ParameterError, match="strain is not finite.*index 2"):
+        return_map(MAT, st, strain, 0.1)
+    with pytest.raises(ParameterError, match="dt = 0"):
+        return_map(MAT, st, np.zeros((5, 6)), 0.0)

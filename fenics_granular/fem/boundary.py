@@ -1,0 +1,63 @@
+"""Boundary conditions of a compression sample: platens (displacement control) and lateral pressure.
+
+Sign conventions: tension positive; the top displacement is negative in compression; a
+confining pressure is positive (traction t = −p n on the lateral faces).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+import dolfinx.fem
+import dolfinx.mesh
+
+from .mesh import BOTTOM, LEFT, RIGHT, TOP
+
+
+@dataclass
+class Platens:
+    """The Dirichlet conditions of both platens; set `top.value` [m] (uy of the top, < 0 in
+    compression) before each solve."""
+
+    bcs: list
+    top: dolfinx.fem.Constant
+    top_facets: np.ndarray
+    bottom_facets: np.ndarray
+
+
+def platen_bcs(V, sample, rough=False):
+    """Bottom platen uy = 0, top platen uy = `top` (a Constant, initially 0).
+
+    smooth (default): the platens only fix uy; the corner (0, 0) is pinned in x to remove the
+    rigid translation.  rough: ux = 0 on both platens as well (no slip)."""
+    mesh = V.mesh
+    fdim = mesh.topology.dim - 1
+    top_f, bot_f = sample.facet_tags.find(TOP), sample.facet_tags.find(BOTTOM)
+    top = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
+    zero = PETSc.ScalarType(0.0)
+    uy_bot = dolfinx.fem.locate_dofs_topological(V.sub(1), fdim, bot_f)
+    uy_top = dolfinx.fem.locate_dofs_topological(V.sub(1), fdim, top_f)
+    bcs = [dolfinx.fem.dirichletbc(zero, uy_bot, V.sub(1)), dolfinx.fem.dirichletbc(top, uy_top, V.sub(1))]
+    if rough:
+        ux = dolfinx.fem.locate_dofs_topological(V.sub(0), fdim, np.concatenate([top_f, bot_f]))
+    else:
+        corner = dolfinx.mesh.locate_entities_boundary(
+            mesh, 0, lambda x: np.isclose(x[0], 0.0) & np.isclose(x[1], 0.0))
+        ux = dolfinx.fem.locate_dofs_topological(V.sub(0), 0, corner)
+    bcs.append(dolfinx.fem.dirichletbc(zero, ux, V.sub(0)))
+    return Platens(bcs, top, top_f, bot_f)
+
+
+def lateral_pressure(sample, pressure):
+    """Constant normal pressure on the left and right faces.
+
+    Returns (p, tractions): p a Constant [Pa] (change `p.value` to ramp it) and the list of
+    (traction, measure) pairs that `PlasticityProblem(tractions=...)` takes."""
+    mesh = sample.mesh
+    p = dolfinx.fem.Constant(mesh, PETSc.ScalarType(pressure))
+    n = ufl.FacetNormal(mesh)
+    ds = ufl.Measure("ds", domain=mesh, subdomain_data=sample.facet_tags)
+    return p, [(-p * n, ds(LEFT)), (-p * n, ds(RIGHT))]

@@ -1,0 +1,109 @@
+"""Every dolfinx 0.5.2 (Debian 12) ↔ 0.9.0 (Debian 13) difference the plugin meets, and nothing else.
+
+The rest of `fenics_granular.fem` calls only these helpers for the points below, so a dolfinx
+upgrade touches this file alone:
+
+- element/space creation: ufl ``FiniteElement/VectorElement("Quadrature", ..., quad_scheme=)`` +
+  ``fem.FunctionSpace`` (0.5) vs ``basix.ufl.element/quadrature_element`` + ``fem.functionspace`` (0.9);
+- ``Expression.eval(cells)`` (0.5) vs ``Expression.eval(mesh, cells)`` (0.9);
+- ``Function.vector`` (0.5) vs ``Function.x.petsc_vec`` (0.9);
+- ``apply_lifting/set_bc(..., scale=)`` (0.5) vs ``(..., alpha=)`` (0.9);
+- the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
+- ``gmshio`` and ``XDMFFile`` imports.
+"""
+import numpy as np
+
+import dolfinx
+import dolfinx.fem
+import dolfinx.fem.petsc  # noqa: F401  (not imported by `import dolfinx` in 0.5)
+import ufl
+
+VERSION = tuple(int(v) for v in dolfinx.__version__.split(".")[:2])
+NEW = VERSION >= (0, 7)  # basix.ufl elements, functionspace(), petsc_vec, alpha=
+
+if NEW:
+    import basix.ufl
+
+from dolfinx.io import XDMFFile, gmshio  # noqa: E402,F401  (same path in both)
+
+
+def basix_cell(mesh):
+    """The basix.CellType of the mesh cells."""
+    if NEW:
+        return mesh.basix_cell()
+    import basix
+    return basix.cell.string_to_type(mesh.topology.cell_name())
+
+
+def lagrange_space(mesh, degree, shape=(), family="Lagrange"):
+    """Continuous Lagrange (family "Lagrange") or discontinuous ("DG") space, scalar or `shape`."""
+    if NEW:
+        el = basix.ufl.element("Lagrange", mesh.basix_cell(), degree, shape=shape or None,
+                               discontinuous=(family == "DG"))
+        return dolfinx.fem.functionspace(mesh, el)
+    cell = mesh.ufl_cell()
+    if shape:
+        el = ufl.VectorElement(family, cell, degree, dim=shape[0])
+    else:
+        el = ufl.FiniteElement(family, cell, degree)
+    return dolfinx.fem.FunctionSpace(mesh, el)
+
+
+def quadrature_space(mesh, degree, ncomp=1):
+    """Quadrature space of `ncomp` components per point at the "default" rule of `degree`.
+
+    ncomp > 1 is always a *vector* element: a (4, 4) TensorElement is silently symmetric in 0.5."""
+    if NEW:
+        el = basix.ufl.quadrature_element(mesh.basix_cell(), value_shape=(ncomp,) if ncomp > 1 else (),
+                                          scheme="default", degree=degree)
+        return dolfinx.fem.functionspace(mesh, el)
+    cell = mesh.ufl_cell()
+    if ncomp > 1:
+        el = ufl.VectorElement("Quadrature", cell, degree, dim=ncomp, quad_scheme="default")
+    else:
+        el = ufl.FiniteElement("Quadrature", cell, degree, quad_scheme="default")
+    return dolfinx.fem.FunctionSpace(mesh, el)
+
+
+def element_degree(V):
+    """Polynomial degree of the element of space V."""
+    deg = V.ufl_element().degree
+    return deg if isinstance(deg, int) else deg()
+
+
+def eval_expression(expr, mesh, cells):
+    """Evaluate a compiled `dolfinx.fem.Expression` on `cells` → (len(cells), n_points·n_comp)."""
+    cells = np.asarray(cells, dtype=np.int32)
+    if NEW:
+        return expr.eval(mesh, cells)
+    return expr.eval(cells)
+
+
+def petsc_vec(f):
+    """The PETSc Vec sharing memory with Function `f` (ghosted)."""
+    return f.x.petsc_vec if NEW else f.vector
+
+
+def apply_lifting(b, forms, bcs, x0, alpha):
+    dolfinx.fem.petsc.apply_lifting(b, forms, bcs, x0=x0, **{"alpha" if NEW else "scale": alpha})
+
+
+def set_bc(b, bcs, x0=None, alpha=1.0):
+    dolfinx.fem.petsc.set_bc(b, bcs, x0, **{"alpha" if NEW else "scale": alpha})
+
+
+def cell_dofs(V):
+    """(n_cells_local, dofs_per_cell) array of the (unblocked) dofs of every local cell."""
+    lst = V.dofmap.list
+    if isinstance(lst, np.ndarray):
+        return lst
+    return lst.array.reshape(-1, V.dofmap.dof_layout.num_dofs)
+
+
+def num_owned_cells(mesh):
+    return mesh.topology.index_map(mesh.topology.dim).size_local
+
+
+def num_local_cells(mesh):
+    im = mesh.topology.index_map(mesh.topology.dim)
+    return im.size_local + im.num_ghosts

@@ -1,0 +1,183 @@
+"""gmsh rectangular samples for plane-strain tests, built on rank 0 and distributed to all ranks.
+
+Geometry in metres: x ∈ [0, width] (lateral), y ∈ [0, height] (axial); the defaults are the
+80 mm × 140 mm sample of Mooney et al. (paper §4.2).  Physical groups (facet tags) BOTTOM, TOP,
+LEFT, RIGHT and the cell group BODY.
+
+Imperfections: the mesh stays homogeneous; a scene marks a weak zone with `cells_in_disc`
+(local cell indices whose midpoint lies in a disc) and hands `PlasticityProblem` a second
+`Material` for those cells (see `fenics_granular.fem.problem`).  `refine` puts smaller
+elements in the same disc (or a box) so the band nucleus is resolved.
+
+    sample = rectangle_sample(h=2e-3, refine=Disc((0.0, 0.07), 0.01, 0.5e-3))
+    weak = cells_in_disc(sample.mesh, (0.0, 0.07), 0.005)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from mpi4py import MPI
+
+from ..material.errors import require, require_positive
+
+BOTTOM, TOP, LEFT, RIGHT = 1, 2, 3, 4
+BODY = 1
+FACET_NAMES = {"bottom": BOTTOM, "top": TOP, "left": LEFT, "right": RIGHT}
+
+
+@dataclass(frozen=True)
+class Disc:
+    """Refinement zone: element size `h` [m] inside the disc (centre (x, y) [m], radius [m]),
+    growing linearly to the global size over another `radius`."""
+
+    center: tuple
+    radius: float
+    h: float
+
+
+@dataclass(frozen=True)
+class Box:
+    """Refinement zone: element size `h` [m] inside [x0, x1] × [y0, y1] [m]."""
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    h: float
+
+
+@dataclass
+class Sample:
+    """A distributed mesh with its tags.  `facets("top")` → local facet indices."""
+
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    width: float
+    height: float
+
+    def facets(self, name):
+        return self.facet_tags.find(FACET_NAMES[name])
+
+
+def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=None):
+    """Create the gmsh model (current gmsh model, gmsh already initialised) and mesh it.
+
+    Triangles by default (Frontal-Delaunay).  Quads: a transfinite structured grid without
+    refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
+    mixed meshes)."""
+    import gmsh
+
+    require_positive("width", width)
+    require_positive("height", height)
+    require_positive("h", h)
+    require("h", h, h <= min(width, height) / 2, f"<= half the smaller side ({min(width, height) / 2:g} m)")
+    gmsh.model.add("rectangle")
+    geo = gmsh.model.geo
+    pts = [geo.addPoint(x, y, 0.0, h) for x, y in ((0, 0), (width, 0), (width, height), (0, height))]
+    lines = [geo.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]  # bottom, right, top, left
+    surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
+    geo.synchronize()
+    for tag, line in ((BOTTOM, lines[0]), (RIGHT, lines[1]), (TOP, lines[2]), (LEFT, lines[3])):
+        gmsh.model.addPhysicalGroup(1, [line], tag)
+    gmsh.model.addPhysicalGroup(2, [surf], BODY)
+    for name, tag in FACET_NAMES.items():
+        gmsh.model.setPhysicalName(1, tag, name)
+    gmsh.model.setPhysicalName(2, BODY, "body")
+
+    if refine is not None:
+        _add_refinement(refine, h)
+    if quads and refine is None:
+        nx, ny = max(1, round(width / h)), max(1, round(height / h))
+        for line, n in zip(lines, (nx, ny, nx, ny)):
+            gmsh.model.mesh.setTransfiniteCurve(line, n + 1)
+        gmsh.model.mesh.setTransfiniteSurface(surf)
+    if quads:
+        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
+        gmsh.model.mesh.setRecombine(2, surf)
+    gmsh.model.mesh.generate(2)
+    if quads:
+        types = gmsh.model.mesh.getElementTypes(2)
+        require("quads", "mixed triangle/quad mesh", list(types) == [3],
+                "quadrilaterals only (try another h or refinement size)")
+
+
+def _add_refinement(zone, h):
+    import gmsh
+
+    require_positive("refine.h", zone.h)
+    f = gmsh.model.mesh.field
+    if isinstance(zone, Disc):
+        require_positive("refine.radius", zone.radius)
+        fid = f.add("Ball")
+        f.setNumber(fid, "Radius", zone.radius)
+        f.setNumber(fid, "Thickness", zone.radius)
+        f.setNumber(fid, "XCenter", zone.center[0])
+        f.setNumber(fid, "YCenter", zone.center[1])
+    elif isinstance(zone, Box):
+        fid = f.add("Box")
+        for key, val in (("XMin", zone.x0), ("XMax", zone.x1), ("YMin", zone.y0), ("YMax", zone.y1)):
+            f.setNumber(fid, key, val)
+        f.setNumber(fid, "Thickness", max(zone.x1 - zone.x0, zone.y1 - zone.y0))
+    else:
+        raise TypeError(f"refine must be a Disc or Box, not {type(zone).__name__}")
+    f.setNumber(fid, "VIn", zone.h)
+    f.setNumber(fid, "VOut", h)
+    f.setAsBackgroundMesh(fid)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+
+
+def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
+                     comm=MPI.COMM_WORLD):
+    """Mesh the rectangle on rank 0 and distribute it over `comm` → `Sample`.
+
+    width, height, h in metres (defaults: 80 mm × 140 mm, 2 mm); quads: quadrilaterals instead
+    of triangles; refine: None, `Disc` or `Box`."""
+    import gmsh
+
+    from .compat import gmshio
+
+    _init_gmsh()
+    try:
+        err = None
+        if comm.rank == 0:
+            try:
+                build_rectangle_model(width, height, h, quads, refine)
+            except Exception as exc:  # re-raised on every rank, else the others hang
+                err = exc
+        err = comm.bcast(err, root=0)
+        if err is not None:
+            raise err
+        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+    finally:
+        if comm.rank == 0:
+            gmsh.model.remove()
+    mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
+    return Sample(mesh, cell_tags, facet_tags, width, height)
+
+
+_GMSH_READY = []
+
+
+def _init_gmsh():
+    """Initialise gmsh once per process and keep it (gmsh 4.8 cannot tell whether it is)."""
+    import gmsh
+
+    if not _GMSH_READY:
+        gmsh.initialize(readConfigFiles=False)
+        _GMSH_READY.append(True)
+    gmsh.option.setNumber("General.Terminal", 0)
+
+
+def cells_in_disc(mesh, center, radius, include_ghosts=True):
+    """Local indices of the cells whose midpoint lies in the disc (centre [m], radius [m])."""
+    from dolfinx.mesh import compute_midpoints
+
+    from .compat import num_local_cells, num_owned_cells
+
+    n = num_local_cells(mesh) if include_ghosts else num_owned_cells(mesh)
+    cells = np.arange(n, dtype=np.int32)
+    mid = compute_midpoints(mesh, mesh.topology.dim, cells)
+    d2 = (mid[:, 0] - center[0]) ** 2 + (mid[:, 1] - center[1]) ** 2
+    return cells[d2 <= radius ** 2]

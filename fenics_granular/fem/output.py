@@ -1,0 +1,75 @@
+"""Output helpers: DG0 Functions from cell values, XDMF writers (one field per file).
+
+Quadrature functions are never written directly (XDMFFile.write_function segfaults on them in
+dolfinx 0.5.2): `PlasticityProblem.cell_averages()` projects them onto DG0 first.  One field
+per file because meshio's XDMF reader sees only the last temporal collection of a file.  The
+P2 displacement is interpolated onto P1 before writing (XDMF keeps vertex values only).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import dolfinx.fem
+
+from . import compat
+
+
+def dg0_functions(mesh, cell_values):
+    """{name: (n_owned_cells,) array} → {name: DG0 Function}, ghosts updated."""
+    V0 = compat.lagrange_space(mesh, 0, family="DG")
+    dofs = compat.cell_dofs(V0)[: compat.num_owned_cells(mesh), 0]
+    out = {}
+    for name, values in cell_values.items():
+        f = dolfinx.fem.Function(V0, name=name)
+        f.x.array[dofs] = np.asarray(values, dtype=float)
+        f.x.scatter_forward()
+        out[name] = f
+    return out
+
+
+def vertex_displacement(u):
+    """P1 interpolant of a (P2) displacement, for XDMF."""
+    mesh = u.function_space.mesh
+    V1 = compat.lagrange_space(mesh, 1, shape=(mesh.geometry.dim,))
+    u1 = dolfinx.fem.Function(V1, name=u.name)
+    u1.interpolate(u)
+    return u1
+
+
+class FieldWriter:
+    """One XDMF file per field in `directory`: `write(functions, t)` appends a time step.
+
+    Functions are matched by name; a name seen for the first time opens `<name>.xdmf` and
+    writes the mesh into it.  Use as a context manager or call `close()`."""
+
+    def __init__(self, directory, mesh):
+        self.directory = Path(directory)
+        self.mesh = mesh
+        self.files = {}
+        if mesh.comm.rank == 0:
+            self.directory.mkdir(parents=True, exist_ok=True)
+        mesh.comm.barrier()
+
+    def write(self, functions, t):
+        for f in functions:
+            if compat.element_degree(f.function_space) > 1:
+                f = vertex_displacement(f)
+            xdmf = self.files.get(f.name)
+            if xdmf is None:
+                xdmf = compat.XDMFFile(self.mesh.comm, str(self.directory / f"{f.name}.xdmf"), "w")
+                xdmf.write_mesh(self.mesh)
+                self.files[f.name] = xdmf
+            xdmf.write_function(f, float(t))
+
+    def close(self):
+        for xdmf in self.files.values():
+            xdmf.close()
+        self.files = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

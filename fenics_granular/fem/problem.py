@@ -1,0 +1,369 @@
+"""Plane-strain small-strain plasticity with the granular return map, driven by a PETSc SNES.
+
+A dolfinx user brings the displacement space, Dirichlet conditions and tractions::
+
+    from fenics_granular.fem import (PlasticityProblem, displacement_space, rectangle_sample,
+                                     platen_bcs, lateral_pressure)
+    from fenics_granular.material import triaxial_calibration
+
+    sample = rectangle_sample(h=10e-3)                     # 80 × 140 mm, metres inside
+    V = displacement_space(sample.mesh)                    # vector P2
+    platens = platen_bcs(V, sample)                        # smooth; platens.top is a Constant [m]
+    _, tractions = lateral_pressure(sample, 105e3)         # [Pa], t = −p n on left and right
+    problem = PlasticityProblem(V, triaxial_calibration(), platens.bcs, tractions,
+                                initial_stress=[-105e3, -210e3, -105e3, 0.0])
+    for step in range(1, 11):
+        platens.top.value = -1e-4 * step                   # top displacement [m]
+        result = problem.solve(dt=1.0)                     # StepResult
+        if not result.converged:
+            problem.reject()                               # u and state as before the step
+            break
+        problem.commit()
+        axial_stress = problem.reaction(platens.top_facets, 1) / sample.width   # [Pa]
+    fields = problem.cell_averages()                       # DG0 Functions: eps_s, mu_bar, ...
+
+Data flow per Newton iteration (one SNES function evaluation): displacement → strain at the
+Gauss points (dolfinx Expression, Mandel rows [xx, yy, zz = 0, √2 xy]) → `material.return_map`
+→ stress (in-plane part in a 3-component quadrature function) and consistent tangent (its
+in-plane 3×3 block, rows/cols xx, yy, √2xy, in a 9-component *vector* quadrature function —
+a (3, 3) TensorElement would be silently symmetrised, and the tangent is not symmetric).  The
+Jacobian form uses that tangent explicitly (the derivative through a quadrature coefficient
+is zero in UFL).  The state is committed only by `commit()` after a converged step.
+
+Choices, and why:
+- P2 displacement by default: P1 triangles lock under the isochoric (β → 0) and dilatant
+  plastic flow, which constrains the volumetric strain at every point; P2 with the 3-point
+  rule (degree 2, exact for the elastic stiffness) does not lock in practice and resolves
+  band gradients better.
+- Apex points (σ = 0) have a zero tangent; the *Jacobian only* gets `apex_stiffness`·C there
+  so MUMPS does not see a singular matrix.  The residual is exact, so the converged answer
+  does not depend on it; only the Newton rate near apex points does.
+- Stopping: SNES converged reason > 0 *and* no local return-map failure at the final iterate.
+  A failed local return (or a non-finite strain) makes the residual NaN, so SNES stops at once
+  with DIVERGED_FNORM_NAN and the caller can cut the step.
+
+Heterogeneity: `zones=[(cells, Material), ...]` gives other materials to some local cells
+(e.g. a weak disc from `mesh.cells_in_disc`); the return map runs once per material on its
+own subset of points.  Per-point arrays (`rule.point_cells`, `rule.coordinates`,
+`rule.volumes`, `current`, `state`) hold the owned Gauss points of this rank in dof order.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+import dolfinx.fem
+import dolfinx.fem.petsc
+
+from ..material.errors import ParameterError, require
+from ..material.return_map import APEX, State, Update, return_map
+from ..material.tensors import elastic_matrix, p_q
+from . import compat, snes as snes_setup
+from .quadrature import QuadratureRule, default_degree
+
+IN_PLANE = [0, 1, 3]          # Mandel indices xx, yy, √2xy of the 4-component rows
+SQRT2 = np.sqrt(2.0)
+
+
+def displacement_space(mesh, degree=2):
+    """Vector Lagrange space of the displacement [m], P2 by default (see module docstring)."""
+    return compat.lagrange_space(mesh, degree, shape=(mesh.geometry.dim,))
+
+
+def mandel_strain(u):
+    """In-plane Mandel strain [εxx, εyy, √2 εxy] of a 2D displacement (UFL)."""
+    e = ufl.sym(ufl.grad(u))
+    return ufl.as_vector([e[0, 0], e[1, 1], SQRT2 * e[0, 1]])
+
+
+@dataclass
+class StepResult:
+    """Outcome of one `solve(dt)`.  residual_norms: SNES residual 2-norm per iteration,
+    starting with the initial one [N/m]; reason: SNES converged reason (> 0 converged);
+    times [s]: constitutive (strain evaluation + return map), assembly, solve (the rest)."""
+
+    converged: bool
+    iterations: int
+    residual_norms: list
+    reason: int
+    reason_name: str
+    return_map_failures: int
+    linear_iterations: int
+    times: dict = field(default_factory=dict)
+
+
+class PlasticityProblem:
+    """See the module docstring.
+
+    V: vector Lagrange space (`displacement_space`); material: `Material` of every cell;
+    bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions: list of
+    (UFL vector [Pa], measure) pairs, −∫ t·v ds in the residual; body_force: UFL vector [N/m³]
+    or None; initial_stress: Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned
+    points, or a callable coords (N, 2) → (N, 4); zones: [(local cells, Material), ...];
+    quadrature_degree: default `default_degree`; petsc_options: dict, see `snes`;
+    apex_stiffness: fraction of C kept in the Jacobian at apex points."""
+
+    def __init__(self, V, material, bcs=(), tractions=(), *, body_force=None, initial_stress=None,
+                 zones=(), quadrature_degree=None, petsc_options=None, options_prefix=None,
+                 apex_stiffness=1e-6):
+        require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
+        self.V, self.mesh = V, V.mesh
+        self.comm = V.mesh.comm
+        self.bcs = list(bcs)
+        self.apex_stiffness = float(apex_stiffness)
+        degree = quadrature_degree or default_degree(self.mesh, compat.element_degree(V))
+        self.rule = rule = QuadratureRule(self.mesh, degree)
+        self.groups = self._material_groups(material, zones)
+
+        self.u = dolfinx.fem.Function(V, name="displacement")
+        self.sigma = rule.function(3, "stress")
+        self.tangent = rule.function(9, "tangent")
+        self.state = State.initial(rule.size, 4, stress=self._initial_stress(initial_stress))
+        self._u_committed = self.u.x.array.copy()
+        self._strain_expr = rule.compile(mandel_strain(self.u))
+
+        v, du = ufl.TestFunction(V), ufl.TrialFunction(V)
+        T = ufl.as_matrix([[self.tangent[3 * i + j] for j in range(3)] for i in range(3)])
+        residual = ufl.inner(self.sigma, mandel_strain(v)) * rule.dx
+        for t, ds in tractions:
+            residual -= ufl.inner(t, v) * ds
+        if body_force is not None:
+            residual -= ufl.inner(body_force, v) * ufl.dx(domain=self.mesh)
+        self._v, self._residual_ufl = v, residual
+        self.F_form = dolfinx.fem.form(residual)
+        self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
+        self._reaction_forms = {}
+
+        self.options = snes_setup.merged_options(petsc_options)
+        self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
+        self._b = dolfinx.fem.petsc.create_vector(self.F_form)
+        self._A = dolfinx.fem.petsc.create_matrix(self.J_form)
+        self._A.setNearNullSpace(snes_setup.rigid_body_modes(V))
+        self._x = compat.petsc_vec(self.u).copy()
+        self.snes.setFunction(self._snes_function, self._b)
+        self.snes.setJacobian(self._snes_jacobian, self._A)
+        self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
+
+        self.dt = 1.0
+        self._norms, self._times = [], {}
+        self._guess, self._x_seen, self._failures = None, None, 0
+        self.update = None
+        self.current = self.committed = self._initial_update()
+        self.last_result = None
+
+    # -- set-up helpers -------------------------------------------------------------------
+    def _material_groups(self, material, zones):
+        """[(Material, owned point indices)], the default material first."""
+        n_pts, n_cells = self.rule.n_points, self.rule.n_cells
+        owner = np.zeros(n_cells, dtype=np.int32)
+        mats = [material]
+        for k, (cells, mat) in enumerate(zones, start=1):
+            cells = np.asarray(cells, dtype=np.int64)
+            owner[cells[cells < n_cells]] = k
+            mats.append(mat)
+        pts = np.repeat(owner, n_pts)
+        return [(m, np.flatnonzero(pts == k)) for k, m in enumerate(mats) if (pts == k).any()
+                or k == 0]
+
+    def _initial_stress(self, s0):
+        if s0 is None:
+            return None
+        if callable(s0):
+            s0 = s0(self.rule.coordinates)
+        s0 = np.asarray(s0, dtype=float)
+        require("initial_stress shape", s0.shape, s0.shape in ((4,), (self.rule.size, 4)),
+                f"(4,) or ({self.rule.size}, 4): Mandel [xx, yy, zz, sqrt2*xy] in Pa")
+        return s0
+
+    def _initial_update(self):
+        """The committed fields before any step: an elastic (zero-increment) return map."""
+        upd = self._return_map(self.state.strain, 1.0, tangent=True)
+        self._write(upd)
+        return upd
+
+    # -- constitutive update ---------------------------------------------------------------
+    def _return_map(self, strain, dt, tangent=True, guess=None):
+        if len(self.groups) == 1:
+            mat, _ = self.groups[0]
+            return return_map(mat, self.state, strain, dt, tangent=tangent, guess=guess)
+        parts = []
+        for mat, idx in self.groups:
+            sub = State(*(a[idx] for a in (self.state.stress, self.state.strain, self.state.eps_s,
+                                           self.state.eps_v, self.state.rate)))
+            parts.append(return_map(mat, sub, strain[idx], dt, tangent=tangent,
+                                    guess=None if guess is None else guess[idx]))
+        return _merge(parts, [idx for _, idx in self.groups], self.rule.size)
+
+    def _write(self, upd):
+        """Stress and Jacobian tangent (with the apex stiffness) into the quadrature functions."""
+        self.rule.write(self.sigma, upd.stress[:, IN_PLANE])
+        T = upd.tangent[:, IN_PLANE][:, :, IN_PLANE]
+        if self.apex_stiffness > 0:
+            for mat, idx in self.groups:
+                apex = idx[upd.regime[idx] == APEX]
+                C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
+                T[apex] += self.apex_stiffness * C
+        self.rule.write(self.tangent, T)
+
+    def _constitutive(self, x):
+        """u ← x, strains at the points, return map, stress/tangent written; failures counted."""
+        x.copy(compat.petsc_vec(self.u))
+        self.u.x.scatter_forward()
+        rows = np.zeros((self.rule.size, 4))
+        rows[:, IN_PLANE] = self.rule.evaluate(self._strain_expr)
+        try:
+            upd = self._return_map(rows, self.dt, guess=self._guess)
+            failed = upd.failed
+        except ParameterError:       # non-finite strain: a diverging Newton iterate
+            upd, failed = None, 1
+        self._failures = self.comm.allreduce(failed)
+        if upd is not None:
+            self._write(upd)
+            self._guess = upd.eps_s - self.state.eps_s
+        self.update = upd
+        self._x_seen = x.array.copy()
+
+    # -- SNES callbacks --------------------------------------------------------------------
+    def _timed(self, key, fn, *args):
+        t = time.perf_counter()
+        fn(*args)
+        self._times[key] = self._times.get(key, 0.0) + time.perf_counter() - t
+
+    def _snes_function(self, _snes, x, b):
+        self._timed("constitutive", self._constitutive, x)
+        self._timed("assembly", self._assemble_residual, x, b)
+
+    def _assemble_residual(self, x, b):
+        with b.localForm() as loc:
+            loc.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.F_form)
+        compat.apply_lifting(b, [self.J_form], [self.bcs], [x], -1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(b, self.bcs, x, -1.0)
+        if self._failures:
+            b.set(np.nan)
+
+    def _snes_jacobian(self, _snes, x, A, _P):
+        if self._x_seen is None or not np.array_equal(self._x_seen, x.array):
+            self._timed("constitutive", self._constitutive, x)
+        self._timed("assembly", self._assemble_jacobian, A)
+
+    def _assemble_jacobian(self, A):
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
+        A.assemble()
+
+    # -- public API ------------------------------------------------------------------------
+    def solve(self, dt):
+        """One load step of length `dt` [s] from the committed state to the current BC values.
+
+        Starts from the committed displacement with the new Dirichlet values set, runs SNES and
+        returns a `StepResult`.  Neither `state` nor the committed displacement changes: call
+        `commit()` (after a converged step) or `reject()`."""
+        require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
+        self.dt = float(dt)
+        self._norms, self._times, self._guess, self._x_seen = [], {}, None, None
+        self.u.x.array[:] = self._u_committed
+        compat.set_bc(compat.petsc_vec(self.u), self.bcs)
+        self.u.x.scatter_forward()
+        compat.petsc_vec(self.u).copy(self._x)
+        t0 = time.perf_counter()
+        try:
+            self.snes.solve(None, self._x)
+            reason = self.snes.getConvergedReason()
+        except PETSc.Error:           # e.g. a factorisation error inside MUMPS
+            reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+        total = time.perf_counter() - t0
+        if not np.array_equal(self._x_seen, self._x.array):
+            self._constitutive(self._x)
+        ok = (reason > 0 and self._failures == 0 and self.update is not None
+              and all(np.isfinite(self._norms)))
+        times = dict(self._times)
+        times["solve"] = total - sum(times.values())
+        self.last_result = StepResult(bool(ok), int(self.snes.getIterationNumber()), list(self._norms),
+                                      int(reason), snes_setup.reason_name(reason), int(self._failures),
+                                      int(self.snes.getLinearSolveIterations()), times)
+        return self.last_result
+
+    def commit(self):
+        """Accept the last converged step: state and committed displacement advance."""
+        require("commit", "after a non-converged solve", self.last_result is not None
+                and self.last_result.converged, "a converged solve() before commit()")
+        self.state.commit(self.update)
+        self._u_committed[:] = self.u.x.array
+        self.current = self.committed = self.update
+        self.last_result = None
+
+    def reject(self):
+        """Drop the last step: displacement, stress and fields back to the committed ones."""
+        self.u.x.array[:] = self._u_committed
+        self.current = self.committed
+        self._write(self.committed)
+        self.update, self.last_result = None, None
+
+    def point_fields(self, upd=None):
+        """Per-point arrays (N,) of the current (last solved or committed) values:
+        eps_s, eps_v, rate [1/s], mu_bar, beta, p, q [Pa], regime (0 elastic, 1 cone, 2 apex)."""
+        upd = upd or (self.update if self.update is not None else self.current)
+        p, q = p_q(upd.stress)
+        return {"eps_s": upd.eps_s, "eps_v": upd.eps_v, "rate": upd.rate, "mu_bar": upd.mu_bar,
+                "beta": upd.beta, "p": p, "q": q, "regime": upd.regime.astype(float)}
+
+    def cell_averages(self, names=None):
+        """DG0 Functions (name → Function) of the cell averages of `point_fields`; regime is the
+        cell maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
+        from .output import dg0_functions
+
+        fields = self.point_fields()
+        names = names or list(fields)
+        cells = {}
+        for name in names:
+            if name == "regime":
+                cells[name] = fields[name].reshape(self.rule.n_cells, -1).max(axis=1)
+            else:
+                cells[name] = self.rule.cell_average(fields[name])
+        return dg0_functions(self.mesh, cells)
+
+    def reaction(self, facets, component=1):
+        """Total force [N per m of thickness] that the sample's stress (minus applied loads)
+        puts on the boundary `facets` in direction `component`: the residual tested with a
+        function that is 1 on the dofs of those facets (the lifting), summed over ranks.
+        For the top platen, reaction/width is the global axial stress (< 0 in compression)."""
+        key = (component, hash(np.asarray(facets).tobytes()))
+        if key not in self._reaction_forms:
+            w = dolfinx.fem.Function(self.V)
+            fdim = self.mesh.topology.dim - 1
+            dofs = dolfinx.fem.locate_dofs_topological(self.V.sub(component), fdim, facets)
+            w.x.array[dofs] = 1.0
+            vec = compat.petsc_vec(w)
+            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            with vec.localForm() as loc:
+                loc.array[:] = loc.array > 0
+            vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+            form = dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w}))
+            self._reaction_forms[key] = (w, form)
+        _, form = self._reaction_forms[key]
+        return self.comm.allreduce(dolfinx.fem.assemble_scalar(form))
+
+
+def _merge(parts, indices, n):
+    """One Update over all n points from per-material Updates on disjoint index sets."""
+    first = parts[0]
+    out = {}
+    for name in ("strain", "stress", "tangent", "eps_s", "eps_v", "rate", "mu_bar", "beta",
+                 "regime", "iterations"):
+        ref = getattr(first, name)
+        if ref is None:
+            out[name] = None
+            continue
+        arr = np.zeros((n,) + ref.shape[1:], dtype=ref.dtype)
+        for part, idx in zip(parts, indices):
+            arr[idx] = getattr(part, name)
+        out[name] = arr
+    width = max(len(p.residuals) for p in parts)
+    residuals = [max(p.residuals[i] for p in parts if i < len(p.residuals)) for i in range(width)]
+    return Update(**out, residuals=residuals, failed=sum(p.failed for p in parts))

@@ -1,0 +1,130 @@
+"""PETSc SNES wiring: default options, pass-through of user options, rigid-body near-nullspace.
+
+Defaults: Newton with a full step (``newtonls`` + ``basic`` line search), direct LU by MUMPS,
+``snes_rtol`` 1e-10.  Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/
+mat_/mg_`` entries already in the global PETSc options database (e.g. from
+``petsc4py.init(sys.argv)`` or `options_from_argv`) < the `petsc_options` dict (scene file).
+They are written under the problem's own prefix, read by ``setFromOptions`` and removed again,
+so two problems never see each other's options.
+
+GMRES + GAMG: ``{"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-12}``.  The rigid-body
+modes are always attached as near-nullspace; with GAMG the default Chebyshev smoother met an
+indefinite preconditioner on plastic tangents (platform notes), so its eigenvalue estimate is
+widened (`GAMG_DEFAULTS`) unless the user sets it.
+"""
+from __future__ import annotations
+
+import itertools
+
+from petsc4py import PETSc
+
+from . import compat
+
+DEFAULTS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "basic",
+    "snes_rtol": 1e-10,
+    "snes_atol": 1e-10,   # N/m; nodal forces are ~1e2 N/m at 100 kPa and h = 1 mm
+    "snes_stol": 0.0,     # never stop on a small step: the residual decides
+    "snes_max_it": 25,
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+    "pc_factor_mat_solver_type": "mumps",
+}
+GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
+PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_")
+_counter = itertools.count()
+
+
+def options_from_argv(argv):
+    """``["-snes_type", "newtonls", "-snes_monitor", ...]`` → dict (a flag maps to "")."""
+    out, key = {}, None
+    for tok in argv:
+        if tok.startswith("-") and not _is_number(tok):
+            key = tok.lstrip("-")
+            out[key] = ""
+        elif key is not None:
+            out[key] = tok
+            key = None
+    return out
+
+
+def _is_number(tok):
+    try:
+        float(tok)
+        return True
+    except ValueError:
+        return False
+
+
+def merged_options(petsc_options=None):
+    """DEFAULTS < global unprefixed pass-through options < `petsc_options`."""
+    opts = dict(DEFAULTS)
+    glob = PETSc.Options().getAll()
+    opts.update({k: v for k, v in glob.items() if k.startswith(PASS_THROUGH)})
+    opts.update({k.lstrip("-"): v for k, v in (petsc_options or {}).items()})
+    if opts.get("pc_type") == "gamg":
+        for k, v in GAMG_DEFAULTS.items():
+            opts.setdefault(k, v)
+    return opts
+
+
+def create_snes(comm, options, prefix=None):
+    """A SNES with its own options prefix, configured from `options` (dict)."""
+    prefix = prefix or f"fg{next(_counter)}_"
+    snes = PETSc.SNES().create(comm)
+    snes.setOptionsPrefix(prefix)
+    db = PETSc.Options()
+    for k, v in options.items():
+        db[prefix + k] = _petsc_value(v)
+    snes.setFromOptions()
+    snes.getKSP().setFromOptions()
+    for k in options:
+        db.delValue(prefix + k)
+    snes.setErrorIfNotConverged(False)
+    return snes
+
+
+def _petsc_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return v
+
+
+def rigid_body_modes(V):
+    """Near-nullspace of 2D elasticity: translations in x and y and the rotation (−y, x)."""
+    import dolfinx.fem
+
+    x = V.tabulate_dof_coordinates()
+    bs = V.dofmap.index_map_bs
+    vecs = []
+    for mode in range(3):
+        f = dolfinx.fem.Function(V)
+        a = f.x.array.reshape(-1, bs)
+        if mode < 2:
+            a[:, mode] = 1.0
+        else:
+            a[:, 0], a[:, 1] = -x[:, 1], x[:, 0]
+        vecs.append(compat.petsc_vec(f).copy())
+    _orthonormalize(vecs)
+    return PETSc.NullSpace().create(vectors=vecs, comm=V.mesh.comm)
+
+
+def _orthonormalize(vecs):
+    for i, v in enumerate(vecs):
+        for w in vecs[:i]:
+            v.axpy(-v.dot(w), w)
+        v.normalize()
+
+
+def reason_name(reason):
+    """Name of a SNES converged reason (e.g. 'CONVERGED_FNORM_RELATIVE', 'DIVERGED_FNORM_NAN')."""
+    names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items()
+             if isinstance(v, int) and not k.startswith("_")}
+    return names.get(reason, str(reason))
+
+
+def ksp_reason_name(reason):
+    names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items()
+             if isinstance(v, int) and not k.startswith("_")}
+    return names.get(reason, str(reason))

@@ -38,7 +38,10 @@ Choices, and why:
 - Apex points (σ = 0) have a zero tangent; the *Jacobian only* gets `apex_stiffness`·C there
   so MUMPS does not see a singular matrix.  The residual is exact, so the converged answer
   does not depend on it; only the Newton rate near apex points does.
-- Stopping: SNES converged reason > 0 *and* no local return-map failure at the final iterate.
+- Stopping: ‖r‖ <= max(snes_atol, snes_rtol·max(‖r0‖, ‖f_int‖)) with f_int the internal
+  force vector at the start of the step: with a good predictor ‖r0‖ alone can be so small that
+  snes_rtol·‖r0‖ falls below the round-off of the local return map.  Success means SNES
+  converged reason > 0 *and* no local return-map failure at the final iterate.
   A failed local return (or a non-finite strain) makes the residual NaN, so SNES stops at once
   with DIVERGED_FNORM_NAN and the caller can cut the step.
 
@@ -84,6 +87,8 @@ def mandel_strain(u):
 class StepResult:
     """Outcome of one `solve(dt)`.  residual_norms: SNES residual 2-norm per iteration,
     starting with the initial one [N/m]; reason: SNES converged reason (> 0 converged);
+    force_scale: ‖∫σ:ε(v)‖ at the start [N/m]; converged means ‖r‖ <= max(snes_atol,
+    snes_rtol·max(‖r0‖, force_scale)) — relative to the forces, not only to the predictor's ‖r0‖;
     times [s]: constitutive (strain evaluation + return map), assembly, solve (the rest)."""
 
     converged: bool
@@ -93,6 +98,7 @@ class StepResult:
     reason_name: str
     return_map_failures: int
     linear_iterations: int
+    force_scale: float
     times: dict = field(default_factory=dict)
 
 
@@ -135,11 +141,13 @@ class PlasticityProblem:
             residual -= ufl.inner(body_force, v) * ufl.dx(domain=self.mesh)
         self._v, self._residual_ufl = v, residual
         self.F_form = dolfinx.fem.form(residual)
+        self._f_int_form = dolfinx.fem.form(ufl.inner(self.sigma, mandel_strain(v)) * rule.dx)
         self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
         self._reaction_forms = {}
 
         self.options = snes_setup.merged_options(petsc_options)
         self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
+        self.rtol, self.atol = self.snes.getTolerances()[:2]
         self._b = dolfinx.fem.petsc.create_vector(self.F_form)
         self._A = dolfinx.fem.petsc.create_matrix(self.J_form)
         self._A.setNearNullSpace(snes_setup.rigid_body_modes(V))
@@ -149,6 +157,7 @@ class PlasticityProblem:
         self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
 
         self.dt = 1.0
+        self._du_last, self._dt_last = None, 1.0
         self._norms, self._times = [], {}
         self._guess, self._x_seen, self._failures = None, None, 0
         self.update = None
@@ -258,19 +267,24 @@ class PlasticityProblem:
         A.assemble()
 
     # -- public API ------------------------------------------------------------------------
-    def solve(self, dt):
+    def solve(self, dt, predictor=True):
         """One load step of length `dt` [s] from the committed state to the current BC values.
 
-        Starts from the committed displacement with the new Dirichlet values set, runs SNES and
-        returns a `StepResult`.  Neither `state` nor the committed displacement changes: call
-        `commit()` (after a converged step) or `reject()`."""
+        Initial guess: the committed displacement plus, with `predictor`, the last committed
+        increment scaled by dt/dt_last (a homogeneous path stays homogeneous), then the new
+        Dirichlet values.  Runs SNES and returns a `StepResult`.  Neither `state` nor the
+        committed displacement changes: call `commit()` (after a converged step) or `reject()`."""
         require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
         self.dt = float(dt)
         self._norms, self._times, self._guess, self._x_seen = [], {}, None, None
         self.u.x.array[:] = self._u_committed
+        if predictor and self._du_last is not None:
+            self.u.x.array[:] += (self.dt / self._dt_last) * self._du_last
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
+        f_ref = self._internal_force_norm()
+        self.snes.setTolerances(atol=max(self.atol, self.rtol * f_ref))
         t0 = time.perf_counter()
         try:
             self.snes.solve(None, self._x)
@@ -286,14 +300,25 @@ class PlasticityProblem:
         times["solve"] = total - sum(times.values())
         self.last_result = StepResult(bool(ok), int(self.snes.getIterationNumber()), list(self._norms),
                                       int(reason), snes_setup.reason_name(reason), int(self._failures),
-                                      int(self.snes.getLinearSolveIterations()), times)
+                                      int(self.snes.getLinearSolveIterations()), f_ref, times)
         return self.last_result
+
+    def _internal_force_norm(self):
+        """‖∫ σ:ε(v) dx‖ at the committed stress: the force scale of the convergence test."""
+        self._write(self.committed)
+        b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        norm = b.norm()
+        b.destroy()
+        return norm
 
     def commit(self):
         """Accept the last converged step: state and committed displacement advance."""
         require("commit", "after a non-converged solve", self.last_result is not None
                 and self.last_result.converged, "a converged solve() before commit()")
         self.state.commit(self.update)
+        self._du_last = self.u.x.array - self._u_committed
+        self._dt_last = self.dt
         self._u_committed[:] = self.u.x.array
         self.current = self.committed = self.update
         self.last_result = None
@@ -304,6 +329,19 @@ class PlasticityProblem:
         self.current = self.committed
         self._write(self.committed)
         self.update, self.last_result = None, None
+
+    def residual_vector(self, x):
+        """The SNES residual at displacement vector `x` (return map from the committed state
+        over the current dt; rows of Dirichlet dofs hold x − g).  For tests and analysis."""
+        b = self._b.duplicate()
+        self._snes_function(None, x, b)
+        return b
+
+    def jacobian_matrix(self, x):
+        """The assembled Jacobian at `x` (a new Mat; Dirichlet rows/cols are identity)."""
+        A = self._A.duplicate()
+        self._snes_jacobian(None, x, A, A)
+        return A
 
     def point_fields(self, upd=None):
         """Per-point arrays (N,) of the current (last solved or committed) values:

@@ -1,0 +1,50 @@
+"""Shared set-up of the fem tests: plane-strain compression of the 80 × 140 mm sample.
+
+Consolidated state σxx = σzz = −105 kPa, σyy = −210 kPa (paper §4.2), constant lateral pressure,
+smooth platens, the top moved at a constant axial strain rate; pseudo-time, unit total time.
+"""
+import numpy as np
+
+from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space,
+                                 lateral_pressure, platen_bcs, rectangle_sample)
+from fenics_granular.material import Eq29Dilatancy, Material
+
+SIGMA_R, SIGMA_A = -105e3, -210e3
+S0 = [SIGMA_R, SIGMA_A, SIGMA_R, 0.0]
+
+
+def sand(model="rate-dependent"):
+    """§4.2 elasticity and friction, Eq 2.9 dilatancy with β* = tan 15°, εs* = 0.02."""
+    return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+                    dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
+
+
+def build(mat, h=20e-3, weak=None, quads=False, **kw):
+    """(sample, problem, platens); weak = factor on mu_l/mu_u in a disc of radius 8 mm at
+    mid-height of the left side (None: homogeneous)."""
+    sample = rectangle_sample(h=h, quads=quads)
+    V = displacement_space(sample.mesh)
+    platens = platen_bcs(V, sample)
+    _, tractions = lateral_pressure(sample, -SIGMA_R)
+    zones = []
+    if weak is not None:
+        from dataclasses import replace
+        cells = cells_in_disc(sample.mesh, (0.0, sample.height / 2), 0.012)
+        zones = [(cells, replace(mat, mu_l=weak * mat.mu_l, mu_u=weak * mat.mu_u))]
+    problem = PlasticityProblem(V, mat, platens.bcs, tractions, initial_stress=S0, zones=zones, **kw)
+    return sample, problem, platens
+
+
+def run(sample, problem, platens, axial_strain, n_steps, on_step=None):
+    """Load in n_steps equal steps to `axial_strain` (> 0 compression) over unit time."""
+    dt = 1.0 / n_steps
+    history = []
+    for k in range(1, n_steps + 1):
+        platens.top.value = -axial_strain * k / n_steps * sample.height
+        res = problem.solve(dt)
+        assert res.converged, (k, res.reason_name, res.return_map_failures, res.residual_norms)
+        problem.commit()
+        history.append(res)
+        if on_step is not None:
+            on_step(k, res)
+    return history

@@ -1,0 +1,59 @@
+"""Patch test: homogeneous plane-strain compression of the 80 × 140 mm sample (smooth platens,
+constant lateral stress, no imperfection) equals the material-point driver to 1e-8 relative over
+the whole history, through peak and softening, for the three models.
+
+The rate-independent history stops at 5 % axial strain: later in the softening branch the
+homogeneous solution of the discrete problem is unstable (a bifurcation, the onset of
+localization), and round-off grows about fivefold per step — measured: 1e-13 at 5 %, 1e-9 at
+5.6 %, 4e-6 at 6 %.  The rate term regularizes the other two models, which stay at 1e-13.
+"""
+import numpy as np
+import pytest
+
+from fenics_granular.fem import RIGHT
+from fenics_granular.material import driver
+from fenics_granular.material.tensors import p_q
+
+from compression import SIGMA_A, SIGMA_R, build, run, sand
+
+HISTORY = {"rate-dependent": (0.06, 60), "rate-independent": (0.05, 50), "no-dilatancy": (0.06, 60)}
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("model", ["rate-dependent", "rate-independent", "no-dilatancy"])
+def test_homogeneous_compression_matches_driver(model):
+    mat = sand(model)
+    AXIAL, STEPS = HISTORY[model]
+    ref = driver.plane_strain(mat, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
+                              axial_rate=AXIAL, axial_strain=AXIAL, n_steps=STEPS)
+    sample, problem, platens = build(mat)
+    right = sample.facet_tags.find(RIGHT)
+    axial, lateral, fields, strains = [], [], [], []
+
+    def record(k, res):
+        axial.append(problem.reaction(platens.top_facets, 1) / sample.width)
+        lateral.append(problem.reaction(right, 0) / sample.height)
+        strains.append(problem.current.strain.copy())
+        fields.append(problem.state.stress.copy())
+
+    run(sample, problem, platens, AXIAL, STEPS, record)
+    stress = np.array(fields)                           # (steps, N, 4)
+    scale = np.abs(ref["stress"]).max()
+    # every Gauss point carries the driver's stress (all four components)
+    assert np.abs(stress - ref["stress"][:, None, :]).max() <= 1e-8 * scale
+    # the platen reaction gives the global axial stress, the lateral face the confinement
+    assert np.abs(np.array(axial) - ref["stress"][:, 1]).max() <= 1e-8 * scale
+    # on the loaded lateral face internal and applied forces balance (residual = 0 there)
+    assert np.abs(np.array(lateral)).max() <= 1e-8 * scale
+    # and the whole strain history (lateral expansion included) is the driver's
+    strain = np.array(strains)
+    assert np.abs(strain - ref["strain"][:, None, :]).max() <= 1e-8 * np.abs(ref["strain"]).max()
+    for name in ("eps_s", "eps_v", "mu_bar", "beta"):
+        got = problem.current.__getattribute__(name)
+        assert np.abs(got - ref[name][-1]).max() <= 1e-8 * max(np.abs(ref[name]).max(), 1e-12), name
+    # the path goes through a peak of q/|p| and softens after it (not for the fluid model)
+    p, q = p_q(ref["stress"])
+    ratio = -q / p
+    if model != "no-dilatancy":
+        peak = int(np.argmax(ratio))
+        assert 0 < peak < STEPS - 10 and ratio[-1] < ratio[peak] - 0.05

@@ -61,6 +61,34 @@ def acoustic_det(tangent, phi_deg):
     return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
 
 
+def det_coefficients(tangent):
+    """det A(φ) = Σ_k d_k cos^(4−k)φ sin^kφ: the five coefficients (..., 5).
+
+    A(n) = c²P + cs Q + s²R with P_jk = C_xjkx, Q_jk = C_xjky + C_yjkx, R_jk = C_yjky, and
+    det(ΣαᵢXᵢ) = Σᵢⱼ αᵢαⱼ d(Xᵢ, Xⱼ) with d(X, Y) = X00 Y11 − X01 Y10.  Evaluating the quartic is
+    far cheaper than forming A on an angle grid for every Gauss point."""
+    C = in_plane_tensor(tangent)
+    P, R = C[..., 0, :, :, 0], C[..., 1, :, :, 1]
+    Q = C[..., 0, :, :, 1] + C[..., 1, :, :, 0]
+
+    def d(X, Y):
+        return X[..., 0, 0] * Y[..., 1, 1] - X[..., 0, 1] * Y[..., 1, 0]
+
+    return np.stack([d(P, P), d(P, Q) + d(Q, P), d(P, R) + d(R, P) + d(Q, Q),
+                     d(Q, R) + d(R, Q), d(R, R)], axis=-1)
+
+
+def _quartic(coef, phi_deg):
+    """Evaluate det A from `det_coefficients` (P, 5) at angles phi (M,) → (P, M), or at
+    per-point angles (P, k) → (P, k)."""
+    phi = np.radians(np.asarray(phi_deg, dtype=float))
+    c, s = np.cos(phi), np.sin(phi)
+    basis = np.stack([c**4, c**3 * s, c**2 * s**2, c * s**3, s**4], axis=-1)
+    if basis.ndim == 2:
+        return coef @ basis.T
+    return np.einsum("pk,pmk->pm", coef, basis)
+
+
 def inclination_from_normal(phi_deg):
     """Band-plane inclination from the horizontal in [0, 180) for a normal at `phi_deg`."""
     return np.mod(np.asarray(phi_deg, dtype=float) + 90.0, 180.0)
@@ -84,9 +112,9 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     """Minimise det A(φ) over band normals, for every point.
 
     Returns a dict of arrays over the leading point axes:
-      ``det_min``       min det A, divided by `scale` (default: det A of the elastic part is not
-                        known here, so the maximum of det A over φ is used); <= 0 means the
-                        tangent admits a band (loss of ellipticity);
+      ``det_min``       min det A divided by `scale` (e.g. the elastic (λ + 2G)G; default: the
+                        maximum of det A over φ at that point); <= 0 means the tangent admits
+                        a band (loss of ellipticity);
       ``phi_deg``       (..., 2) normals of the two lowest local minima (conjugate bands),
                         NaN where det has a single minimum;
       ``inclination_deg`` (..., 2) the corresponding band inclinations from the horizontal;
@@ -97,7 +125,8 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     lead = T.shape[:-2]
     T = T.reshape((-1,) + T.shape[-2:])
     phi = np.arange(0.0, 180.0, resolution_deg)
-    det = acoustic_det(T, phi)                              # (P, M)
+    coef = det_coefficients(T)                              # (P, 5)
+    det = _quartic(coef, phi)                               # (P, M)
     norm = np.max(np.abs(det), axis=1) if scale is None else np.broadcast_to(
         np.asarray(scale, dtype=float), lead).reshape(-1)
     # local minima on the periodic grid (period 180°)
@@ -107,14 +136,16 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     order = np.argsort(masked, axis=1)[:, :2]               # two lowest local minima
     P = T.shape[0]
     rows = np.arange(P)[:, None]
-    found = np.isfinite(masked[rows, order])
+    # a det constant over φ (isotropic elastic points) has no band direction, only round-off minima
+    varies = (det.max(axis=1) - det.min(axis=1)) > 1e-9 * np.abs(det).max(axis=1)
+    found = np.isfinite(masked[rows, order]) & varies[:, None]
     best = phi[order]
     h = resolution_deg
     for _ in range(refine + 1):
-        trio = np.stack([_det_at(T, best + d) for d in (-h, 0.0, h)], axis=-1)
+        trio = np.stack([_quartic(coef, best + d) for d in (-h, 0.0, h)], axis=-1)
         best = best + _parabola_vertex(trio[..., 0], trio[..., 1], trio[..., 2], h)
         h /= 10.0
-    det_best = _det_at(T, best) / norm[:, None]
+    det_best = _quartic(coef, best) / norm[:, None]
     best = np.mod(best, 180.0)
     # sort the pair by det so column 0 is the global minimum
     swap = det_best[:, 1] < det_best[:, 0]
@@ -123,20 +154,12 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     best = np.where(found, best, np.nan)
     det_best = np.where(found, det_best, np.nan)
     out = {
-        "det_min": np.nanmin(np.where(found, det_best, np.inf), axis=1),
+        "det_min": np.minimum(det.min(axis=1) / norm, np.where(found, det_best, np.inf).min(axis=1)),
         "phi_deg": best,
         "inclination_deg": inclination_from_normal(best),
         "det_at": det_best,
     }
     return {k: v.reshape(lead + v.shape[1:]) for k, v in out.items()}
-
-
-def _det_at(T, phi_deg):
-    """det A at one normal angle per point and column: T (P, n, n), phi (P, k) → (P, k)."""
-    C = in_plane_tensor(T)
-    n = normals(phi_deg)                                     # (P, k, 2)
-    A = np.einsum("pmi,pijkl,pml->pmjk", n, C, n)
-    return A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
 
 
 def rudnicki_rice(mu, beta, N, nu):

@@ -77,3 +77,17 @@ def test_vectorised_over_points_and_sign_of_onset():
     loc = localization(np.stack(mats))
     assert loc["det_min"][0] < 0 < loc["det_min"][1]
     assert loc["phi_deg"].shape == (2, 2)
+
+
+def test_quartic_coefficients_reproduce_det():
+    """The five-coefficient form equals det(n·C·n) for an arbitrary non-symmetric tangent."""
+    T = np.random.default_rng(0).normal(size=(5, 4, 4))
+    phi = np.linspace(0.0, 180.0, 13)
+    from fenics_granular.analysis.acoustic import _quartic, det_coefficients
+    assert np.allclose(_quartic(det_coefficients(T), phi), acoustic_det(T, phi), rtol=1e-12, atol=1e-12)
+
+
+def test_elastic_points_have_no_band():
+    K, G = 40e6 / (3 * 0.6), 40e6 / 2.4
+    loc = localization(np.stack([elastic_matrix(K, G, 4)] * 3), scale=(K + 4 * G / 3) * G)
+    assert np.allclose(loc["det_min"], 1.0) and np.isnan(loc["inclination_deg"]).all()

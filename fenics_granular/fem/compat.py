@@ -107,3 +107,11 @@ def num_owned_cells(mesh):
 def num_local_cells(mesh):
     im = mesh.topology.index_map(mesh.topology.dim)
     return im.size_local + im.num_ghosts
+
+
+def geometry_dofs(mesh):
+    """(n_cells_local, nodes_per_cell) array of geometry node indices into mesh.geometry.x."""
+    dm = mesh.geometry.dofmap
+    if isinstance(dm, np.ndarray):
+        return dm
+    return dm.array.reshape(dm.num_nodes, -1)

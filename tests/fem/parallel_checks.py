@@ -1,0 +1,49 @@
+"""Run under mpirun by test_parallel.py: layout checks and a short compression with a weak zone.
+
+    mpirun -n N python3 tests/fem/parallel_checks.py OUT.json
+
+Rank 0 writes the reaction history and the final cell averages, keyed by cell midpoint, so
+runs on different rank counts can be compared."""
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path[:0] = [str(HERE), str(HERE.parents[1])]
+
+import numpy as np  # noqa: E402
+from dolfinx.mesh import compute_midpoints  # noqa: E402
+
+from compression import build, run, sand  # noqa: E402
+from layout import check_layout  # noqa: E402
+
+
+def main(out):
+    mat = sand("rate-dependent")
+    sample, problem, platens = build(mat, h=10e-3, weak=0.8)
+    mesh, comm = sample.mesh, sample.mesh.comm
+    check_layout(mesh)
+    reactions, iterations = [], []
+
+    def record(k, res):
+        reactions.append(problem.reaction(platens.top_facets, 1))
+        iterations.append(res.iterations)
+
+    run(sample, problem, platens, 0.02, 10, record)
+    rule = problem.rule
+    fields = problem.point_fields()
+    mid = compute_midpoints(mesh, 2, rule.cells)[:, :2]
+    cells = np.column_stack([mid] + [rule.cell_average(fields[k]) for k in ("p", "q", "eps_s", "mu_bar")])
+    cells = comm.gather(cells, root=0)
+    if comm.rank == 0:
+        cells = np.concatenate(cells)
+        order = np.lexsort((np.round(cells[:, 1], 9), np.round(cells[:, 0], 9)))
+        Path(out).write_text(json.dumps({
+            "ranks": comm.size, "reactions": reactions, "iterations": iterations,
+            "cells": cells[order].tolist(),
+            "plastic_fraction": float(np.mean(cells[:, 4] > 0)),
+        }))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ParameterError, require
-from .tensors import SQRT32, dev_projector, elastic_matrix, identity
+from .tensors import SQRT32, elastic_matrix, identity
 
 ELASTIC, CONE, APEX = 0, 1, 2
 SQRT6 = np.sqrt(6.0)
@@ -89,10 +89,12 @@ def _consistency(mat, p_tr, q_tr, eps_s0, dl, dt):
     return r, dr, b, db, mu, m
 
 
-def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, maxiter=30):
+def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, tol=1e-12, maxiter=30):
     """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].
 
     `guess` (N,) optional starting Δλ per point (only its cone points are used).
+    `out`: an earlier `Update` of the same shape whose tangent array is overwritten (saves
+    allocating and first-touching N·ncomp² floats at every Newton iteration).
     Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
     strain = np.asarray(strain, dtype=float)
     require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
@@ -105,7 +107,11 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, m
     one = identity(nc)
     C = elastic_matrix(K, G, nc)
 
-    sig = state.stress + (strain - state.strain) @ C
+    # σtr = σn + K tr(Δε) 1 + 2G dev(Δε), without a BLAS call (one core, no threads)
+    d_eps = strain - state.strain
+    d_vol = d_eps[:, :3].sum(axis=1)
+    sig = state.stress + 2.0 * G * d_eps
+    sig[:, :3] += ((K - 2.0 * G / 3.0) * d_vol)[:, None]
     p_tr = sig[:, :3].sum(axis=1) / 3.0
     s_tr = sig - p_tr[:, None] * one
     q_tr = SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
@@ -160,8 +166,8 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, m
 
     _, dr, b, db, mu, m = _consistency(mat, pc, qc, e0, dl, dt)
     a = 3.0 * G * dl / qc
-    out = sig.copy()
-    out[cone] = (1.0 - a)[:, None] * s_tr[cone] + (pc - K * b * dl)[:, None] * one
+    stress = sig.copy()
+    stress[cone] = (1.0 - a)[:, None] * s_tr[cone] + (pc - K * b * dl)[:, None] * one
     eps_s[cone] = e0 + dl
     eps_v[cone] += b * dl
     rate[cone] = dl / dt
@@ -170,7 +176,7 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, m
 
     # apex: all trial elastic strain becomes plastic
     dl_apex = q_tr[apex] / (3.0 * G)
-    out[apex] = 0.0
+    stress[apex] = 0.0
     eps_s[apex] += dl_apex
     eps_v[apex] += p_tr[apex] / K
     rate[apex] = dl_apex / dt
@@ -180,17 +186,43 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, tol=1e-12, m
 
     T = None
     if tangent:
-        T = np.empty((n, nc, nc))
-        T[:] = C
-        T[apex] = 0.0
-        if len(cone):
-            nhat = s_tr[cone] * (SQRT32 / qc)[:, None]
-            u = SQRT6 * G * nhat + (K * (b + db * dl))[:, None] * one
-            w = (SQRT6 * G * nhat + (K * mu)[:, None] * one) / dr[:, None]
-            ga = 2.0 * G * a
-            Tc = C - ga[:, None, None] * dev_projector(nc)
-            Tc += nhat[:, :, None] * (ga[:, None] * nhat)[:, None, :]
-            Tc += u[:, :, None] * w[:, None, :]
-            T[cone] = Tc
-    return Update(strain.copy(), out, T, eps_s, eps_v, rate, mu_bar, beta, regime, iterations,
+        reuse = out is not None and out.tangent is not None and out.tangent.shape == (n, nc, nc)
+        T = out.tangent if reuse else np.empty((n, nc, nc))
+        _tangent(T, C, regime, cone, s_tr[cone], qc, a, dl, b, db, mu, dr, K, G)
+    return Update(strain.copy(), stress, T, eps_s, eps_v, rate, mu_bar, beta, regime, iterations,
                   residuals, failed)
+
+
+def _tangent(T, C, regime, cone, s_tr, q_tr, a, dl, b, db, mu, dr, K, G):
+    """dσ/dε: C at elastic points, 0 at the apex, on the cone
+
+        C − 2Ga I_dev + 2Ga n̂⊗n̂ + (√6 G n̂ + K(β + β'Δλ) 1) ⊗ (√6 G n̂ + μK 1) / r'
+
+    with a = 3GΔλ/qtr; r' = dr/dΔλ carries the rate and dilatancy evolution terms."""
+    n, nc = len(regime), C.shape[0]
+    on_cone = len(cone) == n
+    if not on_cone:
+        T[:] = C
+        T[regime == APEX] = 0.0
+        if len(cone) == 0:
+            return T
+    # C − 2Ga I_dev = (2G − 2Ga) I + (K − (2G − 2Ga)/3) 1⊗1, so the cone tangent is a diagonal
+    # plus three dyads: one batched matmul writes it, no (N, nc, nc) temporaries
+    nhat = s_tr * (SQRT32 / q_tr)[:, None]
+    diag = 2.0 * G * (1.0 - a)
+    left = np.zeros((len(cone), nc, 3))
+    right = np.zeros((len(cone), 3, nc))
+    left[:, :, 0] = SQRT6 * G * nhat
+    right[:, 0, :] = left[:, :, 0] / dr[:, None]
+    left[:, :3, 0] += (K * (b + db * dl))[:, None]
+    right[:, 0, :3] += (K * mu / dr)[:, None]
+    left[:, :, 1] = nhat
+    right[:, 1, :] = (2.0 * G * a)[:, None] * nhat
+    left[:, :3, 2] = 1.0
+    right[:, 2, :3] = (K - diag / 3.0)[:, None]
+    Tc = T if on_cone else np.empty((len(cone), nc, nc))
+    np.matmul(left, right, out=Tc)
+    Tc.reshape(len(cone), nc * nc)[:, ::nc + 1] += diag[:, None]
+    if not on_cone:
+        T[cone] = Tc
+    return T

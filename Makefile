@@ -2,6 +2,8 @@
 # Both install what is missing first (scripts/setup.sh: Debian's FEniCSx stack).
 PY := /usr/bin/python3
 NP ?= 2
+# where `make demo` writes (the Docker image sets OUT=/out, a mounted folder)
+OUT ?= results
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
@@ -13,10 +15,24 @@ setup:
 	bash scripts/setup.sh
 
 demo: setup
-	$(PY) -m fenics_granular triaxial --rates --out results/triaxial
+	$(PY) -m fenics_granular triaxial --rates --out $(OUT)/triaxial
 
 test: setup
 	$(PY) -m pytest -q tests
 
 bench: setup
 	$(PY) -m fenics_granular bench material
+
+# Reproduction checks (issue 7); each installs what it needs and exits non-zero on failure.
+# check-docker: build the image with a local daemon and base image, run the tests and the
+# demo in it. check-paraview: render the plane-strain shear strain with pvbatch, print the
+# PNG path. check-debian13: the test suite in a Debian 13 chroot (DEBIAN13_ROOT, default .chroot/trixie).
+.PHONY: check-docker check-paraview check-debian13
+check-docker:
+	bash docker/build-local.sh -- bash docker/check-image.sh
+
+check-paraview:
+	bash scripts/check_paraview.sh
+
+check-debian13:
+	bash scripts/debian13.sh

@@ -234,7 +234,7 @@ class PlasticityProblem:
             self._write(upd)
             self._guess = upd.eps_s - self.state.eps_s
         self.update = upd
-        self._x_seen = x.array.copy()
+        self._x_seen = x.array_r.copy()
 
     # -- SNES callbacks --------------------------------------------------------------------
     def _timed(self, key, fn, *args):
@@ -257,7 +257,7 @@ class PlasticityProblem:
             b.set(np.nan)
 
     def _snes_jacobian(self, _snes, x, A, _P):
-        if self._x_seen is None or not np.array_equal(self._x_seen, x.array):
+        if self._x_seen is None or not np.array_equal(self._x_seen, x.array_r):
             self._timed("constitutive", self._constitutive, x)
         self._timed("assembly", self._assemble_jacobian, A)
 
@@ -270,29 +270,33 @@ class PlasticityProblem:
     def solve(self, dt, predictor=True):
         """One load step of length `dt` [s] from the committed state to the current BC values.
 
-        Initial guess: the committed displacement plus, with `predictor`, the last committed
-        increment scaled by dt/dt_last (a homogeneous path stays homogeneous), then the new
+        Initial guess (`predictor`): the committed displacement plus the last committed
+        increment scaled by dt/dt_last (a homogeneous path stays homogeneous), or, before the
+        first commit, one linear solve with the committed tangent (a bare jump of the Dirichlet
+        values strains only the boundary layer and Newton may cycle there); then the new
         Dirichlet values.  Runs SNES and returns a `StepResult`.  Neither `state` nor the
         committed displacement changes: call `commit()` (after a converged step) or `reject()`."""
         require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
         self.dt = float(dt)
         self._norms, self._times, self._guess, self._x_seen = [], {}, None, None
+        t0 = time.perf_counter()
         self.u.x.array[:] = self._u_committed
+        f_ref = self._internal_force_norm()       # also writes the committed stress and tangent
         if predictor and self._du_last is not None:
             self.u.x.array[:] += (self.dt / self._dt_last) * self._du_last
+        elif predictor:
+            self._tangent_predictor()
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
-        f_ref = self._internal_force_norm()
         self.snes.setTolerances(atol=max(self.atol, self.rtol * f_ref))
-        t0 = time.perf_counter()
         try:
             self.snes.solve(None, self._x)
             reason = self.snes.getConvergedReason()
         except PETSc.Error:           # e.g. a factorisation error inside MUMPS
             reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
         total = time.perf_counter() - t0
-        if not np.array_equal(self._x_seen, self._x.array):
+        if not np.array_equal(self._x_seen, self._x.array_r):
             self._constitutive(self._x)
         ok = (reason > 0 and self._failures == 0 and self.update is not None
               and all(np.isfinite(self._norms)))
@@ -302,6 +306,21 @@ class PlasticityProblem:
                                       int(reason), snes_setup.reason_name(reason), int(self._failures),
                                       int(self.snes.getLinearSolveIterations()), f_ref, times)
         return self.last_result
+
+    def _tangent_predictor(self):
+        """u ← u − J⁻¹ r(u) with the committed stress and tangent (no return map)."""
+        x = compat.petsc_vec(self.u)
+        b, d = self._b.duplicate(), x.duplicate()
+        self._failures = 0
+        self._timed("assembly", self._assemble_residual, x, b)
+        self._timed("assembly", self._assemble_jacobian, self._A)
+        ksp = self.snes.getKSP()
+        ksp.setOperators(self._A)
+        ksp.solve(b, d)
+        x.axpy(-1.0, d)
+        self.u.x.scatter_forward()
+        b.destroy()
+        d.destroy()
 
     def _internal_force_norm(self):
         """‖∫ σ:ε(v) dx‖ at the committed stress: the force scale of the convergence test."""

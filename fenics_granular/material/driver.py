@@ -17,13 +17,13 @@ class DriverError(RuntimeError):
     """The mixed-control Newton of a homogeneous path did not converge."""
 
 
-def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=25,
+def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=40,
                   keep_residuals=False):
     """Drive one point through the given axial strains (compression negative, index 1).
 
     `free` are the Mandel indices whose stress is held at `target` [Pa]; every other component
     but the axial one keeps its strain from `strain0`.  Returns the list of accepted updates and
-    the global Newton iteration counts."""
+    the global Newton iteration counts (return-map calls, backtracking included)."""
     strain = np.array(strain0, dtype=float).reshape(1, -1)
     free = np.asarray(free)
     target = np.asarray(target, dtype=float)
@@ -34,22 +34,9 @@ def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1
         strain[0, 1] = eps_a
         start = strain[0, free].copy()
         strain[0, free] += last  # predictor: repeat the last step's lateral increment
-        guess, worst = None, None
-        for k in range(1, maxiter + 1):
-            upd = return_map(mat, state, strain, dt, guess=guess)
-            guess = upd.eps_s - state.eps_s
-            if worst is None or upd.iterations.max() > worst.iterations.max():
-                worst = upd
-            if not upd.ok:
-                raise DriverError(f"local return map did not converge at step {step}")
-            res = upd.stress[0, free] - target
-            if np.abs(res).max() <= tol * scale:
-                break
-            jac = upd.tangent[0][np.ix_(free, free)]
-            strain[0, free] -= np.linalg.solve(jac, res)
-        else:
-            raise DriverError(f"mixed-control Newton did not converge at step {step} "
-                              f"(axial strain {eps_a:.4g}, residual {np.abs(res).max():.3g} Pa)")
+        upd, k, worst = _solve_free(mat, state, strain, dt, free, target, tol * scale, maxiter, start)
+        if upd is None:
+            raise DriverError(f"step {step} (axial strain {eps_a:.4g}): {k}")
         last = strain[0, free] - start
         state.commit(upd)
         # report the hardest local solve of the step (its first global iteration, typically)
@@ -59,6 +46,40 @@ def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1
         updates.append(upd)
         its.append(k)
     return updates, np.array(its)
+
+
+def _solve_free(mat, state, strain, dt, free, target, atol, maxiter, fallback):
+    """Newton on the free strain components with backtracking: an iterate whose residual grew,
+    or that fell onto the apex (zero tangent), is pulled half-way back to the last good one —
+    with stiff elasticity a predictor error of 1e-6 is already tens of kPa.  Returns
+    (update, iterations, hardest update) or (None, message, None)."""
+    good, good_norm = fallback.copy(), np.inf
+    guess, worst = None, None
+    for k in range(1, maxiter + 1):
+        upd = return_map(mat, state, strain, dt, guess=guess)
+        if not upd.ok:
+            return None, "the local return map did not converge", None
+        if worst is None or upd.iterations.max() > worst.iterations.max():
+            worst = upd
+        res = upd.stress[0, free] - target
+        norm = np.abs(res).max()
+        if norm <= atol:
+            return upd, k, worst
+        jac = upd.tangent[0][np.ix_(free, free)]
+        singular = abs(np.linalg.det(jac)) <= 1e-12 * mat.E ** len(free)
+        if singular or norm > good_norm:
+            if np.abs(strain[0, free] - good).max() <= 1e-15 * max(np.abs(good).max(), 1e-3):
+                break
+            strain[0, free] = 0.5 * (strain[0, free] + good)
+            continue
+        good, good_norm = strain[0, free].copy(), norm
+        guess = upd.eps_s - state.eps_s
+        strain[0, free] -= np.linalg.solve(jac, res)
+    if singular:
+        return None, (f"the point is at the apex (zero tangent) and cannot carry the prescribed "
+                      f"stress {target.tolist()} Pa: a cohesionless cone has no strength without "
+                      f"confinement"), None
+    return None, f"mixed-control Newton did not converge (residual {good_norm:.3g} Pa)", None
 
 
 def _history(updates, its, time, axial):

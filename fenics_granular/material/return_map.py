@@ -86,7 +86,7 @@ def _consistency(mat, p_tr, q_tr, eps_s0, dl, dt):
     p = p_tr - K * b * dl
     r = q_tr - 3.0 * G * dl + mu * p
     dr = -3.0 * G + (db + dm) * p - mu * K * (b + db * dl)
-    return r, dr, b, db, mu, m
+    return r, dr, b, db, mu, m, p
 
 
 def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, tol=1e-12, maxiter=30):
@@ -145,11 +145,14 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
     act = np.arange(len(cone))
     rate_scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
     for it in range(1, maxiter + 1):
-        r, dr, *_ = _consistency(mat, pc[act], qc[act], e0[act], dl[act], dt)
-        rel = np.abs(r) / qc[act]
+        r, dr, _, _, mu, _, p = _consistency(mat, pc[act], qc[act], e0[act], dl[act], dt)
+        # relative to the returned stress μ|p|, not to qtr: with stiff elasticity qtr ≫ q and a
+        # qtr-relative test leaves stress errors far above the global Newton tolerance; the
+        # floor is the round-off of r's cancelling terms
+        rel = np.abs(r) / np.maximum(mu * np.abs(p), 1e-300)
         residuals.append(float(rel.max()) if len(act) else 0.0)
         iterations[cone[act]] = it
-        done = rel <= tol
+        done = np.abs(r) <= tol * mu * np.abs(p) + 8 * np.finfo(float).eps * (qc[act] + mu * np.abs(pc[act]))
         act, r, dr = act[~done], r[~done], dr[~done]
         if len(act) == 0:
             break
@@ -164,7 +167,7 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
         dl[act] = np.where(inside, step, 0.5 * (lo[act] + hi[act]))
     failed = len(act)
 
-    _, dr, b, db, mu, m = _consistency(mat, pc, qc, e0, dl, dt)
+    _, dr, b, db, mu, m, _ = _consistency(mat, pc, qc, e0, dl, dt)
     a = 3.0 * G * dl / qc
     stress = sig.copy()
     stress[cone] = (1.0 - a)[:, None] * s_tr[cone] + (pc - K * b * dl)[:, None] * one

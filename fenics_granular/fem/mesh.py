@@ -73,6 +73,12 @@ def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=N
     require_positive("height", height)
     require_positive("h", h)
     require("h", h, h <= min(width, height) / 2, f"<= half the smaller side ({min(width, height) / 2:g} m)")
+    # gmsh options outlive models: set every one this function relies on, so a sample does
+    # not depend on what was meshed before it in the same process
+    for key, val in (("Mesh.Algorithm", 6), ("Mesh.RecombineAll", 0), ("Mesh.RecombinationAlgorithm", 1),
+                     ("Mesh.MeshSizeExtendFromBoundary", 0 if refine is not None else 1),
+                     ("Mesh.MeshSizeFromPoints", 1), ("Mesh.MeshSizeFactor", 1.0)):
+        gmsh.option.setNumber(key, val)
     gmsh.model.add("rectangle")
     geo = gmsh.model.geo
     pts = [geo.addPoint(x, y, 0.0, h) for x, y in ((0, 0), (width, 0), (width, height), (0, height))]
@@ -94,7 +100,6 @@ def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=N
             gmsh.model.mesh.setTransfiniteCurve(line, n + 1)
         gmsh.model.mesh.setTransfiniteSurface(surf)
     if quads:
-        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
         gmsh.model.mesh.setRecombine(2, surf)
     gmsh.model.mesh.generate(2)
     if quads:
@@ -125,7 +130,6 @@ def _add_refinement(zone, h):
     f.setNumber(fid, "VIn", zone.h)
     f.setNumber(fid, "VOut", h)
     f.setAsBackgroundMesh(fid)
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
 
 
 def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,

@@ -86,7 +86,7 @@ def test_gamg_equals_lu(loaded):
     sample2, other, platens2 = build(sand(), h=10e-3, weak=0.8, petsc_options=opts)
     assert other.snes.getKSP().getPC().getType() == "gamg"
     history = run(sample2, other, platens2, 0.03, 15)
-    assert all(r.linear_iterations > 2 * r.iterations for r in history)   # really iterative
+    assert all(r.linear_iterations > 2 * r.iterations for r in history if r.iterations)  # iterative
     ref = problem.reaction(platens.top_facets, 1)
     got = other.reaction(platens2.top_facets, 1)
     assert abs(got - ref) <= 1e-8 * abs(ref)

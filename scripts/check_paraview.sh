@@ -39,8 +39,15 @@ fi
 PNG=${PNG:-$(dirname "$xdmf")/paraview_$ARRAY.png}
 rm -f "$PNG"
 
-# pvbatch prints nothing useful on success but may warn about the X server; keep our own line.
-xvfb-run -a -s '-screen 0 1024x768x24' \
-  pvbatch scripts/paraview_render.py "$xdmf" "$PNG" --array "$ARRAY"
+# xvfb-run -a can race another Xvfb for the same display number; pvbatch then aborts
+# (SIGABRT, "bad X server connection"): try once more. Other failures are final.
+for attempt in 1 2; do
+  rc=0
+  xvfb-run -a -s '-screen 0 1024x768x24' \
+    pvbatch scripts/paraview_render.py "$xdmf" "$PNG" --array "$ARRAY" || rc=$?
+  [ $rc -eq 134 ] && [ $attempt -eq 1 ] || break
+  echo "check-paraview: pvbatch aborted (X server race?), retrying" >&2
+done
+[ $rc -eq 0 ] || { echo "check-paraview: FAIL: pvbatch exited with $rc" >&2; exit 1; }
 [ -s "$PNG" ] || { echo "check-paraview: FAIL: no picture at $PNG" >&2; exit 1; }
 echo "$(cd "$(dirname "$PNG")" && pwd)/$(basename "$PNG")"

@@ -6,11 +6,14 @@
 Default: the accumulated plastic shear strain ``eps_s`` (dimensionless). Debian's ParaView has
 no offscreen rendering, hence xvfb-run. Also imported by scripts/paraview_state.py (GUI).
 
-Two traps of dolfinx files in ParaView, handled here:
+Traps of dolfinx files in ParaView 5.11, handled here:
 - the reader needs an absolute path (a bare name is mangled into 'x.xdmfx.h5');
-- dolfinx writes the mesh and every function as separate grids, which ParaView shows as
-  co-planar blocks; colouring the whole reader draws the array-less mesh block on top (a
-  uniform grey picture), so the block holding the wanted array is extracted first.
+- the XDMF 2 reader ("XDMF Reader" in the GUI) segfaults on dolfinx 0.9 files, which declare
+  the XInclude namespace as https://www.w3.org/2001/XInclude; the XDMF 3 temporal reader
+  (Xdmf3ReaderT, "Xdmf3 Reader (T)") reads 0.5 and 0.9 files alike;
+- a file holding several functions comes as co-planar blocks; colouring the whole reader
+  draws the first block on top (a uniform picture), so the block holding the wanted array
+  is extracted first.
 """
 import argparse
 import os
@@ -23,6 +26,10 @@ DEFAULT_ARRAY = "eps_s"
 DEFAULT_CMAP = "Viridis (matplotlib)"
 
 
+class RenderError(Exception):
+    """A file or array that cannot be shown; the message says which."""
+
+
 def open_field(path, array):
     """The block of a dolfinx XDMF file that holds `array`, as a ParaView source.
 
@@ -30,19 +37,28 @@ def open_field(path, array):
     """
     path = os.path.abspath(path)
     if not os.path.isfile(path):
-        raise SystemExit(f"paraview_render: no such file: {path}")
-    reader = pv.XDMFReader(FileNames=[path])
+        raise RenderError(f"no such file: {path}")
+    reader = pv.Xdmf3ReaderT(FileName=[path])
     reader.UpdatePipelineInformation()
     times = list(reader.TimestepValues) or [0.0]
     reader.UpdatePipeline(times[-1])
     found = list(_blocks_with(servermanager.Fetch(reader), array))
     if not found:
         names = sorted(set(reader.CellData.keys()) | set(reader.PointData.keys()))
-        raise SystemExit(f"paraview_render: no array {array!r} in {path}; arrays: {names}")
+        raise RenderError(f"no array {array!r} in {path}; arrays: {names}")
     block, association = found[0]
     source = reader if block is None else pv.ExtractBlock(Input=reader, Selectors=[f"/Root/{block}"])
     source.UpdatePipeline(times[-1])
     return source, association, times
+
+
+def field_names(path):
+    """Names of the arrays (dolfinx functions) in an XDMF file."""
+    reader = pv.Xdmf3ReaderT(FileName=[os.path.abspath(path)])
+    reader.UpdatePipelineInformation()  # fills the array selection lists, reads no data
+    names = sorted(set(reader.CellArrays) | set(reader.PointArrays))
+    pv.Delete(reader)
+    return names
 
 
 def _blocks_with(data, array):
@@ -64,7 +80,7 @@ def _blocks_with(data, array):
             yield name, "POINTS"
 
 
-def show_field(source, array, association, view, cmap=DEFAULT_CMAP, title=None):
+def show_field(source, array, association, view, cmap=DEFAULT_CMAP):
     """Colour `array` (magnitude if a vector) over the data range at the view time."""
     display = pv.Show(source, view)
     display.Representation = "Surface"
@@ -74,13 +90,8 @@ def show_field(source, array, association, view, cmap=DEFAULT_CMAP, title=None):
     lut.ApplyPreset(cmap, True)
     display.SetScalarBarVisibility(view, True)
     bar = pv.GetScalarBar(lut, view)
-    bar.Title = title or array
+    bar.Title = array
     bar.ComponentTitle = ""
-    bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]  # readable on a white or grey background
-    bar.TitleFontSize = bar.LabelFontSize = 18
-    bar.ScalarBarLength = 0.5
-    bar.WindowLocation = "Any Location"
-    bar.Position = [0.85, 0.25]
     view.InteractionMode = "2D"
     view.OrientationAxesVisibility = 0
     pv.ResetCamera(view)
@@ -108,12 +119,19 @@ def distinct_colours(png):
 def render(xdmf, png, array=DEFAULT_ARRAY, time=None, size=(1000, 1200), cmap=DEFAULT_CMAP):
     source, association, times = open_field(xdmf, array)
     t = times[-1] if time is None else time
+    source.UpdatePipeline(t)
     view = pv.CreateRenderView()
     view.ViewSize = list(size)
     view.ViewTime = t
     view.UseColorPaletteForBackground = 0
     view.Background = [1.0, 1.0, 1.0]
-    show_field(source, array, association, view, cmap)
+    display = show_field(source, array, association, view, cmap)
+    bar = pv.GetScalarBar(display.LookupTable, view)
+    bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]  # dark on the white background
+    bar.TitleFontSize = bar.LabelFontSize = 16
+    bar.ScalarBarLength = 0.5
+    bar.WindowLocation = "Any Location"
+    bar.Position = [0.78, 0.25]
     label = pv.Text(Text=f"{array} at t = {t:g} s")
     text = pv.Show(label, view)
     text.Color = [0.0, 0.0, 0.0]
@@ -135,7 +153,10 @@ def main(argv=None):
                    help="picture size in pixels")
     p.add_argument("--cmap", default=DEFAULT_CMAP, help="ParaView colour-map preset")
     args = p.parse_args(argv)
-    info = render(args.xdmf, args.png, args.array, args.time, args.size, args.cmap)
+    try:
+        info = render(args.xdmf, args.png, args.array, args.time, args.size, args.cmap)
+    except RenderError as exc:
+        raise SystemExit(f"paraview_render: {exc}")
     colours = distinct_colours(args.png)
     print(f"paraview_render: {args.array} ({info['association'].lower()}) at t = {info['time']:g} "
           f"({info['steps']} steps in file), range [{info['range'][0]:.4g}, "

@@ -114,7 +114,8 @@ def simulate(scheme, dt, t_end, steady_tol, profile_times=()):
     require("t_end", t_end, t_end > 0, "> 0 s")
     g = scheme.layer.g
     state = scheme.initial()
-    times, surface, iterations = [0.0], [0.0], []
+    times, surface, mean, iterations = [0.0], [0.0], [0.0], []
+    weight = scheme.layer.mass / scheme.layer.mass.sum()  # mass average of the moving nodes
     stations = sorted(float(t) for t in profile_times)
     profiles = [(0.0, state.v.copy())]
     quiet, stop = 0, None
@@ -124,6 +125,7 @@ def simulate(scheme, dt, t_end, steady_tol, profile_times=()):
         state = new
         times.append(state.t)
         surface.append(state.v[-1])
+        mean.append(np.dot(weight, state.v[1:]))
         iterations.append(state.iterations)
         while stations and state.t >= stations[0] - 1e-9 * dt:
             profiles.append((state.t, state.v.copy()))
@@ -136,7 +138,8 @@ def simulate(scheme, dt, t_end, steady_tol, profile_times=()):
             break
     if profiles[-1][0] != state.t:
         profiles.append((state.t, state.v.copy()))
-    return {"time": np.array(times), "surface": np.array(surface), "profiles": profiles, "z": scheme.layer.z,
+    return {"time": np.array(times), "surface": np.array(surface), "mean_velocity": np.array(mean),
+            "profiles": profiles, "z": scheme.layer.z,
             "state": state, "stop": stop, "iterations": np.array(iterations), "dt": dt}
 
 

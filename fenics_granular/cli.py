@@ -13,6 +13,7 @@ from .material.errors import ParameterError
 SUBCOMMANDS = {
     "triaxial": "fenics_granular.scenes.triaxial",
     "slope": "fenics_granular.scenes.slope",
+    "calibrate": "fenics_granular.scenes.calibrate",
     "study": "fenics_granular.studies",
 }
 

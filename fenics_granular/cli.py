@@ -12,9 +12,11 @@ from .material.errors import ParameterError
 
 SUBCOMMANDS = {
     "triaxial": "fenics_granular.scenes.triaxial",
+    "plane-strain": "fenics_granular.scenes.plane_strain",
     "slope": "fenics_granular.scenes.slope",
     "calibrate": "fenics_granular.scenes.calibrate",
     "study": "fenics_granular.studies",
+    "bench": "fenics_granular.bench",
 }
 
 

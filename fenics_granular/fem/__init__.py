@@ -8,11 +8,11 @@
     output      DG0 Functions, XDMF (one field per file)
     compat      every dolfinx 0.5 ↔ 0.9 difference
 """
-from .boundary import Platens, lateral_pressure, platen_bcs
+from .boundary import Platens, compression_problem, lateral_pressure, platen_bcs
 from .mesh import BOTTOM, BODY, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, rectangle_sample
 from .problem import PlasticityProblem, StepResult, displacement_space, mandel_strain
 from .quadrature import QuadratureRule, default_degree
 
-__all__ = ["Platens", "lateral_pressure", "platen_bcs", "BOTTOM", "BODY", "LEFT", "RIGHT", "TOP",
+__all__ = ["Platens", "compression_problem", "lateral_pressure", "platen_bcs", "BOTTOM", "BODY", "LEFT", "RIGHT", "TOP",
            "Box", "Disc", "Sample", "cells_in_disc", "rectangle_sample", "PlasticityProblem",
            "StepResult", "displacement_space", "mandel_strain", "QuadratureRule", "default_degree"]

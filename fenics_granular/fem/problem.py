@@ -63,12 +63,12 @@ import dolfinx.fem
 import dolfinx.fem.petsc
 
 from ..material.errors import ParameterError, require
-from ..material.return_map import APEX, State, Update, return_map
-from ..material.tensors import elastic_matrix, p_q
+from ..material.return_map import State
+from ..material.tensors import p_q
 from . import compat, snes as snes_setup
+from .constitutive import IN_PLANE, MaterialPoints
 from .quadrature import QuadratureRule, default_degree
 
-IN_PLANE = [0, 1, 3]          # Mandel indices xx, yy, √2xy of the 4-component rows
 SQRT2 = np.sqrt(2.0)
 
 
@@ -123,12 +123,12 @@ class PlasticityProblem:
         self.apex_stiffness = float(apex_stiffness)
         degree = quadrature_degree or default_degree(self.mesh, compat.element_degree(V))
         self.rule = rule = QuadratureRule(self.mesh, degree)
-        self.groups = self._material_groups(material, zones)
 
         self.u = dolfinx.fem.Function(V, name="displacement")
         self.sigma = rule.function(3, "stress")
         self.tangent = rule.function(9, "tangent")
         self.state = State.initial(rule.size, 4, stress=self._initial_stress(initial_stress))
+        self.points = MaterialPoints(rule, material, zones, self.state)
         self._u_committed = self.u.x.array.copy()
         self._strain_expr = rule.compile(mandel_strain(self.u))
 
@@ -159,25 +159,15 @@ class PlasticityProblem:
         self.dt = 1.0
         self._du_last, self._dt_last = None, 1.0
         self._norms, self._times = [], {}
-        self._guess, self._x_seen, self._failures = None, None, 0
-        self.update = None
-        self.current = self.committed = self._initial_update()
+        self._x_seen, self._failures = None, 0
+        # Trials: of the current solve (None outside one) and of the last commit; the first
+        # committed one is an elastic zero-increment map of the initial state
+        self.trial = None
+        self.committed_trial = self.points.return_map(self.state.strain, 1.0)
+        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
         self.last_result = None
 
     # -- set-up helpers -------------------------------------------------------------------
-    def _material_groups(self, material, zones):
-        """[(Material, owned point indices)], the default material first."""
-        n_pts, n_cells = self.rule.n_points, self.rule.n_cells
-        owner = np.zeros(n_cells, dtype=np.int32)
-        mats = [material]
-        for k, (cells, mat) in enumerate(zones, start=1):
-            cells = np.asarray(cells, dtype=np.int64)
-            owner[cells[cells < n_cells]] = k
-            mats.append(mat)
-        pts = np.repeat(owner, n_pts)
-        return [(m, np.flatnonzero(pts == k)) for k, m in enumerate(mats) if (pts == k).any()
-                or k == 0]
-
     def _initial_stress(self, s0):
         if s0 is None:
             return None
@@ -188,36 +178,22 @@ class PlasticityProblem:
                 f"(4,) or ({self.rule.size}, 4): Mandel [xx, yy, zz, sqrt2*xy] in Pa")
         return s0
 
-    def _initial_update(self):
-        """The committed fields before any step: an elastic (zero-increment) return map."""
-        upd = self._return_map(self.state.strain, 1.0, tangent=True)
-        self._write(upd)
-        return upd
+    @property
+    def update(self):
+        """Merged `Update` of the last return map of the current solve (None outside one)."""
+        return None if self.trial is None else self.trial.update
+
+    @property
+    def committed(self):
+        """Merged `Update` of the last committed step (or the initial state)."""
+        return self.committed_trial.update
+
+    @property
+    def current(self):
+        """The last solved values if a solve is pending, else the committed ones."""
+        return (self.trial or self.committed_trial).update
 
     # -- constitutive update ---------------------------------------------------------------
-    def _return_map(self, strain, dt, tangent=True, guess=None):
-        if len(self.groups) == 1:
-            mat, _ = self.groups[0]
-            return return_map(mat, self.state, strain, dt, tangent=tangent, guess=guess)
-        parts = []
-        for mat, idx in self.groups:
-            sub = State(*(a[idx] for a in (self.state.stress, self.state.strain, self.state.eps_s,
-                                           self.state.eps_v, self.state.rate)))
-            parts.append(return_map(mat, sub, strain[idx], dt, tangent=tangent,
-                                    guess=None if guess is None else guess[idx]))
-        return _merge(parts, [idx for _, idx in self.groups], self.rule.size)
-
-    def _write(self, upd):
-        """Stress and Jacobian tangent (with the apex stiffness) into the quadrature functions."""
-        self.rule.write(self.sigma, upd.stress[:, IN_PLANE])
-        T = upd.tangent[:, IN_PLANE][:, :, IN_PLANE]
-        if self.apex_stiffness > 0:
-            for mat, idx in self.groups:
-                apex = idx[upd.regime[idx] == APEX]
-                C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
-                T[apex] += self.apex_stiffness * C
-        self.rule.write(self.tangent, T)
-
     def _constitutive(self, x):
         """u ← x, strains at the points, return map, stress/tangent written; failures counted."""
         x.copy(compat.petsc_vec(self.u))
@@ -225,15 +201,14 @@ class PlasticityProblem:
         rows = np.zeros((self.rule.size, 4))
         rows[:, IN_PLANE] = self.rule.evaluate(self._strain_expr)
         try:
-            upd = self._return_map(rows, self.dt, guess=self._guess)
-            failed = upd.failed
+            trial = self.points.return_map(rows, self.dt, guess=self.trial)
+            failed = trial.failed
         except ParameterError:       # non-finite strain: a diverging Newton iterate
-            upd, failed = None, 1
+            trial, failed = None, 1
         self._failures = self.comm.allreduce(failed)
-        if upd is not None:
-            self._write(upd)
-            self._guess = upd.eps_s - self.state.eps_s
-        self.update = upd
+        if trial is not None:
+            self.points.write(trial, self.sigma, self.tangent, self.apex_stiffness)
+        self.trial = trial
         self._x_seen = x.array_r.copy()
 
     # -- SNES callbacks --------------------------------------------------------------------
@@ -278,7 +253,7 @@ class PlasticityProblem:
         committed displacement changes: call `commit()` (after a converged step) or `reject()`."""
         require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
         self.dt = float(dt)
-        self._norms, self._times, self._guess, self._x_seen = [], {}, None, None
+        self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
         t0 = time.perf_counter()
         self.u.x.array[:] = self._u_committed
         f_ref = self._internal_force_norm()       # also writes the committed stress and tangent
@@ -298,7 +273,7 @@ class PlasticityProblem:
         total = time.perf_counter() - t0
         if not np.array_equal(self._x_seen, self._x.array_r):
             self._constitutive(self._x)
-        ok = (reason > 0 and self._failures == 0 and self.update is not None
+        ok = (reason > 0 and self._failures == 0 and self.trial is not None
               and all(np.isfinite(self._norms)))
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
@@ -324,7 +299,7 @@ class PlasticityProblem:
 
     def _internal_force_norm(self):
         """‖∫ σ:ε(v) dx‖ at the committed stress: the force scale of the convergence test."""
-        self._write(self.committed)
+        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
         b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         norm = b.norm()
@@ -335,19 +310,19 @@ class PlasticityProblem:
         """Accept the last converged step: state and committed displacement advance."""
         require("commit", "after a non-converged solve", self.last_result is not None
                 and self.last_result.converged, "a converged solve() before commit()")
-        self.state.commit(self.update)
+        self.state.commit(self.trial.update)
+        self.points.refresh()
         self._du_last = self.u.x.array - self._u_committed
         self._dt_last = self.dt
         self._u_committed[:] = self.u.x.array
-        self.current = self.committed = self.update
+        self.committed_trial, self.trial = self.trial, None
         self.last_result = None
 
     def reject(self):
         """Drop the last step: displacement, stress and fields back to the committed ones."""
         self.u.x.array[:] = self._u_committed
-        self.current = self.committed
-        self._write(self.committed)
-        self.update, self.last_result = None, None
+        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
+        self.trial, self.last_result = None, None
 
     def residual_vector(self, x):
         """The SNES residual at displacement vector `x` (return map from the committed state
@@ -365,7 +340,7 @@ class PlasticityProblem:
     def point_fields(self, upd=None):
         """Per-point arrays (N,) of the current (last solved or committed) values:
         eps_s, eps_v, rate [1/s], mu_bar, beta, p, q [Pa], regime (0 elastic, 1 cone, 2 apex)."""
-        upd = upd or (self.update if self.update is not None else self.current)
+        upd = upd or self.current
         p, q = p_q(upd.stress)
         return {"eps_s": upd.eps_s, "eps_v": upd.eps_v, "rate": upd.rate, "mu_bar": upd.mu_bar,
                 "beta": upd.beta, "p": p, "q": q, "regime": upd.regime.astype(float)}
@@ -406,21 +381,3 @@ class PlasticityProblem:
         _, form = self._reaction_forms[key]
         return self.comm.allreduce(dolfinx.fem.assemble_scalar(form))
 
-
-def _merge(parts, indices, n):
-    """One Update over all n points from per-material Updates on disjoint index sets."""
-    first = parts[0]
-    out = {}
-    for name in ("strain", "stress", "tangent", "eps_s", "eps_v", "rate", "mu_bar", "beta",
-                 "regime", "iterations"):
-        ref = getattr(first, name)
-        if ref is None:
-            out[name] = None
-            continue
-        arr = np.zeros((n,) + ref.shape[1:], dtype=ref.dtype)
-        for part, idx in zip(parts, indices):
-            arr[idx] = getattr(part, name)
-        out[name] = arr
-    width = max(len(p.residuals) for p in parts)
-    residuals = [max(p.residuals[i] for p in parts if i < len(p.residuals)) for i in range(width)]
-    return Update(**out, residuals=residuals, failed=sum(p.failed for p in parts))

@@ -71,18 +71,31 @@ def merged_options(petsc_options=None):
 
 def create_snes(comm, options, prefix=None):
     """A SNES with its own options prefix, configured from `options` (dict)."""
-    prefix = prefix or f"fg{next(_counter)}_"
     snes = PETSc.SNES().create(comm)
-    snes.setOptionsPrefix(prefix)
+    _configure(snes, options, prefix, lambda: snes.getKSP().setFromOptions())
+    snes.setErrorIfNotConverged(False)
+    return snes
+
+
+def create_ksp(comm, options, prefix=None):
+    """A KSP configured from the ksp_/pc_/mat_/mg_ entries of `options` (e.g. for a linear
+    reference solve with the same solver as the Newton iterations)."""
+    ksp = PETSc.KSP().create(comm)
+    _configure(ksp, {k: v for k, v in options.items() if not k.startswith("snes_")}, prefix)
+    return ksp
+
+
+def _configure(obj, options, prefix, after=None):
+    prefix = prefix or f"fg{next(_counter)}_"
+    obj.setOptionsPrefix(prefix)
     db = PETSc.Options()
     for k, v in options.items():
         db[prefix + k] = _petsc_value(v)
-    snes.setFromOptions()
-    snes.getKSP().setFromOptions()
+    obj.setFromOptions()
+    if after is not None:
+        after()
     for k in options:
         db.delValue(prefix + k)
-    snes.setErrorIfNotConverged(False)
-    return snes
 
 
 def _petsc_value(v):

@@ -5,12 +5,10 @@ smooth platens, the top moved at a constant axial strain rate; pseudo-time, unit
 """
 import numpy as np
 
-from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space,
-                                 lateral_pressure, platen_bcs, rectangle_sample)
+from fenics_granular.fem.boundary import compression_problem
 from fenics_granular.material import Eq29Dilatancy, Material
 
 SIGMA_R, SIGMA_A = -105e3, -210e3
-S0 = [SIGMA_R, SIGMA_A, SIGMA_R, 0.0]
 
 
 def sand(model="rate-dependent"):
@@ -20,19 +18,10 @@ def sand(model="rate-dependent"):
 
 
 def build(mat, h=20e-3, weak=None, quads=False, **kw):
-    """(sample, problem, platens); weak = factor on mu_l/mu_u in a disc of radius 8 mm at
+    """(sample, problem, platens); weak = factor on mu_l/mu_u in a disc of radius 12 mm at
     mid-height of the left side (None: homogeneous)."""
-    sample = rectangle_sample(h=h, quads=quads)
-    V = displacement_space(sample.mesh)
-    platens = platen_bcs(V, sample)
-    _, tractions = lateral_pressure(sample, -SIGMA_R)
-    zones = []
-    if weak is not None:
-        from dataclasses import replace
-        cells = cells_in_disc(sample.mesh, (0.0, sample.height / 2), 0.012)
-        zones = [(cells, replace(mat, mu_l=weak * mat.mu_l, mu_u=weak * mat.mu_u))]
-    problem = PlasticityProblem(V, mat, platens.bcs, tractions, initial_stress=S0, zones=zones, **kw)
-    return sample, problem, platens
+    return compression_problem(mat, h=h, quads=quads, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
+                               weak=None if weak is None else (weak, 0.012), **kw)
 
 
 def run(sample, problem, platens, axial_strain, n_steps, on_step=None):

@@ -99,14 +99,14 @@ def test_failed_return_map_stops_newton(monkeypatch):
     sample, problem, platens = build(sand(), h=20e-3)
     run(sample, problem, platens, 0.002, 1)
     before = problem.u.x.array.copy()
-    real = problem._return_map
+    real = problem.points.return_map
 
     def failing(*args, **kw):
-        upd = real(*args, **kw)
-        upd.failed = 1
-        return upd
+        trial = real(*args, **kw)
+        trial.failed = 1          # as if one point's local Newton had not converged
+        return trial
 
-    monkeypatch.setattr(problem, "_return_map", failing)
+    monkeypatch.setattr(problem.points, "return_map", failing)
     platens.top.value = -0.004 * sample.height
     res = problem.solve(0.1)
     assert not res.converged and res.return_map_failures == 1

@@ -1,0 +1,160 @@
+"""Benchmarks (not tests): `bench plane-strain` times the FE plugin against its linear floor.
+
+plane-strain: the §4.2 sample (80 × 140 mm, P2, smooth platens, a weak disc at mid-height of the
+left side, rate-dependent sand), loaded into the plastic range.  Measured in one run on one
+mesh: the time of one linear-elastic assemble + solve (matrix, right-hand side with the platen
+lifting, the same PETSc solver), then the time per Newton iteration of the plastic steps and
+its split into constitutive update (strain at the Gauss points + return map), assembly and
+linear solve.  Ratio = time per Newton iteration / elastic assemble + solve; the solve is the
+floor, so the goal is <= 1.1.  Under mpirun the rank count is printed and times are the
+maximum over ranks.
+
+Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
+       mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"
+"""
+import shlex
+import time
+
+BENCHMARKS = {}   # name -> function(args); `bench material` is added here by its owner
+
+
+def benchmark(name):
+    def register(fn):
+        BENCHMARKS[name] = fn
+        return fn
+    return register
+
+
+def add_arguments(parser):
+    parser.add_argument("name", choices=sorted(BENCHMARKS), help="which benchmark")
+    parser.add_argument("--mesh-size", type=float, default=1.0, metavar="MM",
+                        help="element size h in mm (plane-strain; default 1)")
+    parser.add_argument("--steps", type=int, default=6, metavar="N",
+                        help="plastic load steps (plane-strain; default 6)")
+    parser.add_argument("--strain", type=float, default=1.2, metavar="PERCENT",
+                        help="axial strain reached, in %% (plane-strain; default 1.2)")
+    parser.add_argument("--degree", type=int, default=2, help="displacement degree (default 2)")
+    parser.add_argument("--petsc", default="", metavar="OPTIONS",
+                        help='PETSc options for the Newton solver, e.g. "-ksp_type gmres -pc_type gamg"')
+
+
+def run(args):
+    return BENCHMARKS[args.name](args)
+
+
+def _sand():
+    import math
+
+    from .material import Eq29Dilatancy, Material
+
+    return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+                    dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
+
+
+@benchmark("plane-strain")
+def plane_strain(args):
+    from .fem.boundary import compression_problem
+    from .fem.snes import options_from_argv
+    from .material.errors import require
+
+    require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
+    require("--steps", args.steps, args.steps >= 1, ">= 1")
+    opts = options_from_argv(shlex.split(args.petsc))
+    sample, problem, platens = compression_problem(_sand(), h=args.mesh_size * 1e-3, degree=args.degree,
+                                                   weak=(0.9, 0.008), petsc_options=opts)
+    comm = problem.comm
+    say = print if comm.rank == 0 else (lambda *a, **k: None)
+    ndofs = problem.V.dofmap.index_map.size_global * problem.V.dofmap.index_map_bs
+    cells = comm.allreduce(problem.rule.n_cells)
+    say(f"bench plane-strain: {comm.size} rank(s), h = {args.mesh_size:g} mm, P{args.degree}, "
+        f"{cells} cells, {ndofs} dofs, {comm.allreduce(problem.rule.size)} Gauss points")
+    say(f"  solver: {problem.snes.getType()} + {problem.snes.getKSP().getType()}/"
+        f"{problem.snes.getKSP().getPC().getType()}")
+
+    elastic = _elastic_reference(problem, platens, sample, comm)
+    say(f"  linear-elastic assemble + solve: {elastic:.4f} s")
+
+    its, totals = 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}
+    steps, wall = [], 0.0
+    for k in range(1, args.steps + 1):
+        platens.top.value = -args.strain / 100 * k / args.steps * sample.height
+        t0 = time.perf_counter()
+        res = problem.solve(1.0 / args.steps)
+        wall += time.perf_counter() - t0
+        if not res.converged:
+            say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
+                f"return-map failures); stopping")
+            break
+        problem.commit()
+        its += res.iterations
+        for key in totals:
+            totals[key] += res.times.get(key, 0.0)
+        steps.append(res.iterations)
+    if not its:
+        say("  no Newton iteration measured")
+        return 1
+    wall = comm.allreduce(wall, op=_mpi_max())
+    totals = {k: comm.allreduce(v, op=_mpi_max()) for k, v in totals.items()}
+    per_it = wall / its
+    plastic = comm.allreduce(int((problem.current.regime > 0).sum())) / comm.allreduce(problem.rule.size)
+    say(f"  Newton: {len(steps)} steps, {its} iterations, {its / len(steps):.2f} per step {steps}; "
+        f"plastic points at the end: {100 * plastic:.0f} %")
+    say(f"  time per Newton iteration: {per_it:.4f} s")
+    for key, v in totals.items():
+        say(f"    {key:<13s} {v / its:.4f} s/iteration  ({100 * v / wall:5.1f} %)")
+    say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f}"
+        f"  (goal <= 1.1)")
+    return 0
+
+
+def _elastic_reference(problem, platens, sample, comm, repeats=3):
+    """Median time of assemble (matrix + lifted rhs) + solve of the elastic step, after one
+    warm-up (form compilation and the symbolic factorisation are paid once, as in Newton)."""
+    import numpy as np
+    import ufl
+    from petsc4py import PETSc
+
+    import dolfinx.fem
+    import dolfinx.fem.petsc
+
+    from .fem import compat, snes
+    from .fem.problem import IN_PLANE, mandel_strain
+    from .material.tensors import elastic_matrix
+
+    mat = problem.points.groups[0][0]
+    C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
+    V = problem.V
+    du, v = ufl.TrialFunction(V), ufl.TestFunction(V)
+    a = dolfinx.fem.form(ufl.inner(ufl.dot(ufl.as_matrix(C.tolist()), mandel_strain(du)),
+                                   mandel_strain(v)) * problem.rule.dx)
+    L = dolfinx.fem.form(ufl.inner(dolfinx.fem.Constant(V.mesh, PETSc.ScalarType((0.0, 0.0))), v) * ufl.dx)
+    A = dolfinx.fem.petsc.create_matrix(a)
+    A.setNearNullSpace(snes.rigid_body_modes(V))
+    b = dolfinx.fem.petsc.create_vector(L)
+    x = b.duplicate()
+    ksp = snes.create_ksp(comm, problem.options)
+    platens.top.value = -1e-3 * sample.height
+    times = []
+    for _ in range(repeats + 1):
+        comm.barrier()
+        t0 = time.perf_counter()
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, a, problem.bcs)
+        A.assemble()
+        with b.localForm() as loc:
+            loc.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, L)
+        compat.apply_lifting(b, [a], [problem.bcs], [], 1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(b, problem.bcs)
+        ksp.setOperators(A)
+        ksp.solve(b, x)
+        times.append(comm.allreduce(time.perf_counter() - t0, op=_mpi_max()))
+    platens.top.value = 0.0
+    return float(np.median(times[1:]))
+
+
+def _mpi_max():
+    from mpi4py import MPI
+
+    return MPI.MAX

@@ -54,6 +54,14 @@ def profile_search(sse, lo, hi, name, n_grid=241, tol=1e-12):
     return 10.0 ** (0.5 * (a + b))
 
 
+def _nonlinear(solve, name, fix, lo, hi):
+    """The fixed value of the nonlinear parameter `name`, else the q in [10^lo, 10^hi] whose
+    linear sub-fit solve(q) -> (coefficients, residuals) has the least squared residual."""
+    if name in fix:
+        return fix[name]
+    return profile_search(lambda q: float(np.sum(solve(q)[1] ** 2)), lo, hi, name)
+
+
 def _check_fix(fix, names):
     unknown = set(fix) - set(names)
     require("fixed parameters", sorted(unknown), not unknown, f"names among {list(names)}")
@@ -89,11 +97,7 @@ def fit_residual_friction(rates, mu_bar, fix=None):
         c, res = _linear_fit(mu_bar, [cols[k] for k in lin], offset)
         return dict(zip(lin, c)), res
 
-    if "rate_star" in fix:
-        r_star = fix["rate_star"]
-    else:
-        r_star = profile_search(lambda q: float(np.sum(solve(q)[1] ** 2)), math.log10(rates.min()) - 4,
-                                math.log10(rates.max()) + 4, "rate_star")
+    r_star = _nonlinear(solve, "rate_star", fix, math.log10(rates.min()) - 4, math.log10(rates.max()) + 4)
     coef, res = solve(r_star)
     p = {**{k: fix[k] for k in fix}, **coef, "rate_star": r_star}
     law = ResidualFriction(float(p["mu_l"]), float(p["mu_u"]), float(p["rate_star"]))  # validates
@@ -160,12 +164,7 @@ def fit_dilatancy(curves, fix=None, method="slope"):
         c, res = _linear_fit(y, [shape], np.zeros_like(y))
         return float(c[0]), res
 
-    positive = es[es > 0]
-    if "eps_star" in fix:
-        eps_star = fix["eps_star"]
-    else:
-        eps_star = profile_search(lambda q: float(np.sum(solve(q)[1] ** 2)), math.log10(positive.min()) - 1,
-                                  math.log10(es.max()) + 1, "eps_star")
+    eps_star = _nonlinear(solve, "eps_star", fix, math.log10(es[es > 0].min()) - 1, math.log10(es.max()) + 1)
     beta_star, res = solve(eps_star)
     law = Eq29Dilatancy(float(beta_star), float(eps_star))  # validates
     shape = _eq29_shape(es, eps_star, method)

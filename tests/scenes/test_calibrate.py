@@ -167,12 +167,3 @@ def test_cli_tables_json_plot_and_flags(tmp_path):
     assert fit["free"] == ["mu_u", "rate_star"] and max(map(abs, fit["residuals"])) < 1e-10
     proc = subprocess.run(cmd + ["--fix", "bogus=1"], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--fix" in proc.stderr
-
-
-def test_calibrate_cli_never_imports_dolfinx(tmp_path):
-    code = ("import sys; from fenics_granular.cli import main; "
-            f"rc = main(['calibrate', '--data', {str(DEM)!r}, '--out', {str(tmp_path)!r}]); "
-            "bad = [m for m in ('dolfinx', 'gmsh', 'petsc4py', 'ufl') if m in sys.modules]; "
-            "assert rc == 0 and not bad, bad")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr

@@ -232,9 +232,13 @@ def test_cli_writes_outputs_and_figures(tmp_path):
     assert set(both["fig12"]) == {"rate-dependent", "rate-independent", "no-dilatancy"}
 
 
-def test_slope_cli_never_imports_dolfinx(tmp_path):
+@pytest.mark.parametrize("argv", [
+    ["slope", "--angle", "23", "--n-z", "6", "--t-end", "1"],
+    ["calibrate", "--data", str(ROOT / "fenics_granular" / "scenes" / "calibrate_dem.toml")]])
+def test_slope_and_calibrate_never_import_dolfinx(argv, tmp_path):
+    argv = argv + ["--out", str(tmp_path)]
     code = ("import sys; from fenics_granular.cli import main; "
-            f"rc = main(['slope', '--angle', '23', '--n-z', '6', '--t-end', '1', '--out', {str(tmp_path)!r}]); "
+            f"rc = main({argv!r}); "
             "bad = [m for m in ('dolfinx', 'gmsh', 'petsc4py', 'ufl') if m in sys.modules]; "
             "assert rc == 0 and not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)

@@ -6,7 +6,10 @@ of the paper's Eq 4.2: a flowing cell carries τ = σn μ(εs, ε̇s) with μ = 
 (Eq 2.11, 2.9, 2.10), ε̇s = |∂v/∂z| (no 1/√3: that factor belongs to the §2 invariants, not used
 here) and εs the accumulated ε̇s; steady flow needs μ̄(ε̇s) = tan θ, so a steady profile is linear
 with ε̇s = Eq 2.10 inverted at tan θ.  Schemes and their time-step bounds: slope_solver.py.
-Default parameters and the calibration choices (§4.1 is ambiguous): slope.toml.
+Calibration (§4.1 is ambiguous; reasons in slope.toml): μ̄l = tan 19°, μ̄u = tan 25° (the text's
+second "μ̄l"), β* = tan 3°, ε̇s* = 3.5 /s (the printed "ε̇s* = 3.5" read as the Eq 2.10 rate) and
+εs* = 0.5 (not given).  Then: no flow below 19°, flow that arrests up to 21.6° (tan θ < μ̄l + β*),
+steady flow from 21.6° to 25°, unbounded acceleration above.
 
 Writes DIR/profiles.csv (time, z, velocity at the profile stations), DIR/surface.csv (time,
 surface_velocity), DIR/summary.json and slope.png; with --angles or --figures one folder

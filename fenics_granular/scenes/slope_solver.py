@@ -27,7 +27,7 @@ Schemes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -140,7 +140,9 @@ class ImplicitScheme:
     σn dβ/dεs per unit strain.  Treated explicitly (u^{n+1} = u^n + Δt v^{n+1}) that is the
     symplectic Euler scheme, stable iff Δt² λmax(M⁻¹K) < 4 with K the lumped stiffness of
     σn max(dβ/dεs); the implicit viscous term only adds damping.  Hence
-    Δt <= 2/√λmax ≈ h/√(g cosθ H max dβ/dεs) (a CFL condition on the dilatancy wave speed)."""
+    Δt <= 2/√λmax ≈ h/√(g cosθ H max dβ/dεs) (a CFL condition on the dilatancy wave speed).
+    It is sharp without viscous damping (rate-independent model, checked in the tests) and
+    conservative with it; without dilatancy there is no bound (accuracy sets Δt)."""
 
     name = "implicit"
 
@@ -290,8 +292,11 @@ def _band(band, idx):
 class PaperScheme:
     """The paper's Eq 4.2 node by node (explicit Euler), see the module docstring.
 
-    Stability: linearised, ε̇s at node j relaxes as an upwind scheme with speed
-    g cosθ dμ̄/dε̇s/(1 + μβ) per cell, stable and monotone iff Δt g cosθ max(dμ̄/dε̇s)/h <= 1."""
+    Stability: linearised, the rate of the cell below node j obeys the upwind update
+    δε̇_j ← δε̇_j − b (δε̇_j − δε̇_{j−1}), b = Δt g cosθ (dμ̄/dε̇s)/(h (1 + μβ)): monotone for
+    b <= 1, linearly stable for b < 2.  The enforced bound is b <= 1 at the steepest point of
+    Eq 2.10 (ε̇s = 0, 1 + μβ >= 1): Δt <= h/(g cosθ (μ̄u − μ̄l)/ε̇s*); the b < 2 limit at the steady
+    rate is checked in the tests.  No rate term (rate-independent model): no bound from it."""
 
     name = "paper"
 
@@ -317,7 +322,3 @@ class PaperScheme:
 
 _ZERO = np.zeros(1)
 SCHEMES = {"implicit": ImplicitScheme, "paper": PaperScheme}
-
-
-def with_angle(layer, angle_deg):
-    return replace(layer, angle_deg=float(angle_deg))

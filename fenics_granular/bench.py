@@ -30,7 +30,7 @@ def add_arguments(parser):
     parser.add_argument("--mesh-size", type=float, default=1.0, metavar="MM",
                         help="element size h in mm (plane-strain; default 1)")
     parser.add_argument("--steps", type=int, default=6, metavar="N",
-                        help="plastic load steps (plane-strain; default 6)")
+                        help="measured load steps after one warm-up step (plane-strain; default 6)")
     parser.add_argument("--strain", type=float, default=1.2, metavar="PERCENT",
                         help="axial strain reached, in %% (plane-strain; default 1.2)")
     parser.add_argument("--degree", type=int, default=2, help="displacement degree (default 2)")
@@ -72,20 +72,24 @@ def plane_strain(args):
         f"{problem.snes.getKSP().getPC().getType()}")
 
     elastic = _elastic_reference(problem, platens, sample, comm)
-    say(f"  linear-elastic assemble + solve: {elastic:.4f} s")
-
-    its, totals = 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}
-    steps, wall = [], 0.0
-    for k in range(1, args.steps + 1):
-        platens.top.value = -args.strain / 100 * k / args.steps * sample.height
-        t0 = time.perf_counter()
-        res = problem.solve(1.0 / args.steps)
-        wall += time.perf_counter() - t0
+    # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
+    # steps 1..N are measured
+    its, totals, steps, wall, cpu = 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
+    for k in range(args.steps + 1):
+        platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = problem.solve(1.0 / (args.steps + 1))
+        elapsed, elapsed_cpu = time.perf_counter() - t0, time.process_time() - c0
         if not res.converged:
             say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
                 f"return-map failures); stopping")
             break
         problem.commit()
+        if k == 0:
+            say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
+            continue
+        wall += elapsed
+        cpu += elapsed_cpu
         its += res.iterations
         for key in totals:
             totals[key] += res.times.get(key, 0.0)
@@ -93,23 +97,29 @@ def plane_strain(args):
     if not its:
         say("  no Newton iteration measured")
         return 1
-    wall = comm.allreduce(wall, op=_mpi_max())
+    after = _elastic_reference(problem, platens, sample, comm)
+    elastic, elastic_cpu = 0.5 * (elastic[0] + after[0]), 0.5 * (elastic[1] + after[1])
+    say(f"  linear-elastic assemble + solve: {elastic:.4f} s wall, {elastic_cpu:.4f} s CPU "
+        f"(median of 3 after a warm-up, mean of before and after the plastic steps)")
+    wall, cpu = comm.allreduce(wall, op=_mpi_max()), comm.allreduce(cpu, op=_mpi_max())
     totals = {k: comm.allreduce(v, op=_mpi_max()) for k, v in totals.items()}
     per_it = wall / its
     plastic = comm.allreduce(int((problem.current.regime > 0).sum())) / comm.allreduce(problem.rule.size)
     say(f"  Newton: {len(steps)} steps, {its} iterations, {its / len(steps):.2f} per step {steps}; "
         f"plastic points at the end: {100 * plastic:.0f} %")
-    say(f"  time per Newton iteration: {per_it:.4f} s")
+    say(f"  time per Newton iteration: {per_it:.4f} s (step wall time / iterations; the final "
+        f"residual check of each step included)")
     for key, v in totals.items():
         say(f"    {key:<13s} {v / its:.4f} s/iteration  ({100 * v / wall:5.1f} %)")
-    say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f}"
-        f"  (goal <= 1.1)")
+    say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f} wall, "
+        f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
+        f"shared machine)")
     return 0
 
 
 def _elastic_reference(problem, platens, sample, comm, repeats=3):
-    """Median time of assemble (matrix + lifted rhs) + solve of the elastic step, after one
-    warm-up (form compilation and the symbolic factorisation are paid once, as in Newton)."""
+    """Median (wall, CPU) time of assemble (matrix + lifted rhs) + solve of an elastic step,
+    after one warm-up (compilation and symbolic factorisation are paid once, as in Newton)."""
     import numpy as np
     import ufl
     from petsc4py import PETSc
@@ -133,11 +143,12 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
     b = dolfinx.fem.petsc.create_vector(L)
     x = b.duplicate()
     ksp = snes.create_ksp(comm, problem.options)
+    top = platens.top.value.copy()
     platens.top.value = -1e-3 * sample.height
     times = []
     for _ in range(repeats + 1):
         comm.barrier()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         A.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(A, a, problem.bcs)
         A.assemble()
@@ -149,9 +160,11 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
         compat.set_bc(b, problem.bcs)
         ksp.setOperators(A)
         ksp.solve(b, x)
-        times.append(comm.allreduce(time.perf_counter() - t0, op=_mpi_max()))
-    platens.top.value = 0.0
-    return float(np.median(times[1:]))
+        times.append([comm.allreduce(time.perf_counter() - t0, op=_mpi_max()),
+                      comm.allreduce(time.process_time() - c0, op=_mpi_max())])
+    platens.top.value = top
+    wall, cpu = np.median(np.array(times[1:]), axis=0)
+    return float(wall), float(cpu)
 
 
 def _mpi_max():

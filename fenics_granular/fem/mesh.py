@@ -62,13 +62,14 @@ class Sample:
 
 
 def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=None):
-    """Create the gmsh model (current gmsh model, gmsh already initialised) and mesh it.
+    """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
     Triangles by default (Frontal-Delaunay).  Quads: a transfinite structured grid without
     refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
     mixed meshes)."""
     import gmsh
 
+    _init_gmsh()
     require_positive("width", width)
     require_positive("height", height)
     require_positive("h", h)
@@ -138,17 +139,38 @@ def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
 
     width, height, h in metres (defaults: 80 mm × 140 mm, 2 mm); quads: quadrilaterals instead
     of triangles; refine: None, `Disc` or `Box`."""
+    _init_gmsh()
+    mesh, cell_tags, facet_tags = _distribute(
+        lambda: build_rectangle_model(width, height, h, quads, refine), comm)
+    return Sample(mesh, cell_tags, facet_tags, width, height)
+
+
+def msh_sample(path, comm=MPI.COMM_WORLD):
+    """Read a .msh written by ``meshes/rectangle.py`` (same physical groups) → `Sample`.
+    (gmshio.read_from_msh is broken in dolfinx 0.5.2: rank 0 merges the file instead.)"""
+    import gmsh
+
+    _init_gmsh()
+    mesh, cell_tags, facet_tags = _distribute(lambda: gmsh.merge(str(path)), comm)
+    x = mesh.geometry.x
+    width = comm.allreduce(float(x[:, 0].max()), op=MPI.MAX)
+    height = comm.allreduce(float(x[:, 1].max()), op=MPI.MAX)
+    return Sample(mesh, cell_tags, facet_tags, width, height)
+
+
+def _distribute(make_model, comm):
+    """Run `make_model` on rank 0 (errors re-raised on every rank, else the others hang), then
+    distribute the gmsh model: (mesh, cell_tags, facet_tags)."""
     import gmsh
 
     from .compat import gmshio
 
-    _init_gmsh()
     try:
         err = None
         if comm.rank == 0:
             try:
-                build_rectangle_model(width, height, h, quads, refine)
-            except Exception as exc:  # re-raised on every rank, else the others hang
+                make_model()
+            except Exception as exc:
                 err = exc
         err = comm.bcast(err, root=0)
         if err is not None:
@@ -158,7 +180,7 @@ def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
         if comm.rank == 0:
             gmsh.model.remove()
     mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
-    return Sample(mesh, cell_tags, facet_tags, width, height)
+    return mesh, cell_tags, facet_tags
 
 
 _GMSH_READY = []

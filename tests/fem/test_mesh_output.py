@@ -6,7 +6,7 @@ import ufl
 
 import dolfinx.fem
 from fenics_granular.fem import (BOTTOM, LEFT, RIGHT, TOP, Box, Disc, cells_in_disc, compat,
-                                 rectangle_sample)
+                                 msh_sample, rectangle_sample)
 from fenics_granular.fem.output import FieldWriter, dg0_functions
 from fenics_granular.material import ParameterError
 
@@ -51,6 +51,24 @@ def test_refinement_zone_and_weak_cells(zone):
     far = np.hypot(*(dolfinx.mesh.compute_midpoints(mesh, 2, np.arange(len(h), dtype=np.int32))[:, :2]
                      - [0.0, 0.07]).T) > 0.045      # beyond the transition
     assert np.median(h[weak]) < 2.5e-3 and np.median(h[far]) > 5e-3
+
+
+def test_msh_script_round_trip(tmp_path):
+    """meshes/rectangle.py writes what rectangle_sample builds; msh_sample reads it back."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "meshes" / "rectangle.py"
+    spec = importlib.util.spec_from_file_location("rectangle_script", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main([str(tmp_path / "s.msh"), "--h", "10"]) == 0
+    read = msh_sample(tmp_path / "s.msh")
+    built = rectangle_sample(h=10e-3)
+    assert compat.num_owned_cells(read.mesh) == compat.num_owned_cells(built.mesh)
+    assert (read.width, read.height) == pytest.approx((0.08, 0.14))
+    for tag, length in ((TOP, 0.08), (LEFT, 0.14)):
+        assert abs(_measure(read, tag) - length) < 1e-15
 
 
 def test_bad_size_is_refused():

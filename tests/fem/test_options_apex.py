@@ -1,0 +1,54 @@
+"""PETSc options pass through (dict, command-line style, global database) per problem prefix;
+apex points get the documented Jacobian-only stiffness."""
+import numpy as np
+import pytest
+from petsc4py import PETSc
+
+from fenics_granular.fem import snes
+from fenics_granular.fem.constitutive import IN_PLANE
+from fenics_granular.material.return_map import APEX
+from fenics_granular.material.tensors import elastic_matrix
+
+from compression import build, sand
+
+pytestmark = pytest.mark.dolfinx
+
+
+def test_options_from_argv():
+    got = snes.options_from_argv(["-snes_type", "newtonls", "-snes_monitor", "-ksp_rtol", "1e-9",
+                                  "-mg_levels_ksp_chebyshev_esteig", "0,0.2,0,1.3", "-x", "-1.5"])
+    assert got == {"snes_type": "newtonls", "snes_monitor": "", "ksp_rtol": "1e-9",
+                   "mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3", "x": "-1.5"}
+
+
+def test_options_reach_each_problem_only():
+    db = PETSc.Options()
+    db["snes_max_it"] = 7                       # as if given on the command line
+    try:
+        _, a, _ = build(sand(), h=40e-3, petsc_options={"ksp_type": "gmres", "pc_type": "gamg"})
+        _, b, _ = build(sand(), h=40e-3)
+    finally:
+        db.delValue("snes_max_it")
+    assert a.snes.getTolerances()[3] == b.snes.getTolerances()[3] == 7
+    assert (a.snes.getKSP().getType(), a.snes.getKSP().getPC().getType()) == ("gmres", "gamg")
+    assert a.options["mg_levels_ksp_chebyshev_esteig"] == snes.GAMG_DEFAULTS["mg_levels_ksp_chebyshev_esteig"]
+    assert (b.snes.getKSP().getType(), b.snes.getKSP().getPC().getType()) == ("preonly", "lu")
+    assert b.snes.getKSP().getPC().getFactorSolverType() == "mumps"
+    assert b.snes.getTolerances()[0] == pytest.approx(1e-10)
+    # the problem's prefixed entries are removed again from the global database
+    assert not [k for k in db.getAll() if k.startswith(a.snes.getOptionsPrefix())]
+
+
+def test_apex_stiffness_in_jacobian_only():
+    mat = sand()
+    _, problem, _ = build(mat, h=40e-3, apex_stiffness=1e-6)
+    n = problem.rule.size
+    strain = np.zeros((n, 4))
+    strain[:, :2] = 0.05                          # strong dilation: every point at the apex
+    trial = problem.points.return_map(strain, 1.0)
+    assert (trial.update.regime == APEX).all()
+    problem.points.write(trial, problem.sigma, problem.tangent, problem.apex_stiffness)
+    C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
+    tan = problem.tangent.x.array[: 9 * n].reshape(n, 3, 3)
+    assert np.allclose(tan, 1e-6 * C, rtol=1e-14, atol=0)
+    assert np.all(problem.sigma.x.array[: 3 * n] == 0.0)    # the residual sees σ = 0 exactly

@@ -64,10 +64,10 @@ def lateral_pressure(sample, pressure):
 
 
 def compression_problem(material, *, h=2e-3, quads=False, degree=2, sigma_lateral=-105e3,
-                        sigma_axial0=-210e3, weak=None, **problem_kw):
+                        sigma_axial0=-210e3, weak=None, rough=False, **problem_kw):
     """The §4.2 set-up in one call → (sample, problem, platens).
 
-    80 × 140 mm sample, smooth platens, constant lateral stress `sigma_lateral` [Pa] (< 0) as a
+    80 × 140 mm sample, smooth (or `rough`) platens, constant lateral stress `sigma_lateral` [Pa] (< 0) as a
     pressure on the sides, consolidated initial stress [σr, σa, σr, 0].  `weak`: None or
     (factor, radius [m]): μ̄l and μ̄u times `factor` in a disc at mid-height of the left side.
     Other keywords go to `PlasticityProblem`."""
@@ -78,7 +78,7 @@ def compression_problem(material, *, h=2e-3, quads=False, degree=2, sigma_latera
 
     sample = rectangle_sample(h=h, quads=quads)
     V = displacement_space(sample.mesh, degree)
-    platens = platen_bcs(V, sample)
+    platens = platen_bcs(V, sample, rough=rough)
     _, tractions = lateral_pressure(sample, -sigma_lateral)
     zones = []
     if weak is not None:

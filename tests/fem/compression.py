@@ -17,11 +17,11 @@ def sand(model="rate-dependent"):
                     dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
-def build(mat, h=20e-3, weak=None, quads=False, **kw):
+def build(mat, h=20e-3, weak=None, quads=False, rough=False, **kw):
     """(sample, problem, platens); weak = factor on mu_l/mu_u in a disc of radius 12 mm at
     mid-height of the left side (None: homogeneous)."""
     return compression_problem(mat, h=h, quads=quads, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
-                               weak=None if weak is None else (weak, 0.012), **kw)
+                               weak=None if weak is None else (weak, 0.012), rough=rough, **kw)
 
 
 def run(sample, problem, platens, axial_strain, n_steps, on_step=None):

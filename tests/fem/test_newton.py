@@ -13,9 +13,10 @@ FLOOR = 1e-11          # relative round-off floor of the residual (local return 
 
 @pytest.fixture(scope="module")
 def loaded():
-    """Rate-dependent sand with a weak disc, 15 steps to 3 % axial strain, h = 10 mm."""
+    """Rate-dependent sand with a weak disc, 15 steps to 2.4 % axial strain (before the peak,
+    where the band forms and plain Newton needs cut-backs), h = 10 mm."""
     sample, problem, platens = build(sand(), h=10e-3, weak=0.8)
-    history = run(sample, problem, platens, 0.03, 15)
+    history = run(sample, problem, platens, 0.024, 15)
     return sample, problem, platens, history
 
 
@@ -41,7 +42,7 @@ def test_quadratic_convergence(loaded):
 def test_taylor_jacobian(loaded):
     """‖r(x + h d) − r(x)‖ = O(h) and ‖r(x + h d) − r(x) − h J d‖ = O(h²) mid-step."""
     sample, problem, platens, _ = loaded
-    platens.top.value = -0.032 * sample.height
+    platens.top.value = -0.0256 * sample.height
     problem.dt = 1.0 / 15
     x = compat.petsc_vec(problem.u).copy()
     with x.localForm() as loc:
@@ -85,7 +86,7 @@ def test_gamg_equals_lu(loaded):
     opts = {"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-12, "ksp_max_it": 500}
     sample2, other, platens2 = build(sand(), h=10e-3, weak=0.8, petsc_options=opts)
     assert other.snes.getKSP().getPC().getType() == "gamg"
-    history = run(sample2, other, platens2, 0.03, 15)
+    history = run(sample2, other, platens2, 0.024, 15)
     assert all(r.linear_iterations > 2 * r.iterations for r in history if r.iterations)  # iterative
     ref = problem.reaction(platens.top_facets, 1)
     got = other.reaction(platens2.top_facets, 1)

@@ -20,13 +20,14 @@ HISTORY = {"rate-dependent": (0.06, 60), "rate-independent": (0.05, 50), "no-dil
 
 
 @pytest.mark.dolfinx
-@pytest.mark.parametrize("model", ["rate-dependent", "rate-independent", "no-dilatancy"])
-def test_homogeneous_compression_matches_driver(model):
+@pytest.mark.parametrize("model,quads", [("rate-dependent", False), ("rate-independent", False),
+                                         ("no-dilatancy", False), ("rate-dependent", True)])
+def test_homogeneous_compression_matches_driver(model, quads):
     mat = sand(model)
     AXIAL, STEPS = HISTORY[model]
     ref = driver.plane_strain(mat, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
                               axial_rate=AXIAL, axial_strain=AXIAL, n_steps=STEPS)
-    sample, problem, platens = build(mat)
+    sample, problem, platens = build(mat, quads=quads)
     right = sample.facet_tags.find(RIGHT)
     axial, lateral, fields, strains = [], [], [], []
 
@@ -57,3 +58,23 @@ def test_homogeneous_compression_matches_driver(model):
     if model != "no-dilatancy":
         peak = int(np.argmax(ratio))
         assert 0 < peak < STEPS - 10 and ratio[-1] < ratio[peak] - 0.05
+
+
+@pytest.mark.dolfinx
+def test_elastic_step_smooth_closed_form_rough_stiffer():
+    """Smooth platens, constant lateral stress: Δσyy = E/(1 − ν²) Δεyy exactly; rough platens
+    restrain the lateral expansion at the ends and carry more."""
+    mat = sand()
+    d_eps = 1e-4                                        # elastic: far below yield
+    stresses = []
+    for rough in (False, True):
+        sample, problem, platens = build(mat, h=10e-3, rough=rough)
+        platens.top.value = -d_eps * sample.height
+        res = problem.solve(1.0)
+        assert res.converged and (problem.current.regime == 0).all()
+        problem.commit()
+        stresses.append(problem.reaction(platens.top_facets, 1) / sample.width)
+    smooth, rough = stresses
+    expect = SIGMA_A - mat.E / (1 - mat.nu ** 2) * d_eps
+    assert abs(smooth - expect) <= 1e-10 * abs(expect)
+    assert rough < smooth - 1e-3 * (expect - SIGMA_A)

@@ -74,7 +74,7 @@ def plane_strain(args):
     elastic = _elastic_reference(problem, platens, sample, comm)
     # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
     # steps 1..N are measured
-    its, totals, steps, wall, cpu = 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
+    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
     for k in range(args.steps + 1):
         platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
         t0, c0 = time.perf_counter(), time.process_time()
@@ -91,6 +91,7 @@ def plane_strain(args):
         wall += elapsed
         cpu += elapsed_cpu
         its += res.iterations
+        linear += res.linear_iterations
         for key in totals:
             totals[key] += res.times.get(key, 0.0)
         steps.append(res.iterations)
@@ -98,6 +99,7 @@ def plane_strain(args):
         say("  no Newton iteration measured")
         return 1
     after = _elastic_reference(problem, platens, sample, comm)
+    elastic_its = elastic[2]
     elastic, elastic_cpu = 0.5 * (elastic[0] + after[0]), 0.5 * (elastic[1] + after[1])
     say(f"  linear-elastic assemble + solve: {elastic:.4f} s wall, {elastic_cpu:.4f} s CPU "
         f"(median of 3 after a warm-up, mean of before and after the plastic steps)")
@@ -106,7 +108,8 @@ def plane_strain(args):
     per_it = wall / its
     plastic = comm.allreduce(int((problem.current.regime > 0).sum())) / comm.allreduce(problem.rule.size)
     say(f"  Newton: {len(steps)} steps, {its} iterations, {its / len(steps):.2f} per step {steps}; "
-        f"plastic points at the end: {100 * plastic:.0f} %")
+        f"plastic points at the end: {100 * plastic:.0f} %; {linear / its:.1f} linear iterations "
+        f"per Newton iteration (elastic solve: {elastic_its})")
     say(f"  time per Newton iteration: {per_it:.4f} s (step wall time / iterations; the final "
         f"residual check of each step included)")
     for key, v in totals.items():
@@ -118,7 +121,7 @@ def plane_strain(args):
 
 
 def _elastic_reference(problem, platens, sample, comm, repeats=3):
-    """Median (wall, CPU) time of assemble (matrix + lifted rhs) + solve of an elastic step,
+    """(wall, CPU) median time and linear iterations of assemble (matrix + lifted rhs) + solve of an elastic step,
     after one warm-up (compilation and symbolic factorisation are paid once, as in Newton)."""
     import numpy as np
     import ufl
@@ -164,7 +167,7 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
                       comm.allreduce(time.process_time() - c0, op=_mpi_max())])
     platens.top.value = top
     wall, cpu = np.median(np.array(times[1:]), axis=0)
-    return float(wall), float(cpu)
+    return float(wall), float(cpu), ksp.getIterationNumber()
 
 
 def _mpi_max():

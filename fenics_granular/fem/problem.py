@@ -22,6 +22,15 @@ A dolfinx user brings the displacement space, Dirichlet conditions and tractions
         axial_stress = problem.reaction(platens.top_facets, 1) / sample.width   # [Pa]
     fields = problem.cell_averages()                       # DG0 Functions: eps_s, mu_bar, ...
 
+API: `solve(dt, predictor=True) -> StepResult` (converged, iterations, residual_norms,
+reason, reason_name, return_map_failures, linear_iterations, force_scale, times), `commit()`,
+`reject()`, `reaction(facets, component)` [N/m], `cell_averages()` → DG0 Functions,
+`point_fields()` → per-point arrays, `residual_vector(x)` / `jacobian_matrix(x)` (tests);
+attributes `u`, `state` (committed `material.State`), `current` / `committed` (`Update`s),
+`rule` (`QuadratureRule`: point_cells, coordinates, volumes), `snes`, `options`.  PETSc
+options: `petsc_options={"ksp_type": "gmres", ...}` or unprefixed `-snes_*/-ksp_*/-pc_*`
+entries in the PETSc options database (see `fenics_granular.fem.snes`).
+
 Data flow per Newton iteration (one SNES function evaluation): displacement → strain at the
 Gauss points (dolfinx Expression, Mandel rows [xx, yy, zz = 0, √2 xy]) → `material.return_map`
 → stress (in-plane part in a 3-component quadrature function) and consistent tangent (its
@@ -31,10 +40,11 @@ Jacobian form uses that tangent explicitly (the derivative through a quadrature 
 is zero in UFL).  The state is committed only by `commit()` after a converged step.
 
 Choices, and why:
-- P2 displacement by default: P1 triangles lock under the isochoric (β → 0) and dilatant
-  plastic flow, which constrains the volumetric strain at every point; P2 with the 3-point
-  rule (degree 2, exact for the elastic stiffness) does not lock in practice and resolves
-  band gradients better.
+- P2 displacement by default: plastic flow ties the volumetric strain to the shear strain
+  (εv = β εs, isochoric once β → 0) at every Gauss point.  P1 triangles have one point per
+  cell and about one node (two dofs) per two cells: as many constraints as dofs, so the mesh
+  locks.  P2 triangles with the 3-point rule (degree 2, exact for the elastic stiffness) have
+  about 4 dofs per cell against 3 constraints, and resolve band gradients better.
 - Apex points (σ = 0) have a zero tangent; the *Jacobian only* gets `apex_stiffness`·C there
   so MUMPS does not see a singular matrix.  The residual is exact, so the converged answer
   does not depend on it; only the Newton rate near apex points does.

@@ -5,12 +5,13 @@
 # See docker/README.md; docker/build-local.sh builds it with no registry at hand.
 FROM debian:bookworm
 
-# --no-install-recommends keeps the image small; python3-h5py is then needed
-# explicitly (meshio reads XDMF through it), make runs the quick-start targets.
+# --no-install-recommends keeps the image small; then python3-h5py is needed
+# explicitly (meshio reads XDMF through it), python3-wheel for `pip install .`
+# in a venv (setuptools 66 has no bdist_wheel of its own), make for the targets.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       python3-dolfinx-real python3-gmsh python3-meshio python3-matplotlib \
-      python3-pytest python3-h5py python3-venv openmpi-bin make \
+      python3-pytest python3-h5py python3-venv python3-wheel openmpi-bin make \
  && rm -rf /var/lib/apt/lists/*
 
 # Containers run as root; the last variable silences Open MPI's

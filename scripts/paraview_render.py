@@ -132,7 +132,7 @@ def render(xdmf, png, array=DEFAULT_ARRAY, time=None, size=(1000, 1200), cmap=DE
     bar.ScalarBarLength = 0.5
     bar.WindowLocation = "Any Location"
     bar.Position = [0.78, 0.25]
-    label = pv.Text(Text=f"{array} at t = {t:g} s")
+    label = pv.Text(Text=f"{array} at t = {t:g}")  # pseudo-time or s, as the scene says
     text = pv.Show(label, view)
     text.Color = [0.0, 0.0, 0.0]
     text.WindowLocation = "Upper Center"

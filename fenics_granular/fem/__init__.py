@@ -4,6 +4,7 @@
     quadrature    Gauss-point rule, Expression evaluation, exact cell averages
     constitutive  the return map per material zone, stress/tangent into quadrature functions
     problem       PlasticityProblem: forms, SNES, commit/reject, reaction
+    checkpoint    exact checkpoint/restore of a committed step
     boundary      platens and lateral pressure of a compression sample
     snes          PETSc options and near-nullspace
     output        DG0 Functions, XDMF (one field per file)

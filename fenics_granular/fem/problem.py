@@ -25,7 +25,7 @@ A dolfinx user brings the displacement space, Dirichlet conditions and tractions
 API: `solve(dt, predictor=True) -> StepResult` (converged, iterations, residual_norms,
 reason, reason_name, return_map_failures, linear_iterations, force_scale, times), `commit()`,
 `reject()`, `reaction(facets, component)` [N/m], `cell_averages()` → DG0 Functions,
-`point_fields()` → per-point arrays, `residual_vector(x)` / `jacobian_matrix(x)` (tests);
+`point_fields()` → per-point arrays, `checkpoint()` / `restore(arrays)`, `residual_vector(x)` / `jacobian_matrix(x)` (tests);
 attributes `u`, `state` (committed `material.State`), `current` / `committed` (`Update`s),
 `rule` (`QuadratureRule`: point_cells, coordinates, volumes), `snes`, `options`.  PETSc
 options: `petsc_options={"ksp_type": "gmres", ...}` or unprefixed `-snes_*/-ksp_*/-pc_*`
@@ -168,6 +168,7 @@ class PlasticityProblem:
 
         self.dt = 1.0
         self._du_last, self._dt_last = None, 1.0
+        self._state_prev = self.state.copy()       # before the last commit (for checkpoints)
         self._norms, self._times = [], {}
         self._x_seen, self._failures = None, 0
         # Trials: of the current solve (None outside one) and of the last commit; the first
@@ -320,6 +321,7 @@ class PlasticityProblem:
         """Accept the last converged step: state and committed displacement advance."""
         require("commit", "after a non-converged solve", self.last_result is not None
                 and self.last_result.converged, "a converged solve() before commit()")
+        self._state_prev = self.state.copy()
         self.state.commit(self.trial.update)
         self.points.refresh()
         self._du_last = self.u.x.array - self._u_committed
@@ -327,6 +329,16 @@ class PlasticityProblem:
         self._u_committed[:] = self.u.x.array
         self.committed_trial, self.trial = self.trial, None
         self.last_result = None
+
+    def checkpoint(self):
+        """The committed step as a dict of numpy arrays of this rank (see `restore`)."""
+        from .checkpoint import checkpoint
+        return checkpoint(self)
+
+    def restore(self, arrays):
+        """Continue from `checkpoint()` arrays of the same mesh and partition (rank count)."""
+        from .checkpoint import restore
+        restore(self, arrays)
 
     def reject(self):
         """Drop the last step: displacement, stress and fields back to the committed ones."""

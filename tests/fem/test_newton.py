@@ -116,3 +116,25 @@ def test_failed_return_map_stops_newton(monkeypatch):
         problem.commit()
     problem.reject()
     assert np.array_equal(problem.u.x.array, before)
+
+
+def test_checkpoint_restart_continues_exactly():
+    """A run restored from a checkpoint gives the uninterrupted run's next steps."""
+    a = build(sand(), h=20e-3, weak=0.8)
+    run(*a, 0.01, 5)
+    saved = a[1].checkpoint()
+    ref = []
+    for k in (6, 7):
+        a[2].top.value = -0.002 * k * a[0].height
+        assert a[1].solve(0.2).converged
+        a[1].commit()
+        ref.append(a[1].reaction(a[2].top_facets, 1))
+    b = build(sand(), h=20e-3, weak=0.8)
+    b[1].restore(saved)
+    for k, want in zip((6, 7), ref):
+        b[2].top.value = -0.002 * k * b[0].height
+        res = b[1].solve(0.2)
+        assert res.converged
+        b[1].commit()
+        assert abs(b[1].reaction(b[2].top_facets, 1) - want) <= 1e-10 * abs(want)
+    assert np.abs(b[1].state.stress - a[1].state.stress).max() <= 1e-8 * np.abs(a[1].state.stress).max()

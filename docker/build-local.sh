@@ -77,6 +77,8 @@ if ! tar -C "$REPO" --null -T <(context_files) -c |
   exit 1
 fi
 say "built $IMAGE ($(docker image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.2f GB", $1/1e9}'))"
+# In our own data root, earlier builds left untagged images behind (≈ 2.6 GB each).
+[ -z "$DAEMON_PID" ] || docker image prune -f >/dev/null
 
 # 4. Whatever the caller wants done with it.
 if [ $# -gt 0 ]; then

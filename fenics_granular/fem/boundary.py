@@ -14,6 +14,7 @@ from petsc4py import PETSc
 import dolfinx.fem
 import dolfinx.mesh
 
+from . import compat
 from .mesh import BOTTOM, LEFT, RIGHT, TOP
 
 
@@ -49,6 +50,20 @@ def platen_bcs(V, sample, rough=False):
         ux = dolfinx.fem.locate_dofs_topological(V.sub(0), 0, corner)
     bcs.append(dolfinx.fem.dirichletbc(zero, ux, V.sub(0)))
     return Platens(bcs, top, top_f, bot_f)
+
+
+def boundary_indicator(V, facets, component):
+    """Function of V equal to 1 in `component` at every dof on `facets`, 0 elsewhere, on every
+    rank (a dof can sit on a rank that does not hold the facet: summed over ranks first)."""
+    w = dolfinx.fem.Function(V)
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), V.mesh.topology.dim - 1, facets)
+    w.x.array[dofs] = 1.0
+    vec = compat.petsc_vec(w)
+    vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    with vec.localForm() as loc:
+        loc.array[:] = loc.array > 0
+    vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+    return w
 
 
 def lateral_pressure(sample, pressure):

@@ -76,6 +76,7 @@ from ..material.errors import ParameterError, require
 from ..material.return_map import State
 from ..material.tensors import p_q
 from . import compat, snes as snes_setup
+from .boundary import boundary_indicator
 from .constitutive import IN_PLANE, MaterialPoints
 from .quadrature import QuadratureRule, default_degree
 
@@ -389,15 +390,7 @@ class PlasticityProblem:
         For the top platen, reaction/width is the global axial stress (< 0 in compression)."""
         key = (component, hash(np.asarray(facets).tobytes()))
         if key not in self._reaction_forms:
-            w = dolfinx.fem.Function(self.V)
-            fdim = self.mesh.topology.dim - 1
-            dofs = dolfinx.fem.locate_dofs_topological(self.V.sub(component), fdim, facets)
-            w.x.array[dofs] = 1.0
-            vec = compat.petsc_vec(w)
-            vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-            with vec.localForm() as loc:
-                loc.array[:] = loc.array > 0
-            vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+            w = boundary_indicator(self.V, facets, component)
             form = dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w}))
             self._reaction_forms[key] = (w, form)
         _, form = self._reaction_forms[key]

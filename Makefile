@@ -7,6 +7,8 @@ OUT ?= results
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
+# Open MPI 5 (Debian 13) reads this one instead
+export PRTE_MCA_rmaps_default_mapping_policy := :oversubscribe
 # a stray PETSC_DIR breaks `import dolfinx` on Debian
 unexport PETSC_DIR
 

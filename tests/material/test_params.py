@@ -45,7 +45,7 @@ def test_eq29_peaks_at_eps_star_and_integrates_to_e_beta_eps():
     e = np.linspace(0, 2.0, 200001)
     b, db = law(e)
     assert abs(e[np.argmax(b)] - 0.05) < 1e-4 and abs(b.max() - 0.2) < 1e-12
-    np.testing.assert_allclose(np.trapz(b, e), 0.2 * 0.05 * math.e, rtol=1e-6)
+    np.testing.assert_allclose(getattr(np, "trapezoid", getattr(np, "trapz", None))(b, e), 0.2 * 0.05 * math.e, rtol=1e-6)
     np.testing.assert_allclose(db[1:-1], np.gradient(b, e)[1:-1], atol=1e-4)
 
 

@@ -15,7 +15,7 @@ Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N
 import shlex
 import time
 
-BENCHMARKS = {}   # name -> function(args); `bench material` is added here by its owner
+BENCHMARKS = {}   # name -> function(args)
 
 
 def benchmark(name):
@@ -49,6 +49,13 @@ def _sand():
 
     return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
                     dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
+
+
+@benchmark("material")
+def material(args):
+    """Points per second of the vectorised return map + tangent (pure numpy, one core)."""
+    from .bench_material import run as run_material
+    return run_material(args)
 
 
 @benchmark("plane-strain")

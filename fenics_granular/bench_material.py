@@ -30,6 +30,7 @@ def material_throughput(sizes=(10**4, 10**5, 10**6), ncomps=(6, 4), repeats=3):
             for _ in range(repeats):
                 t0 = time.perf_counter()
                 upd = return_map(mat, state, strain, 0.01, out=upd)
+                upd.tangent  # built lazily: force it inside the timing
                 best = min(best, time.perf_counter() - t0)
             assert (upd.regime == CONE).all() and upd.ok
             rows.append({"ncomp": ncomp, "points": n, "seconds": best, "points_per_s": n / best,

@@ -49,22 +49,35 @@ class MaterialPoints:
         return Trial(parts, [idx for _, idx in self.groups], self.rule.size)
 
     def write(self, trial, sigma, tangent, apex_stiffness):
-        """In-plane stress and tangent block (+ apex_stiffness·C at apex points, Jacobian only)
-        into the owned entries of the quadrature functions, ghosts updated."""
+        """Stress and tangent of `trial` into the quadrature functions (see the two parts)."""
+        self.write_stress(trial, sigma)
+        self.write_tangent(trial, tangent, apex_stiffness)
+
+    def write_stress(self, trial, sigma):
+        """In-plane stress into the owned entries of `sigma`, ghosts updated."""
         n = self.rule.size
         sig = sigma.x.array[: 3 * n].reshape(n, 3)
+        for (_, idx), part in zip(self.groups, trial.parts):
+            sel = slice(None) if idx is None else idx
+            for i, a in enumerate(IN_PLANE):     # column copies: no (N, 3) temporaries
+                sig[sel, i] = part.stress[:, a]
+        sigma.x.scatter_forward()
+
+    def write_tangent(self, trial, tangent, apex_stiffness):
+        """In-plane tangent block (+ apex_stiffness·C at apex points, Jacobian only) into the
+        owned entries of `tangent`, ghosts updated.  Builds the (lazy) tangent of `trial`."""
+        n = self.rule.size
         tan = tangent.x.array[: 9 * n].reshape(n, 3, 3)
         for (mat, idx), part in zip(self.groups, trial.parts):
             sel = slice(None) if idx is None else idx
-            for i, a in enumerate(IN_PLANE):     # column copies: no (N, 3, 3) temporaries
-                sig[sel, i] = part.stress[:, a]
+            T = part.tangent
+            for i, a in enumerate(IN_PLANE):
                 for j, b in enumerate(IN_PLANE):
-                    tan[sel, i, j] = part.tangent[:, a, b]
+                    tan[sel, i, j] = T[:, a, b]
             apex = np.flatnonzero(part.regime == APEX)
             if apex_stiffness > 0 and len(apex):
                 C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
                 tan[apex if idx is None else idx[apex]] += apex_stiffness * C
-        sigma.x.scatter_forward()
         tangent.x.scatter_forward()
 
 
@@ -94,4 +107,5 @@ def _merge(parts, indices, n):
         out[name] = arr
     width = max(len(p.residuals) for p in parts)
     residuals = [max(p.residuals[i] for p in parts if i < len(p.residuals)) for i in range(width)]
+    out["_tangent"] = out.pop("tangent")
     return Update(**out, residuals=residuals, failed=sum(p.failed for p in parts))

@@ -174,7 +174,7 @@ class PlasticityProblem:
         self._x_seen, self._failures = None, 0
         # Trials: of the current solve (None outside one) and of the last commit; the first
         # committed one is an elastic zero-increment map of the initial state
-        self.trial = None
+        self.trial = self._tangent_pending = None
         self.committed_trial = self.points.return_map(self.state.strain, 1.0)
         self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
         self.last_result = None
@@ -219,7 +219,9 @@ class PlasticityProblem:
             trial, failed = None, 1
         self._failures = self.comm.allreduce(failed)
         if trial is not None:
-            self.points.write(trial, self.sigma, self.tangent, self.apex_stiffness)
+            # the tangent waits for the Jacobian callback: the last residual of a step needs none
+            self.points.write_stress(trial, self.sigma)
+        self._tangent_pending = trial
         self.trial = trial
         self._x_seen = x.array_r.copy()
 
@@ -246,6 +248,10 @@ class PlasticityProblem:
     def _snes_jacobian(self, _snes, x, A, _P):
         if self._x_seen is None or not np.array_equal(self._x_seen, x.array_r):
             self._timed("constitutive", self._constitutive, x)
+        if self._tangent_pending is not None:
+            self._timed("constitutive", self.points.write_tangent, self._tangent_pending, self.tangent,
+                        self.apex_stiffness)
+            self._tangent_pending = None
         self._timed("assembly", self._assemble_jacobian, A)
 
     def _assemble_jacobian(self, A):
@@ -266,6 +272,7 @@ class PlasticityProblem:
         require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
+        self._tangent_pending = None
         t0 = time.perf_counter()
         self.u.x.array[:] = self._u_committed
         f_ref = self._internal_force_norm()       # also writes the committed stress and tangent

@@ -13,6 +13,7 @@ exists and the point returns to the apex σ = 0 (cohesionless), whose tangent is
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class Update:
 
     strain: np.ndarray
     stress: np.ndarray
-    tangent: np.ndarray | None
+    _tangent: object            # (N, nc, nc) array, or a callable that builds it on first use
     eps_s: np.ndarray
     eps_v: np.ndarray
     rate: np.ndarray
@@ -74,6 +75,18 @@ class Update:
     @property
     def ok(self):
         return self.failed == 0
+
+    @property
+    def tangent(self):
+        """dσ/dε (N, ncomp, ncomp), built on first access: a Newton loop's last residual
+        evaluation, which needs no Jacobian, then never pays for it."""
+        if callable(self._tangent):
+            self._tangent = self._tangent()
+        return self._tangent
+
+    @tangent.setter
+    def tangent(self, value):
+        self._tangent = value
 
 
 def _consistency(mat, p_tr, q_tr, eps_s0, dl, dt):
@@ -95,6 +108,7 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
     `guess` (N,) optional starting Δλ per point (only its cone points are used).
     `out`: an earlier `Update` of the same shape whose tangent array is overwritten (saves
     allocating and first-touching N·ncomp² floats at every Newton iteration).
+    The tangent is built lazily, on the first access of `Update.tangent`.
     Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
     strain = np.asarray(strain, dtype=float)
     require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
@@ -189,9 +203,10 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
 
     T = None
     if tangent:
-        reuse = out is not None and out.tangent is not None and out.tangent.shape == (n, nc, nc)
-        T = out.tangent if reuse else np.empty((n, nc, nc))
-        _tangent(T, C, regime, cone, s_tr[cone], qc, a, dl, b, db, mu, dr, K, G)
+        buf = out._tangent if out is not None and not callable(out._tangent) else None
+        T = buf if buf is not None and buf.shape == (n, nc, nc) else None
+        args = (C, regime, cone, s_tr[cone], qc, a, dl, b, db, mu, dr, K, G)
+        T = partial(_tangent, np.empty((n, nc, nc)) if T is None else T, *args)
     return Update(strain.copy(), stress, T, eps_s, eps_v, rate, mu_bar, beta, regime, iterations,
                   residuals, failed)
 

@@ -16,7 +16,7 @@ from ..material.driver import triaxial
 from ..tables import markdown, write_csv
 from .convergence import curve_errors, observed_order, pareto
 
-ERRORS = ("error_l2", "error_peak", "error_end")
+ERRORS = ("error_l2", "error_peak", "error_end", "error_mu_bar_in")
 COLUMNS = ("sweep", "setting", "h_or_steps", "wall_time_s") + ERRORS
 
 
@@ -30,7 +30,8 @@ def triaxial_sweep(steps=(25, 50, 100, 200, 400, 800, 1600), ref_steps=25600, ra
         wall = time.perf_counter() - t0
         err = curve_errors(h["axial_strain"], h["stress_ratio"], ref["axial_strain"], ref["stress_ratio"])
         rows.append({"sweep": "triaxial load steps", "setting": f"{n} steps (d eps_a = {strain / n:.2g})",
-                     "h_or_steps": strain / n, "wall_time_s": wall, **err})
+                     "h_or_steps": strain / n, "wall_time_s": wall, **err,
+                     "error_mu_bar_in": abs(h["mu_bar"][-1] - ref["mu_bar"][-1])})
     return rows
 
 
@@ -50,8 +51,8 @@ def run(args):
                                     [r[e] for r in rows if r["sweep"] == s]) for e in ERRORS}
               for s in sweeps}
     front = [r for s in sweeps for r in pareto([r for r in rows if r["sweep"] == s])]
-    text = ["# Error against run time\n", "Observed orders of the stress-ratio error against the sweep "
-            "variable (L2 over the run's points / at the peak / at the end):\n"]
+    text = ["# Error against run time\n", "Observed orders of the error against the sweep variable "
+            "(stress ratio: L2 over the run's points / at the peak / at the end; final in-band mu_bar):\n"]
     text += [f"- {s}: " + " / ".join(f"{o[e]:.2f}" for e in ERRORS) for s, o in orders.items()]
     text += ["\n## All runs\n", markdown(rows, list(COLUMNS)), "\n## Pareto-best settings\n",
              markdown(front, list(COLUMNS))]
@@ -59,7 +60,7 @@ def run(args):
     figure(rows, orders, args.out / "cost.png")
     for s, o in orders.items():
         print(f"cost: {s}: observed orders L2 {o['error_l2']:.2f}, peak {o['error_peak']:.2f}, "
-              f"end {o['error_end']:.2f}")
+              f"end {o['error_end']:.2f}, mu_bar in band {o['error_mu_bar_in']:.2f}")
     print(f"wrote {args.out}/cost.csv, cost.md, cost.png")
 
 

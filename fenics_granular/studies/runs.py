@@ -1,0 +1,90 @@
+"""Plane-strain runs for the studies: each one is the `plane-strain` subcommand in its own
+process (under `mpirun -n N` when N > 1), so a study needs no MPI itself, a crash stays in
+its run, and a finished run (its summary.json) is reused when a study is repeated."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+from ..scenes.config import scene_path
+from ..tables import read_csv
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def scene_variant(path, base="plane_strain", **tables):
+    """Write `base` with the given tables updated (e.g. material={"E": 4e10}) to `path`."""
+    src = scene_path(base)
+    with src.open("rb") as f:
+        scene = tomllib.load(f)
+    dil = scene.get("material", {}).get("dilatancy", {})
+    if "file" in dil and not Path(dil["file"]).is_absolute():
+        dil["file"] = str(src.parent / dil["file"])
+    for name, values in tables.items():
+        scene.setdefault(name, {}).update(values)
+    Path(path).write_text(dump_toml(scene))
+    return Path(path)
+
+
+def dump_toml(scene):
+    """Tables of scalars, lists and inline tables — all a scene file holds."""
+    lines = []
+    for name, table in scene.items():
+        lines.append(f"[{name}]")
+        lines += [f"{k} = {_value(v)}" for k, v in table.items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, steps=None, ranks=1,
+                     timeout=7200, reuse=True):
+    """Run (or reuse) one plane-strain test in `out`; returns a dict with `ok`, `summary`,
+    `history`, `wall_time_s` and, on failure, `reason` (the run's last error line)."""
+    out = Path(out)
+    done = out / "summary.json"
+    if reuse and done.exists():
+        return _result(out, True, json.loads(done.read_text()).get("wall_time_s", float("nan")), "")
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [sys.executable, "-m", "fenics_granular", "plane-strain", "--out", str(out), "--scene", str(scene),
+           "--quiet"]
+    for flag, v in (("--mesh-size", mesh_size), ("--model", model), ("--steps", steps)):
+        if v is not None:
+            cmd += [flag, str(v)]
+    if ranks > 1:
+        cmd = ["mpirun", "-n", str(ranks), "--oversubscribe"] + cmd
+    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return _result(out, False, time.perf_counter() - t0, f"timeout after {timeout} s")
+    wall = time.perf_counter() - t0
+    (out / "run.log").write_text(p.stdout + p.stderr)
+    if p.returncode != 0 or not done.exists():
+        lines = [line for line in (p.stdout + p.stderr).splitlines() if "error" in line.lower()]
+        return _result(out, False, wall, (lines or [f"exit code {p.returncode}"])[-1].strip())
+    return _result(out, True, wall, "")
+
+
+def _result(out, ok, wall, reason):
+    hist = out / "history.csv"
+    summary = json.loads((out / "summary.json").read_text()) if ok else None
+    return {"ok": ok, "summary": summary, "history": read_csv(hist) if hist.exists() else None,
+            "wall_time_s": wall, "reason": reason, "out": str(out)}

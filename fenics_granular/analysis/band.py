@@ -28,6 +28,8 @@ import numpy as np
 
 from ..material.errors import require
 
+TUKEY_CELLS = 2.0      # Tukey biweight cut-off of the segment fit, in cell sizes
+
 
 def gather_cells(comm, centroids, *fields):
     """All-gather owned-cell arrays onto every rank and sort them by centroid (x, then y).
@@ -102,6 +104,22 @@ def _along(xy, center, inclination_deg):
     return (xy - center) @ np.array([np.cos(t), np.sin(t)])
 
 
+def _robust_line(xy, w, center, incl, scale, iterations):
+    """Weighted total least squares with Tukey biweights on the distance to the line (weight 0
+    beyond `scale` [m]), so cells of a reflected or crossing band near the segment do not pull
+    it.  Returns (centre, inclination, spread across the ridge)."""
+    spread = scale / 2.0
+    for _ in range(iterations):
+        t = np.radians(incl)
+        u = ((xy - center) @ np.array([-np.sin(t), np.cos(t)])) / scale
+        tw = w * np.clip(1.0 - u * u, 0.0, None) ** 2
+        keep = tw > 0
+        if keep.sum() < 3:
+            break
+        center, incl, spread = _principal_axis(xy[keep], tw[keep])
+    return center, incl, spread
+
+
 def _strip(xy, center, inclination_deg, half_width):
     t = np.radians(inclination_deg)
     normal = np.array([-np.sin(t), np.cos(t)])
@@ -109,7 +127,7 @@ def _strip(xy, center, inclination_deg, half_width):
 
 
 def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
-                 angle_res_deg=0.5, refine=4, trim=0.15):
+                 angle_res_deg=0.5, refine=10, trim=0.2):
     """Fit straight segments to in-band cells (centroids `xy`, `area`, `weight` = area × rate).
 
     `cell_size` [m] sets the Hough bin (two cells) and the smallest strip half-width; the final
@@ -128,13 +146,11 @@ def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
         incl = np.mod(phi + 90.0, 180.0)
         normal = np.array([np.cos(np.radians(phi)), np.sin(np.radians(phi))])
         center = rho * normal
-        half = 2.0 * cell_size
-        for _ in range(refine):
-            pick = sub[_strip(xy[sub], center, incl, half)]
-            if len(pick) < 3:
-                break
-            center, incl, spread = _principal_axis(xy[pick], weight[pick])
-            half = max(1.5 * np.sqrt(3.0) * spread, cell_size)   # uniform band: half width √3·σ
+        # band half-width from the Hough strip (uniform band: √3 × the spread), then a robust
+        # fit that ignores cells beyond twice that distance
+        scale = TUKEY_CELLS * cell_size
+        center, incl, spread = _robust_line(xy[sub], weight[sub], center, incl, scale, refine)
+        half = max(1.5 * np.sqrt(3.0) * spread, cell_size)
         pick = sub[_strip(xy[sub], center, incl, half)]
         if len(pick) < 3:
             break
@@ -143,7 +159,7 @@ def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
         lo, hi = np.percentile(along, [100 * trim, 100 * (1 - trim)])
         core = pick[(along >= lo) & (along <= hi)]
         if len(core) >= 3:
-            center, incl, _ = _principal_axis(xy[core], weight[core])
+            center, incl, _ = _robust_line(xy[core], weight[core], center, incl, scale, refine)
         along = _along(xy[pick], center, incl)
         length = float(np.ptp(along)) + cell_size
         segments.append(Segment(incl, float(min(incl, 180.0 - incl)), tuple(float(c) for c in center),

@@ -51,9 +51,11 @@ def test_two_crossing_segments():
     assert segs[0].inclination_deg == pytest.approx(60.0, abs=1.0)   # stronger one dominates
 
 
-def test_reflected_diamond_gives_four_segments():
-    """Smooth-platen pattern: a band from the left side reflects off both platens."""
-    xy, area = cells(2)
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_reflected_diamond_gives_four_segments(seed):
+    """Smooth-platen pattern: a band from the left side reflects off both platens.  The four
+    segments are short (45-80 mm over 2 mm jittered cells): each within 2°, on average < 1°."""
+    xy, area = cells(seed)
     a, t = 57.0, np.tan(np.radians(57.0))
     # lines through mid-height of the left side, reflected at the platens (y = 0, y = H)
     corners = [(0.0, H / 2), (H / 2 / t, H), (H / 2 / t, 0.0)]
@@ -62,12 +64,13 @@ def test_reflected_diamond_gives_four_segments():
         band_rate(xy, corners[0], 180 - a, lo=-H / 2 / np.sin(np.radians(a)), hi=0),
         band_rate(xy, corners[1], 180 - a, lo=-W, hi=0),
         band_rate(xy, corners[2], a, lo=0, hi=W)])
-    segs = fit_segments(xy[in_band(rate, area)], area[in_band(rate, area)],
-                        (area * rate)[in_band(rate, area)], h)
+    m = in_band(rate, area)
+    segs = fit_segments(xy[m], area[m], (area * rate)[m], h)
     big = [s for s in segs if s.weight_fraction > 0.1]
     assert len(big) == 4
-    for s in big:
-        assert s.acute_deg == pytest.approx(a, abs=1.0)
+    err = np.array([s.acute_deg - a for s in big])
+    assert np.abs(err).max() < 2.0 and np.abs(err).mean() < 1.0
+    assert sorted(s.inclination_deg > 90 for s in big) == [False, False, True, True]
 
 
 def test_no_band_in_a_uniform_field():

@@ -1,0 +1,316 @@
+"""Plane-strain compression with shear banding (§4.2, Figs 13-17); MPI-parallel (dolfinx).
+
+Writes to DIR: history.csv (one row per converged step, flushed), newton.csv (step,
+iteration, residual_norm of every Newton iteration of the accepted steps), summary.json,
+XDMF + h5 per field (displacement, eps_s, shear_strain_rate, mu_bar, beta, q, p; DG0 cell
+averages), fig14_mu_bar_band.png, fig16_shear_strain.png, fig17_q.png, and checkpoint/ for
+--restart.  --compare adds the three models and a second mesh in sub-folders and
+fig15_stress_ratio.png.  Ratios: sigma1_sigma3 = σa/σr (platen reaction over applied lateral
+stress), stress_ratio = −q/p of the sample-average stress.  PETSc options go after `--`:
+    mpirun -n 2 python3 demos/plane_strain.py --out out/ps -- -pc_type gamg -ksp_type gmres
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..material.params import MODELS
+from ..tables import write_csv
+from .plane_strain_setup import PlaneStrainSetup
+from .stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
+
+HISTORY = ("step", "time", "axial_strain", "dt", "stress_ratio", "sigma1_sigma3", "axial_stress",
+           "lateral_stress", "out_of_plane_stress", "mu_bar_in_band", "mu_bar_out_band", "beta_in_band",
+           "beta_out_band", "rate_in_band", "rate_out_band", "band_fraction", "band_angle_deg",
+           "det_min", "newton_iterations", "cuts")
+
+
+def add_arguments(p):
+    p.add_argument("--out", required=True, type=Path, help="output folder")
+    p.add_argument("--scene", default="plane_strain",
+                   help="scene TOML (default: plane_strain, 80 x 140 mm; also plane_strain_140x40)")
+    p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
+    p.add_argument("--model", choices=MODELS, help="override the scene's model")
+    p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (same rank count)")
+    p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
+    p.add_argument("--compare", action="store_true",
+                   help="Fig 15: run all three models, the rate-dependent one also at --fine-mesh, "
+                        "and the rate-independent one at twice its regularization")
+    p.add_argument("--fine-mesh", type=float, metavar="MM", help="second mesh for --compare (default h/2)")
+    p.add_argument("--quiet", action="store_true", help="no per-step progress lines")
+    p.add_argument("petsc", nargs=argparse.REMAINDER, help="PETSc options after `--`")
+
+
+def _comm():
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD
+
+
+class Tracker:
+    """First acoustic loss of ellipticity and first measured localization (JSON-able).
+
+    Measured localization: diffuse plastic flow has been established (mean shear rate outside
+    the band >= 0.1 × the global axial rate at some step), and now the in-band mean rate is
+    >= `localized_ratio` × the out-of-band one, with a dominant segment at least
+    `min_length_fraction` × the sample width and 4 × its own width long.  The first condition
+    skips the start of yielding, when only part of the sample flows; the last, a blob.
+    Acoustic onset: the first step with det A <= 0 at some Gauss point."""
+
+    def __init__(self, d=None):
+        self.d = d or {"onset": None, "localization": None, "diffuse": False}
+
+    def update(self, step, ea, acoustic, band, setup):
+        if self.d["onset"] is None and acoustic["det_min"] <= 0:
+            self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic}
+        out_rate = band.rate_out_band if np.isfinite(band.rate_out_band) else 0.0
+        self.d["diffuse"] = self.d["diffuse"] or out_rate >= 0.1 * setup.axial_rate
+        seg = band.dominant
+        if (self.d["localization"] is None and self.d["diffuse"] and seg is not None
+                and band.rate_in_band >= setup.band["localized_ratio"] * out_rate
+                and seg.length >= setup.band["min_length_fraction"] * setup.width
+                and seg.length >= 4.0 * seg.width):
+            self.d["localization"] = {"step": step, "axial_strain": ea, "band_angle_deg": seg.acute_deg,
+                                      "inclination_deg": seg.inclination_deg, "acoustic": acoustic}
+
+
+def _row(step, t, dt, its, cuts, model, band, acoustic):
+    g = model.global_stress()
+    seg = band.dominant
+    return {"step": step, "time": t, "axial_strain": model.setup.axial_strain(t), "dt": dt, **g,
+            "mu_bar_in_band": band.mu_bar_in_band, "mu_bar_out_band": band.mu_bar_out_band,
+            "beta_in_band": band.beta_in_band, "beta_out_band": band.beta_out_band,
+            "rate_in_band": band.rate_in_band, "rate_out_band": band.rate_out_band,
+            "band_fraction": band.band_fraction,
+            "band_angle_deg": seg.acute_deg if seg else float("nan"),
+            "det_min": acoustic["det_min"], "newton_iterations": its, "cuts": cuts}
+
+
+def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=False):
+    """Run one plane-strain test into folder `out`; returns the summary dict (all ranks)."""
+    from .plane_strain_model import PlaneStrainModel
+
+    comm = comm or _comm()
+    rank0 = comm.rank == 0
+    out = Path(out)
+    t_start = time.perf_counter()
+    model = PlaneStrainModel(setup, comm, petsc_options)
+    ck = Checkpoint(out / "checkpoint", comm)
+    sv = setup.solver
+    control = StepControl(setup.total_time / setup.steps, int(sv["max_cuts"]), float(sv["grow"]),
+                          int(sv["easy_iterations"]))
+    tracker, step, t, wall_before, frames_done = Tracker(), 0, 0.0, 0.0, 0
+    hist, newton = out / "history.csv", out / "newton.csv"
+    if restart and ck.exists():
+        meta, arrays = ck.load()
+        model.restore(arrays)
+        step, t, wall_before, frames_done = meta["step"], meta["time"], meta["wall_time_s"], meta["frames"]
+        control, tracker = StepControl(**meta["control"]), Tracker(meta["tracker"])
+        if rank0:
+            truncate_csv(hist, "step", step)
+            truncate_csv(newton, "step", step)
+    else:
+        if rank0:
+            for f in (hist, newton, out / "summary.json"):
+                f.unlink(missing_ok=True)
+            shutil.rmtree(out / "frames", ignore_errors=True)
+        comm.barrier()
+        fields = model.cell_fields()
+        band, acoustic = model.band(fields), model.acoustic()
+        if rank0:
+            write_csv(hist, _row(0, 0.0, 0.0, 0, 0, model, band, acoustic), mode="a")
+        else:
+            model.global_stress()          # collective
+        frames_done = _save_frame(model, out, 0, 0.0, fields)
+    t_end = setup.total_time
+    frame_dt = t_end / max(setup.frames, 1)
+
+    def log_cut(t_try, dt, its, reason):
+        if rank0 and not quiet:
+            print(f"  cut back: step to t = {t_try:.5g} (dt = {dt:.3g}) {reason} after {its} its", flush=True)
+
+    while t < t_end * (1 - 1e-12):
+        t, dt, its, norms, cuts = advance(t, t_end, control, model.solve, model.accept, model.reject, log_cut)
+        step += 1
+        fields = model.cell_fields()
+        band, acoustic = model.band(fields), model.acoustic()
+        row = _row(step, t, dt, its, cuts, model, band, acoustic)
+        tracker.update(step, row["axial_strain"], acoustic, band, setup)
+        if tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
+            row["band_angle_deg"] = float("nan")
+        if rank0:
+            write_csv(hist, row, mode="a")
+            write_csv(newton, {"step": [step] * len(norms), "iteration": list(range(len(norms))),
+                               "residual_norm": norms}, mode="a")
+        if t >= frames_done * frame_dt * (1 - 1e-9) or t >= t_end * (1 - 1e-12):
+            frames_done = _save_frame(model, out, frames_done, t, fields)
+        wall = wall_before + time.perf_counter() - t_start
+        if step % int(sv["checkpoint_every"]) == 0 or t >= t_end * (1 - 1e-12):
+            ck.save(step, {"time": t, "wall_time_s": wall, "frames": frames_done,
+                           "control": control.as_dict(), "tracker": tracker.d}, model.arrays())
+        if rank0 and not quiet:
+            print(f"step {step:4d}  eps_a {100 * row['axial_strain']:6.3f} %  s1/s3 {row['sigma1_sigma3']:7.4f}"
+                  f"  -q/p {row['stress_ratio']:.4f}  newton {its:2d}  band {row['band_fraction']:.3f}"
+                  f"  elapsed {wall:7.1f} s", flush=True)
+    return _finish(model, out, tracker, wall_before + time.perf_counter() - t_start)
+
+
+def _save_frame(model, out, index, t, fields):
+    """Store frame `index` (arrays per rank) for the XDMF written at the end; returns index + 1."""
+    folder = out / "frames"
+    if model.comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+    model.comm.barrier()
+    np.savez(folder / f"rank{model.comm.rank}of{model.comm.size}_frame{index}.npz", time=t,
+             **model.frame(fields))
+    return index + 1
+
+
+def _finish(model, out, tracker, wall):
+    from ..tables import read_csv
+    from . import plane_strain_figures as figs
+    from .plane_strain_model import gather_polygons
+
+    comm, setup = model.comm, model.setup
+    frames = []
+    for f in sorted((out / "frames").glob(f"rank{comm.rank}of{comm.size}_frame*.npz"),
+                    key=lambda p: int(p.stem.split("frame")[1])):
+        with np.load(f) as d:
+            frames.append((float(d["time"]), {k: d[k] for k in d.files if k != "time"}))
+    model.write_xdmf(out, frames)
+    fields = model.cell_fields()
+    band = model.band(fields)
+    polys, gathered = gather_polygons(model, fields)
+    summary = None
+    if comm.rank == 0:
+        h = read_csv(out / "history.csv")
+        n = read_csv(out / "newton.csv")
+        its = h["newton_iterations"][1:]
+        loc, onset = tracker.d["localization"], tracker.d["onset"]
+        ipk = int(np.argmax(h["sigma1_sigma3"]))
+        seg = band.dominant
+        measured = {"inclination_deg": seg.inclination_deg} if seg else None
+        summary = {
+            "model": setup.model, "localized": loc is not None,
+            # the fitted dominant segment at the end, reported only once a band was detected
+            "band_angle_deg": seg.acute_deg if seg and loc else None,
+            "band_inclination_deg": seg.inclination_deg if seg and loc else None,
+            "band_segments": [s.__dict__ for s in band.segments],
+            "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
+            "localization_axial_strain": loc["axial_strain"] if loc else None,
+            "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
+            "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
+            "acoustic_band_angle_deg": _matching_conjugate(onset, loc or measured),
+            "acoustic_band_angle_at_localization_deg": _matching_conjugate(loc["acoustic"], loc) if loc else None,
+            "acoustic_onset": onset,
+            "peak_sigma1_sigma3": float(h["sigma1_sigma3"][ipk]),
+            "peak_axial_strain": float(h["axial_strain"][ipk]),
+            "residual_sigma1_sigma3": float(h["sigma1_sigma3"][-1]),
+            "final_stress_ratio": float(h["stress_ratio"][-1]),
+            "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
+            "dofs": model.dofs, "cells": int(len(gathered["eps_s"])),
+            "ranks": comm.size, "wall_time_s": wall, "steps": int(h["step"][-1]),
+            "cut_backs": int(h["cuts"].sum()),
+            "mean_newton_iterations": float(its.mean()), "max_newton_iterations": int(its.max()),
+            "newton_iterations_total": int(len(n["step"]) - len(its)),
+            "setup": setup.describe(),
+        }
+        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
+        tag = f"{setup.model}, h = {1e3 * setup.h:g} mm"
+        figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: mu_bar in/out of band ({tag})")
+        figs.end_contours(polys, gathered, out, tag)
+    return comm.bcast(summary, root=0)
+
+
+def _matching_conjugate(acoustic, measured):
+    """Acute angle [deg] of the acoustic conjugate leaning like the measured band (median over
+    the points with det A <= 0, see `PlaneStrainModel.acoustic`); both conjugates lean opposite
+    ways (e.g. 57° and 123°), without a measured band the mean of their acute angles."""
+    if not acoustic:
+        return None
+    right, left = acoustic.get("right_deg"), acoustic.get("left_deg")
+    acutes = [a if a < 90 else 180.0 - a for a in (right, left) if a is not None]
+    if measured is None or not acutes:
+        return float(np.mean(acutes)) if acutes else None
+    pick = right if measured["inclination_deg"] < 90.0 else left
+    pick = pick if pick is not None else (left if right is None else right)
+    return min(pick, 180.0 - pick)
+
+
+def _json_default(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    raise TypeError(f"not JSON-able: {type(v).__name__}")
+
+
+def compare_runs(args, comm, petsc):
+    """Fig 15: three models on the scene mesh, the rate-dependent model also on a finer mesh,
+    the rate-independent one also at twice its regularization; each in its own sub-folder."""
+    from . import plane_strain_figures as figs
+
+    base = PlaneStrainSetup.from_scene(args.scene, None, args.mesh_size)
+    h_mm, fine = 1e3 * base.h, args.fine_mesh or 0.5e3 * base.h
+    runs = [(m, h_mm, None) for m in MODELS] + [("rate-dependent", fine, None)]
+    eta = float(base.solver["regularization_eta"])
+    if eta > 0:
+        runs.append(("rate-independent", h_mm, 2 * eta))
+    labels, summaries = [], {}
+    for model, mm, eta_run in runs:
+        setup = PlaneStrainSetup.from_scene(args.scene, model, mm)
+        if eta_run is not None:
+            setup = _with_eta(setup, eta_run)
+        name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
+        folder = args.out / name
+        if args.restart and (folder / "summary.json").exists():
+            summaries[name] = json.loads((folder / "summary.json").read_text())
+        else:
+            summaries[name] = run_scene(setup, folder, comm, args.restart, petsc, args.quiet)
+        lab = f"{model}, h = {mm:g} mm" + (f", eta = {eta_run:g}" if eta_run else
+                                            (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
+        labels.append((lab, folder / "history.csv"))
+    if comm.rank == 0:
+        figs.fig15(labels, args.out / "fig15_stress_ratio.png")
+        (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=_json_default))
+    return summaries
+
+
+def _with_eta(setup, eta):
+    from dataclasses import replace
+
+    return replace(setup, solver={**setup.solver, "regularization_eta": eta})
+
+
+def run(args):
+    from ..fem.snes import options_from_argv
+
+    petsc = options_from_argv([a for a in args.petsc if a != "--"])
+    comm = _comm()
+    try:
+        if args.compare:
+            compare_runs(args, comm, petsc)
+            return 0
+        setup = PlaneStrainSetup.from_scene(args.scene, args.model, args.mesh_size)
+        if args.steps:
+            from dataclasses import replace
+
+            setup = replace(setup, steps=args.steps)
+        summary = run_scene(setup, args.out, comm, args.restart, petsc, args.quiet)
+    except SteppingError as exc:
+        if comm.rank == 0:
+            print(f"fenics_granular plane-strain: error: {exc}", flush=True)
+        return 3
+    if comm.rank == 0:
+        print(json.dumps({k: summary[k] for k in ("model", "band_angle_deg", "acoustic_band_angle_deg",
+                                                  "localization_axial_strain", "acoustic_onset_axial_strain",
+                                                  "peak_sigma1_sigma3", "residual_sigma1_sigma3",
+                                                  "mu_bar_in_band_final", "mu_bar_out_band_final",
+                                                  "mean_newton_iterations", "dofs", "ranks", "wall_time_s")},
+                         indent=1, default=_json_default))
+    return 0

@@ -1,0 +1,81 @@
+"""Figures of the plane-strain scene (rank 0, from history.csv and gathered cell fields).
+
+fig14_mu_bar_band.png      μ̄ inside vs outside the band against εa (paper Fig 14)
+fig15_stress_ratio.png     σ1/σ3 = σa/σr against εa for several runs (paper Fig 15)
+fig16_shear_strain.png     accumulated plastic shear strain εs at the end (Fig 16)
+fig17_q.png                deviatoric stress q = √(3 J2) at the end (Fig 17)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import plots
+from ..tables import read_csv
+
+
+def fig14(history, path, title=""):
+    h = read_csv(history) if not isinstance(history, dict) else history
+    plt = plots.pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ea = 100 * h["axial_strain"]
+    ax.plot(ea, h["mu_bar_in_band"], "-", label=r"inside band")
+    ax.plot(ea, h["mu_bar_out_band"], "--", label=r"outside band")
+    ax.set_xlabel(r"global axial strain $\epsilon_a$ [%]")
+    ax.set_ylabel(r"residual friction $\bar\mu$ (area average)")
+    ax.set_title(title or r"Fig 14: $\bar\mu$ in and out of the band")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return plots.save(fig, path)
+
+
+def fig15(runs, path):
+    """runs: [(label, history path or dict)]."""
+    plt = plots.pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (1, 1))]
+    for k, (label, hist) in enumerate(runs):
+        h = read_csv(hist) if not isinstance(hist, dict) else hist
+        ax.plot(100 * h["axial_strain"], h["sigma1_sigma3"], linestyle=styles[k % len(styles)], label=label)
+    ax.set_xlabel(r"global axial strain $\epsilon_a$ [%]")
+    ax.set_ylabel(r"global stress ratio $\sigma_1/\sigma_3 = \sigma_a/\sigma_r$")
+    ax.set_title("Fig 15: stress ratio, three models, two meshes")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return plots.save(fig, path)
+
+
+def cell_polygons(mesh, n_cells):
+    """Vertex coordinates (n_cells, nv, 2) [m] of the owned cells (geometry dofs of P1/P2 maps
+    start with the vertices)."""
+    from ..fem.compat import geometry_dofs
+
+    nv = 3 if mesh.topology.cell_name() == "triangle" else 4
+    poly = mesh.geometry.x[:, :2][geometry_dofs(mesh)[:n_cells, :nv]]
+    if nv == 4:                      # dolfinx quads are tensor-ordered: make them a loop
+        poly = poly[:, [0, 1, 3, 2]]
+    return poly
+
+
+def contour(polys, values, path, label, title):
+    from matplotlib.collections import PolyCollection
+
+    plt = plots.pyplot()
+    fig, ax = plt.subplots(figsize=(3.8, 5.6))
+    pc = PolyCollection(1e3 * polys, array=np.asarray(values), cmap="viridis", edgecolors="face",
+                        linewidths=0.1)
+    ax.add_collection(pc)
+    ax.set_xlim(1e3 * polys[..., 0].min(), 1e3 * polys[..., 0].max())
+    ax.set_ylim(1e3 * polys[..., 1].min(), 1e3 * polys[..., 1].max())
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(pc, ax=ax, label=label)
+    return plots.save(fig, path)
+
+
+def end_contours(polys, fields, folder, tag):
+    """Figs 16-17 from gathered cell polygons and fields (eps_s, q [Pa])."""
+    contour(polys, fields["eps_s"], folder / "fig16_shear_strain.png", r"$\epsilon_s$",
+            f"Fig 16: plastic shear strain at the end\n{tag}")
+    contour(polys, fields["q"] / 1e3, folder / "fig17_q.png", "q [kPa]", f"Fig 17: deviatoric stress q at the end\n{tag}")

@@ -1,0 +1,155 @@
+"""The plane-strain sample as a finite-element problem (imports dolfinx through `fem`).
+
+Boundary conditions (stage 2, paper §4.2): bottom platen uy = 0, top platen uy prescribed
+(displacement control), smooth platens by default (ux free, one corner pinned in x) or rough
+(ux = 0 on both); lateral faces carry the held traction σr.  The initial stress (stage 1) is
+the uniform consolidated state, which is in equilibrium with those tractions.
+
+Global measures: the axial stress σa is the top-platen reaction over the width; σr is the
+applied lateral stress; σzz the sample average of the out-of-plane stress.  From these,
+``sigma1_sigma3`` = σa/σr and ``stress_ratio`` = −q/p of the average stress (q = √(3 J2)).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis import band as band_analysis
+from ..analysis.acoustic import localization
+from ..material.return_map import CONE
+from ..material.tensors import elastic_matrix
+
+
+class PlaneStrainModel:
+    """Mesh, spaces, boundary conditions and the `PlasticityProblem` of one setup."""
+
+    def __init__(self, setup, comm, petsc_options=None):
+        from dolfinx.mesh import compute_midpoints
+
+        from ..fem import (Disc, PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
+                           platen_bcs, rectangle_sample)
+
+        self.setup, self.comm = setup, comm
+        refine = Disc(setup.disc_center, setup.disc_radius, setup.refine_h) if setup.refine_h > 0 else None
+        self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm)
+        mesh = self.sample.mesh
+        self.V = displacement_space(mesh, setup.degree)
+        self.platens = platen_bcs(self.V, self.sample, rough=setup.rough)
+        _, tractions = lateral_pressure(self.sample, -setup.sigma_r)
+        mat, weak = setup.solved_materials()
+        zones = []
+        if weak is not None:
+            zones = [(cells_in_disc(mesh, setup.disc_center, setup.disc_radius), weak)]
+        options = {**setup.solver.get("petsc_options", {}), **(petsc_options or {})}
+        self.problem = PlasticityProblem(self.V, mat, self.platens.bcs, tractions,
+                                         initial_stress=setup.initial_stress, zones=zones,
+                                         petsc_options=options)
+        rule = self.problem.rule
+        self.rule = rule
+        self.centroids = compute_midpoints(mesh, 2, rule.cells)[:, :2]
+        self.areas = rule.volumes.reshape(rule.n_cells, rule.n_points).sum(axis=1)
+        self.area = comm.allreduce(float(self.areas.sum()))
+        K, G = mat.K, mat.G
+        self.elastic_det = (K + 4.0 * G / 3.0) * G
+        self.dofs = self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs
+
+    # -- stepping ------------------------------------------------------------------------
+    def solve(self, t, dt):
+        self.platens.top.value = self.setup.top_displacement(t)
+        r = self.problem.solve(dt)
+        return r.converged, r.iterations, r.residual_norms, r.reason_name
+
+    def accept(self):
+        self.problem.commit()
+
+    def reject(self):
+        self.problem.reject()
+
+    # -- measures ------------------------------------------------------------------------
+    def global_stress(self):
+        """Sample-level stresses [Pa] and ratios (see module docstring)."""
+        sa = self.problem.reaction(self.platens.top_facets, 1) / self.setup.width
+        sr = self.setup.sigma_r
+        szz = self.rule.integrate(self.problem.current.stress[:, 2]) / self.area
+        p = (sa + sr + szz) / 3.0
+        q = np.sqrt(0.5 * ((sa - sr) ** 2 + (sr - szz) ** 2 + (szz - sa) ** 2))
+        return {"axial_stress": sa, "lateral_stress": sr, "out_of_plane_stress": szz,
+                "stress_ratio": -q / p, "sigma1_sigma3": sa / sr}
+
+    def cell_fields(self):
+        """Owned-cell averages of the committed point fields (n_cells,) each."""
+        fields = self.problem.point_fields(self.problem.current)
+        return {k: self.rule.cell_average(v) for k, v in fields.items() if k != "regime"}
+
+    def band(self, fields=None):
+        """`analysis.band.BandReport` of the committed step, identical on every rank."""
+        f = fields or self.cell_fields()
+        xy, area, rate, mu_bar, beta = band_analysis.gather_cells(
+            self.comm, self.centroids, self.areas, f["rate"], f["mu_bar"], f["beta"])
+        return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
+
+    def acoustic(self):
+        """Loss of ellipticity over the cone Gauss points (same result on every rank).
+
+        det_min: min of det A / det A_elastic, with the conjugate inclinations [deg from the
+        horizontal] and position [m] of the minimising point (ties broken by position);
+        right_deg / left_deg: medians over all points with det A <= 0 of the conjugate leaning
+        right (inclination < 90°) and left (> 90°); n_critical: how many such points."""
+        upd = self.problem.current
+        cone = np.flatnonzero(upd.regime == CONE)
+        best = (np.inf, (np.nan, np.nan), (np.nan, np.nan))
+        crit = np.zeros((0, 2))
+        if len(cone):
+            loc = localization(upd.tangent[cone], scale=self.elastic_det, resolution_deg=1.0)
+            i = int(np.argmin(loc["det_min"]))
+            best = (float(loc["det_min"][i]), tuple(float(a) for a in loc["inclination_deg"][i]),
+                    tuple(float(c) for c in self.rule.coordinates[cone[i]]))
+            crit = loc["inclination_deg"][loc["det_min"] <= 0]
+        det, incl, xy = min(self.comm.allgather(best), key=lambda b: (b[0], b[2]))
+        crit = np.concatenate(self.comm.allgather(crit)).ravel()
+        crit = crit[np.isfinite(crit)]
+        right, left = crit[crit < 90.0], crit[crit >= 90.0]
+        return {"det_min": det, "inclinations_deg": incl, "point_m": xy, "n_critical": int(len(crit) // 2),
+                "right_deg": float(np.median(right)) if len(right) else None,
+                "left_deg": float(np.median(left)) if len(left) else None}
+
+    # -- checkpoint ----------------------------------------------------------------------
+    def arrays(self):
+        """The committed step of this rank (`PlasticityProblem.checkpoint`)."""
+        return self.problem.checkpoint()
+
+    def restore(self, arrays):
+        self.problem.restore(arrays)
+
+    def frame(self, fields=None):
+        """Arrays for one XDMF frame: owned-cell fields and the local displacement dofs."""
+        f = fields or self.cell_fields()
+        keep = ("eps_s", "rate", "mu_bar", "beta", "q", "p")
+        return {"u": self.problem.u.x.array.copy(), **{k: f[k] for k in keep}}
+
+    def write_xdmf(self, folder, frames):
+        """XDMF (+h5) per field over the frames [(t, arrays)]: displacement (P1 interpolant),
+        eps_s, shear_strain_rate, mu_bar, beta, q, p as DG0 cell averages."""
+        from ..fem.output import FieldWriter, dg0_functions
+
+        names = {"eps_s": "eps_s", "rate": "shear_strain_rate", "mu_bar": "mu_bar", "beta": "beta",
+                 "q": "q", "p": "p"}
+        mesh = self.sample.mesh
+        u_keep = self.problem.u.x.array.copy()
+        with FieldWriter(folder, mesh) as w:
+            for t, arr in frames:
+                self.problem.u.x.array[:] = arr["u"]
+                funcs = dg0_functions(mesh, {names[k]: arr[k] for k in names})
+                w.write([self.problem.u] + list(funcs.values()), t)
+        self.problem.u.x.array[:] = u_keep
+
+
+def gather_polygons(model, fields):
+    """(polygons (n, nv, 2), {eps_s, q}) of all cells on rank 0 (None elsewhere), for contours."""
+    from .plane_strain_figures import cell_polygons
+
+    polys = cell_polygons(model.sample.mesh, model.rule.n_cells)
+    parts = model.comm.gather((polys, fields["eps_s"], fields["q"]), root=0)
+    if model.comm.rank != 0:
+        return None, None
+    return (np.concatenate([p[0] for p in parts]),
+            {"eps_s": np.concatenate([p[1] for p in parts]), "q": np.concatenate([p[2] for p in parts])})

@@ -1,0 +1,115 @@
+"""The plane-strain scene end to end on a coarse mesh (h = 8 mm, P2): a band forms at the
+acoustic-tensor angle, μ̄ rises inside it only with the rate-dependent model, Newton stays
+fast, a killed run restarts to the same history, and two ranks give the one-rank history."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fenics_granular.tables import read_csv
+
+ROOT = Path(__file__).resolve().parents[2]
+DEMO = ROOT / "demos" / "plane_strain.py"
+pytestmark = [pytest.mark.dolfinx]
+H_MM = "8"
+
+
+def _cmd(out, model, ranks=None, restart=False):
+    cmd = [sys.executable, str(DEMO), "--out", str(out), "--mesh-size", H_MM, "--model", model, "--quiet"]
+    if restart:
+        cmd.append("--restart")
+    if ranks:
+        cmd = ["timeout", "300", "mpirun", "-n", str(ranks)] + cmd
+    return cmd
+
+
+def _run(out, model, ranks=None, restart=False):
+    proc = subprocess.run(_cmd(out, model, ranks, restart), capture_output=True, text=True, timeout=320,
+                          cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return json.loads((Path(out) / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("plane_strain")
+    return {m: (_run(base / m, m), base / m) for m in ("rate-dependent", "rate-independent")}
+
+
+def test_band_forms_at_the_acoustic_angle(runs):
+    """Rate-independent model: the band measured when it has formed lies within 5° of the
+    Rudnicki–Rice/acoustic-tensor angle of the consistent tangent at that step, and the
+    acoustic onset comes first (a band needs loss of ellipticity somewhere)."""
+    s, _ = runs["rate-independent"]
+    assert s["localized"]
+    assert s["acoustic_onset_axial_strain"] <= s["localization_axial_strain"]
+    assert abs(s["band_angle_at_localization_deg"] - s["acoustic_band_angle_at_localization_deg"]) < 5.0
+    assert 45.0 < s["band_angle_deg"] < 70.0
+
+
+def test_mu_bar_rises_in_the_band_only_when_rate_dependent(runs):
+    rd, ri = runs["rate-dependent"][0], runs["rate-independent"][0]
+    assert rd["localized"] and ri["localized"]
+    jump_rd = rd["mu_bar_in_band_final"] - rd["mu_bar_out_band_final"]
+    jump_ri = ri["mu_bar_in_band_final"] - ri["mu_bar_out_band_final"]
+    assert jump_rd > 0.05                      # faster shearing in the band: higher residual friction
+    assert abs(jump_ri) < 0.2 * jump_rd        # μ̄ = μ̄l + η ε̇s with the vanishing η only
+    assert rd["residual_sigma1_sigma3"] > ri["residual_sigma1_sigma3"]   # paper Fig 15
+
+
+def test_newton_is_fast_and_quadratic(runs):
+    for s, out in runs.values():
+        assert s["mean_newton_iterations"] <= 6.0
+        n = read_csv(out / "newton.csv")
+        rates = []
+        for step in np.unique(n["step"]):
+            r = n["residual_norm"][n["step"] == step]
+            e = r / r[0]
+            if len(e) >= 3 and e[-2] < 1e-2:
+                rates.append(np.log(e[-1]) / np.log(e[-2]))
+        assert np.median(rates) > 1.6          # order ~2 in the last iteration
+
+
+def _same(h1, h2, rtol):
+    assert list(h1) == list(h2)
+    for k in h1:
+        a, b = h1[k], h2[k]
+        assert a.shape == b.shape, k
+        both = np.isfinite(a) & np.isfinite(b)
+        assert np.array_equal(np.isfinite(a), np.isfinite(b)), k
+        scale = np.abs(a[both]).max() if both.any() else 1.0
+        assert np.abs(a[both] - b[both]).max() <= rtol * max(scale, 1e-300), k
+
+
+def test_killed_run_restarts_to_the_same_history(runs, tmp_path):
+    ref = read_csv(runs["rate-dependent"][1] / "history.csv")
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(_cmd(out, "rate-dependent"), cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    hist = out / "history.csv"
+    t0 = time.time()
+    while time.time() - t0 < 200:
+        if hist.exists() and hist.read_text().count("\n") > 120:     # past localization (~step 110)
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert (out / "checkpoint" / "checkpoint.json").exists()
+    assert not (out / "summary.json").exists()
+    _run(out, "rate-dependent", restart=True)
+    _same(ref, read_csv(hist), 1e-9)
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_one_rank_history(runs, tmp_path):
+    s1, out1 = runs["rate-dependent"]
+    s2 = _run(tmp_path / "two", "rate-dependent", ranks=2)
+    assert (s1["ranks"], s2["ranks"]) == (1, 2)
+    _same(read_csv(out1 / "history.csv"), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
+    assert s2["band_angle_deg"] == pytest.approx(s1["band_angle_deg"], abs=1e-6)

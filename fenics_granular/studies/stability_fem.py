@@ -2,6 +2,7 @@
 stiff, near-incompressible, extreme-rate, huge-step and unconfined variants."""
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -32,9 +33,12 @@ def _case(tag, *, mesh_size=H_MM, steps=17, ranks=1, material=None, loading=None
         scene = scene_variant(folder / "scene.toml", **tables)
         res = run_plane_strain(folder / "run", scene=scene, mesh_size=mesh_size, model=model, ranks=ranks,
                                reuse=False, timeout=1800)
-        if not res["ok"]:
-            raise RunFailed(res["reason"])
-        return _outcome(res, load_scene(scene, model)[1])
+        try:
+            if not res["ok"]:
+                raise RunFailed(res["reason"])
+            return _outcome(res, load_scene(scene, model)[1])
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
     return case
 
 

@@ -12,6 +12,8 @@ def add_arguments(p):
     p.add_argument("study", choices=sorted(STUDIES))
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--quick", action="store_true", help="fewer/smaller cases (a smoke run)")
+    p.add_argument("--all-fine", action="store_true",
+                   help="refinement: run the finest mesh (1 mm) for all three models, not only rate-dependent")
     p.add_argument("--np", type=int, default=1, dest="ranks",
                    help="MPI ranks for the finite-element runs of a study (mpirun subprocesses)")
 

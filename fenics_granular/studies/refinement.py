@@ -18,15 +18,16 @@ from .runs import run_plane_strain
 COLUMNS = ("model", "h_mm", "ok", "dofs", "cells", "wall_time_s", "mean_newton_iterations", "cut_backs",
            "peak_sigma1_sigma3", "residual_sigma1_sigma3", "l2_vs_finest", "band_angle_deg", "band_width_mm",
            "mu_bar_in_band_final", "mu_bar_out_band_final", "reason")
-LEVELS = (8.0, 4.0, 2.0, 1.0)
+LEVELS = (8.0, 4.0, 2.0, 1.0)   # 1 mm: rate-dependent only unless --all-fine (~25 min a run, 1 core)
 QUICK = (16.0, 8.0)
 
 
-def run(args, levels=None, models=MODELS):
-    levels = levels or (QUICK if args.quick else LEVELS)
+def run(args, models=MODELS):
+    levels = {m: (QUICK if args.quick else LEVELS if m == "rate-dependent" or args.all_fine else LEVELS[:-1])
+              for m in models}
     runs = {(m, h): run_plane_strain(args.out / "runs" / f"{m}_h{h:g}", mesh_size=h, model=m, ranks=args.ranks)
-            for m in models for h in levels}
-    rows = [row(m, h, runs[m, h], runs) for m in models for h in levels]
+            for m in models for h in levels[m]}
+    rows = [row(m, h, runs[m, h], runs) for m in models for h in levels[m]]
     for r in rows:
         print(f"refinement: {r['model']:16s} h {r['h_mm']:4g} mm  {'ok ' if r['ok'] else 'FAILED'} "
               f"dofs {r['dofs']}  {r['wall_time_s']:.0f} s  peak {r['peak_sigma1_sigma3']:.3f}  "

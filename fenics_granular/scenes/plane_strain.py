@@ -60,14 +60,18 @@ class Tracker:
     >= `localized_ratio` × the out-of-band one, with a dominant segment at least
     `min_length_fraction` × the sample width and 4 × its own width long.  The first condition
     skips the start of yielding, when only part of the sample flows; the last, a blob.
-    Acoustic onset: the first step with det A <= 0 at some Gauss point."""
+    Acoustic onset: the first step with det A <= 0 at some Gauss point; the predicted angle is
+    taken from the band's Gauss points at the first step from onset on that has band cells
+    (`onset_band`), else at the point of minimal det A."""
 
     def __init__(self, d=None):
-        self.d = d or {"onset": None, "localization": None, "diffuse": False}
+        self.d = d or {"onset": None, "onset_band": None, "localization": None, "diffuse": False}
 
     def update(self, step, ea, acoustic, band, setup):
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
             self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic}
+        if self.d["onset"] is not None and self.d.get("onset_band") is None and acoustic["n_points"] > 0:
+            self.d["onset_band"] = {"step": step, "axial_strain": ea, **acoustic}
         out_rate = band.rate_out_band if np.isfinite(band.rate_out_band) else 0.0
         self.d["diffuse"] = self.d["diffuse"] or out_rate >= 0.1 * setup.axial_rate
         seg = band.dominant
@@ -121,7 +125,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
             shutil.rmtree(out / "frames", ignore_errors=True)
         comm.barrier()
         fields = model.cell_fields()
-        band, acoustic = model.band(fields), model.acoustic()
+        band, acoustic = model.band(fields), model.acoustic(model.band_cells(fields["rate"]))
         if rank0:
             write_csv(hist, _row(0, 0.0, 0.0, 0, 0, model, band, acoustic), mode="a")
         else:
@@ -138,7 +142,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         t, dt, its, norms, cuts = advance(t, t_end, control, model.solve, model.accept, model.reject, log_cut)
         step += 1
         fields = model.cell_fields()
-        band, acoustic = model.band(fields), model.acoustic()
+        band, acoustic = model.band(fields), model.acoustic(model.band_cells(fields["rate"]))
         row = _row(step, t, dt, its, cuts, model, band, acoustic)
         tracker.update(step, row["axial_strain"], acoustic, band, setup)
         if tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
@@ -205,7 +209,8 @@ def _finish(model, out, tracker, wall):
             "localization_axial_strain": loc["axial_strain"] if loc else None,
             "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
             "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
-            "acoustic_band_angle_deg": _matching_conjugate(onset, loc or measured),
+            "acoustic_band_angle_deg": _matching_conjugate(tracker.d.get("onset_band") or onset, loc or measured),
+            "acoustic_band_onset": tracker.d.get("onset_band"),
             "acoustic_band_angle_at_localization_deg": _matching_conjugate(loc["acoustic"], loc) if loc else None,
             "acoustic_onset": onset,
             "peak_sigma1_sigma3": float(h["sigma1_sigma3"][ipk]),
@@ -229,17 +234,20 @@ def _finish(model, out, tracker, wall):
 
 def _matching_conjugate(acoustic, measured):
     """Acute angle [deg] of the acoustic conjugate leaning like the measured band (median over
-    the points with det A <= 0, see `PlaneStrainModel.acoustic`); both conjugates lean opposite
-    ways (e.g. 57° and 123°), without a measured band the mean of their acute angles."""
+    the band's Gauss points, see `PlaneStrainModel.acoustic`, or, when no cell is in the band
+    yet, the conjugates at the point of minimal det A); the two conjugates lean opposite ways
+    (e.g. 57° and 123°); without a measured band, the mean of their acute angles."""
     if not acoustic:
         return None
     right, left = acoustic.get("right_deg"), acoustic.get("left_deg")
+    if right is None and left is None:        # no band yet at onset: the minimising point
+        right, left = sorted(acoustic["inclinations_deg"])
     acutes = [a if a < 90 else 180.0 - a for a in (right, left) if a is not None]
     if measured is None or not acutes:
         return float(np.mean(acutes)) if acutes else None
     pick = right if measured["inclination_deg"] < 90.0 else left
     pick = pick if pick is not None else (left if right is None else right)
-    return min(pick, 180.0 - pick)
+    return float(min(pick, 180.0 - pick)) if np.isfinite(pick) else None
 
 
 def _json_default(v):

@@ -87,28 +87,38 @@ class PlaneStrainModel:
             self.comm, self.centroids, self.areas, f["rate"], f["mu_bar"], f["beta"])
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
-    def acoustic(self):
+    def band_cells(self, rate):
+        """Local mask of the in-band owned cells (the criterion of `analysis.band.in_band`,
+        with the area-weighted mean rate reduced over all ranks)."""
+        total = self.comm.allreduce(float(np.dot(self.areas, rate)))
+        return rate > self.setup.band["k"] * total / self.area
+
+    def acoustic(self, cell_mask=None):
         """Loss of ellipticity over the cone Gauss points (same result on every rank).
 
-        det_min: min of det A / det A_elastic, with the conjugate inclinations [deg from the
-        horizontal] and position [m] of the minimising point (ties broken by position);
-        right_deg / left_deg: medians over all points with det A <= 0 of the conjugate leaning
-        right (inclination < 90°) and left (> 90°); n_critical: how many such points."""
+        det_min: min of det A / det A_elastic over all points, with the conjugate inclinations
+        [deg from the horizontal] and position [m] of the minimising point (ties broken by
+        position).  right_deg / left_deg: medians, over the cone points of the cells in
+        `cell_mask` (the band), of the minimising conjugate leaning right (inclination < 90°)
+        and left (> 90°) — the direction of det A's minimum does not depend on the hardening,
+        so it is the Rudnicki–Rice angle of that material whether det has crossed 0 or not;
+        n_points: how many band points entered."""
         upd = self.problem.current
         cone = np.flatnonzero(upd.regime == CONE)
         best = (np.inf, (np.nan, np.nan), (np.nan, np.nan))
-        crit = np.zeros((0, 2))
+        sel = np.zeros((0, 2))
         if len(cone):
             loc = localization(upd.tangent[cone], scale=self.elastic_det, resolution_deg=1.0)
             i = int(np.argmin(loc["det_min"]))
             best = (float(loc["det_min"][i]), tuple(float(a) for a in loc["inclination_deg"][i]),
                     tuple(float(c) for c in self.rule.coordinates[cone[i]]))
-            crit = loc["inclination_deg"][loc["det_min"] <= 0]
+            if cell_mask is not None:
+                sel = loc["inclination_deg"][cell_mask[self.rule.point_cells[cone]]]
         det, incl, xy = min(self.comm.allgather(best), key=lambda b: (b[0], b[2]))
-        crit = np.concatenate(self.comm.allgather(crit)).ravel()
-        crit = crit[np.isfinite(crit)]
-        right, left = crit[crit < 90.0], crit[crit >= 90.0]
-        return {"det_min": det, "inclinations_deg": incl, "point_m": xy, "n_critical": int(len(crit) // 2),
+        sel = np.concatenate(self.comm.allgather(sel)).ravel()
+        sel = sel[np.isfinite(sel)]
+        right, left = sel[sel < 90.0], sel[sel >= 90.0]
+        return {"det_min": det, "inclinations_deg": incl, "point_m": xy, "n_points": int(len(sel) // 2),
                 "right_deg": float(np.median(right)) if len(right) else None,
                 "left_deg": float(np.median(left)) if len(left) else None}
 

@@ -42,14 +42,15 @@ def runs(tmp_path_factory):
     return {m: (_run(base / m, m), base / m) for m in ("rate-dependent", "rate-independent")}
 
 
-def test_band_forms_at_the_acoustic_angle(runs):
-    """Rate-independent model: the band measured when it has formed lies within 5° of the
-    Rudnicki–Rice/acoustic-tensor angle of the consistent tangent at that step, and the
-    acoustic onset comes first (a band needs loss of ellipticity somewhere)."""
-    s, _ = runs["rate-independent"]
+@pytest.mark.parametrize("model", ["rate-dependent", "rate-independent"])
+def test_band_forms_at_the_acoustic_angle(runs, model):
+    """The fitted band lies within 5° of the acoustic-tensor angle of the consistent tangent
+    of the band's Gauss points at onset (first det A <= 0), and onset precedes the measured
+    localization (a band needs loss of ellipticity)."""
+    s, _ = runs[model]
     assert s["localized"]
     assert s["acoustic_onset_axial_strain"] <= s["localization_axial_strain"]
-    assert abs(s["band_angle_at_localization_deg"] - s["acoustic_band_angle_at_localization_deg"]) < 5.0
+    assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < 5.0
     assert 45.0 < s["band_angle_deg"] < 70.0
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..material.errors import ParameterError
 from ..material.params import MODELS
 from ..tables import write_csv
 from .plane_strain_setup import PlaneStrainSetup
@@ -38,6 +39,9 @@ def add_arguments(p):
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (same rank count)")
     p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
+    p.add_argument("--regularization-eta", type=float, metavar="ETA",
+                   help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
+                        "(default: the scene's [solver] regularization_eta; 0 = plain model)")
     p.add_argument("--compare", action="store_true",
                    help="Fig 15: run all three models, the rate-dependent one also at --fine-mesh, "
                         "and the rate-independent one at twice its regularization")
@@ -227,7 +231,8 @@ def _finish(model, out, tracker, wall):
         }
         (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
         tag = f"{setup.model}, h = {1e3 * setup.h:g} mm"
-        figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: mu_bar in/out of band ({tag})")
+        figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
+                   loc["axial_strain"] if loc else None)
         figs.end_contours(polys, gathered, out, tag)
     return comm.bcast(summary, root=0)
 
@@ -263,7 +268,7 @@ def compare_runs(args, comm, petsc):
     the rate-independent one also at twice its regularization; each in its own sub-folder."""
     from . import plane_strain_figures as figs
 
-    base = PlaneStrainSetup.from_scene(args.scene, None, args.mesh_size)
+    base = _overrides(PlaneStrainSetup.from_scene(args.scene, None, args.mesh_size), args)
     h_mm, fine = 1e3 * base.h, args.fine_mesh or 0.5e3 * base.h
     runs = [(m, h_mm, None) for m in MODELS] + [("rate-dependent", fine, None)]
     eta = float(base.solver["regularization_eta"])
@@ -271,7 +276,7 @@ def compare_runs(args, comm, petsc):
         runs.append(("rate-independent", h_mm, 2 * eta))
     labels, summaries = [], {}
     for model, mm, eta_run in runs:
-        setup = PlaneStrainSetup.from_scene(args.scene, model, mm)
+        setup = _overrides(PlaneStrainSetup.from_scene(args.scene, model, mm), args)
         if eta_run is not None:
             setup = _with_eta(setup, eta_run)
         name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
@@ -295,6 +300,20 @@ def _with_eta(setup, eta):
     return replace(setup, solver={**setup.solver, "regularization_eta": eta})
 
 
+def _overrides(setup, args):
+    """--steps and --regularization-eta over the scene's values."""
+    from dataclasses import replace
+
+    if args.steps:
+        setup = replace(setup, steps=args.steps)
+    if args.regularization_eta is not None:
+        if not args.regularization_eta >= 0:
+            raise ParameterError(f"--regularization-eta = {args.regularization_eta!r} is not allowed; "
+                                 "expected a number >= 0")
+        setup = _with_eta(setup, args.regularization_eta)
+    return setup
+
+
 def run(args):
     from ..fem.snes import options_from_argv
 
@@ -304,11 +323,7 @@ def run(args):
         if args.compare:
             compare_runs(args, comm, petsc)
             return 0
-        setup = PlaneStrainSetup.from_scene(args.scene, args.model, args.mesh_size)
-        if args.steps:
-            from dataclasses import replace
-
-            setup = replace(setup, steps=args.steps)
+        setup = _overrides(PlaneStrainSetup.from_scene(args.scene, args.model, args.mesh_size), args)
         summary = run_scene(setup, args.out, comm, args.restart, petsc, args.quiet)
     except SteppingError as exc:
         if comm.rank == 0:

@@ -13,16 +13,20 @@ from .. import plots
 from ..tables import read_csv
 
 
-def fig14(history, path, title=""):
+def fig14(history, path, title="", localization=None):
+    """μ̄ in/out of the band; the in-band curve starts when some cells pass the band criterion;
+    a dotted line marks the measured localization strain."""
     h = read_csv(history) if not isinstance(history, dict) else history
     plt = plots.pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ea = 100 * h["axial_strain"]
     ax.plot(ea, h["mu_bar_in_band"], "-", label=r"inside band")
     ax.plot(ea, h["mu_bar_out_band"], "--", label=r"outside band")
+    if localization is not None:
+        ax.axvline(100 * localization, color="0.5", linestyle=":", label="localization")
     ax.set_xlabel(r"global axial strain $\epsilon_a$ [%]")
     ax.set_ylabel(r"residual friction $\bar\mu$ (area average)")
-    ax.set_title(title or r"Fig 14: $\bar\mu$ in and out of the band")
+    ax.set_title(title or r"Fig 14: $\bar\mu$ in and out of the band", fontsize=10)
     ax.legend()
     ax.grid(alpha=0.3)
     return plots.save(fig, path)

@@ -20,8 +20,9 @@ pytestmark = [pytest.mark.dolfinx]
 H_MM = "8"
 
 
-def _cmd(out, model, ranks=None, restart=False):
-    cmd = [sys.executable, str(DEMO), "--out", str(out), "--mesh-size", H_MM, "--model", model, "--quiet"]
+def _cmd(out, model, ranks=None, restart=False, extra=()):
+    cmd = [sys.executable, str(DEMO), "--out", str(out), "--mesh-size", H_MM, "--model", model, "--quiet",
+           *extra]
     if restart:
         cmd.append("--restart")
     if ranks:
@@ -29,9 +30,9 @@ def _cmd(out, model, ranks=None, restart=False):
     return cmd
 
 
-def _run(out, model, ranks=None, restart=False):
-    proc = subprocess.run(_cmd(out, model, ranks, restart), capture_output=True, text=True, timeout=320,
-                          cwd=ROOT)
+def _run(out, model, ranks=None, restart=False, extra=()):
+    proc = subprocess.run(_cmd(out, model, ranks, restart, extra), capture_output=True, text=True,
+                          timeout=320, cwd=ROOT)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return json.loads((Path(out) / "summary.json").read_text())
 
@@ -62,6 +63,19 @@ def test_mu_bar_rises_in_the_band_only_when_rate_dependent(runs):
     assert jump_rd > 0.05                      # faster shearing in the band: higher residual friction
     assert abs(jump_ri) < 0.2 * jump_rd        # μ̄ = μ̄l + η ε̇s with the vanishing η only
     assert rd["residual_sigma1_sigma3"] > ri["residual_sigma1_sigma3"]   # paper Fig 15
+
+
+def test_regularization_does_not_change_the_rate_independent_answer(runs, tmp_path):
+    """Doubling the vanishing viscosity η moves peak and residual stress ratios by < 2 % and the
+    band by < 2°: the curve is that of the rate-independent model, not of the viscosity."""
+    s1, _ = runs["rate-independent"]
+    eta = s1["setup"]["regularization_eta"]
+    assert eta > 0
+    s2 = _run(tmp_path / "eta2", "rate-independent", extra=("--regularization-eta", str(2 * eta)))
+    for key in ("peak_sigma1_sigma3", "residual_sigma1_sigma3"):
+        assert s2[key] == pytest.approx(s1[key], rel=0.02)
+    assert abs(s2["band_angle_deg"] - s1["band_angle_deg"]) < 2.0
+    assert abs(s2["localization_axial_strain"] - s1["localization_axial_strain"]) <= 0.002
 
 
 def test_newton_is_fast_and_quadratic(runs):

@@ -118,7 +118,11 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         meta, arrays = ck.load()
         model.restore(arrays)
         step, t, wall_before, frames_done = meta["step"], meta["time"], meta["wall_time_s"], meta["frames"]
-        control, tracker = StepControl(**meta["control"]), Tracker(meta["tracker"])
+        # the step size comes from the checkpoint, the limits from the scene (so a run stopped
+        # by the cut-back limit can be continued with a larger max_cuts)
+        control = StepControl(**{**meta["control"], "max_cuts": control.max_cuts, "grow": control.grow,
+                                 "easy_iterations": control.easy_iterations})
+        tracker = Tracker(meta["tracker"])
         if rank0:
             truncate_csv(hist, "step", step)
             truncate_csv(newton, "step", step)

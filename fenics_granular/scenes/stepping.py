@@ -63,7 +63,8 @@ class StepControl:
             raise SteppingError(
                 f"load step at t = {t:.6g} did not converge with dt = {self.dt:.3g} = nominal/"
                 f"2^{round(np.log2(self.dt_nominal / self.dt))} ({reason}); the smallest step allowed "
-                f"is nominal/2^{self.max_cuts}: raise [solver] max_cuts or change the mesh/steps")
+                f"is nominal/2^{self.max_cuts}: raise [solver] max_cuts (--restart then continues from the "
+                f"last converged step) or change the mesh/steps")
         self.dt *= 0.5
 
     def succeeded(self, iterations):

@@ -1,6 +1,7 @@
-"""The plugin example of the `fenics_granular.fem.problem` docstring (copied into the README)
+"""The plugin example of the README (also in the `fenics_granular.fem.problem` docstring)
 runs as written and gives the material-point answer (its sample deforms homogeneously)."""
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,13 +12,23 @@ from fenics_granular.material import driver, triaxial_calibration
 pytestmark = pytest.mark.dolfinx
 
 
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
 def example_source():
+    """The README's ```python block under "## Plugin API"."""
+    text = README.read_text().split("## Plugin API", 1)[1]
+    return text.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def test_readme_example_is_the_docstring_example():
+    doc = problem_module.__doc__.split("::\n\n", 1)[1]
     lines = []
-    for line in problem_module.__doc__.split("::\n\n", 1)[1].splitlines():
+    for line in doc.splitlines():
         if line and not line.startswith("    "):
             break
         lines.append(line)
-    return textwrap.dedent("\n".join(lines))
+    assert textwrap.dedent("\n".join(lines)).strip() == example_source().strip()
 
 
 def test_plugin_example_runs_and_is_right():

@@ -31,8 +31,11 @@ def _cmd(out, model, ranks=None, restart=False, extra=()):
 
 
 def _run(out, model, ranks=None, restart=False, extra=()):
+    # env=os.environ explicitly: with env=None the child inherits the C environment, where this
+    # process's own MPI (initialised by earlier in-process dolfinx tests) left singleton
+    # variables that make a child `mpirun` exit 1 without a word
     proc = subprocess.run(_cmd(out, model, ranks, restart, extra), capture_output=True, text=True,
-                          timeout=320, cwd=ROOT)
+                          timeout=320, cwd=ROOT, env=dict(os.environ))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return json.loads((Path(out) / "summary.json").read_text())
 

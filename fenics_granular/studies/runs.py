@@ -58,9 +58,11 @@ def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, s
     """Run (or reuse) one plane-strain test in `out`; returns a dict with `ok`, `summary`,
     `history`, `wall_time_s` and, on failure, `reason` (the run's last error line)."""
     out = Path(out)
-    done = out / "summary.json"
+    done, log = out / "summary.json", out / "run.log"
     if reuse and done.exists():
         return _result(out, True, json.loads(done.read_text()).get("wall_time_s", float("nan")), "")
+    if reuse and log.exists():   # a finished failure is a result too; delete the folder to retry
+        return _result(out, False, float("nan"), _error_line(log.read_text()))
     out.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "fenics_granular", "plane-strain", "--out", str(out), "--scene", str(scene),
            "--quiet"]
@@ -78,9 +80,13 @@ def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, s
     wall = time.perf_counter() - t0
     (out / "run.log").write_text(p.stdout + p.stderr)
     if p.returncode != 0 or not done.exists():
-        lines = [line for line in (p.stdout + p.stderr).splitlines() if "error" in line.lower()]
-        return _result(out, False, wall, (lines or [f"exit code {p.returncode}"])[-1].strip())
+        return _result(out, False, wall, _error_line(p.stdout + p.stderr) or f"exit code {p.returncode}")
     return _result(out, True, wall, "")
+
+
+def _error_line(text):
+    lines = [line for line in text.splitlines() if "error" in line.lower()]
+    return lines[-1].strip() if lines else ""
 
 
 def _result(out, ok, wall, reason):

@@ -24,7 +24,10 @@ def fem_sweeps(args, model="rate-dependent"):
     by_steps = {n: run_plane_strain(runs / (f"{model}_h{h_step:g}" + ("" if n == default else f"_steps{n}")),
                                     mesh_size=h_step, model=model, steps=None if n == default else n,
                                     ranks=args.ranks) for n in steps}
-    rows = _rows("plane strain: mesh size h [mm]", by_h, min(levels), lambda h: f"h = {h:g} mm", lambda h: h)
+    # references: the finest mesh / most steps that ran to the end
+    ok_h = [h for h in levels if by_h[h]["ok"]]
+    rows = _rows("plane strain: mesh size h [mm]", by_h, min(ok_h, default=min(levels)), lambda h: f"h = {h:g} mm",
+                 lambda h: h)
     rows += _rows(f"plane strain: load step (h = {h_step:g} mm)", by_steps, max(steps),
                   lambda n: f"{n} steps", lambda n: 0.085 / n)
     return rows

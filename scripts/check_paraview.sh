@@ -27,7 +27,7 @@ fi
 # dolfinx names the XDMF attribute after the function: find the file that holds ARRAY.
 find_xdmf() {
   [ -d "$RESULTS" ] || return 0
-  grep -l -s "Attribute Name=\"$ARRAY\"" $(find "$RESULTS" -name '*.xdmf' | sort) /dev/null | head -1
+  grep -l -s "Attribute Name=\"$ARRAY\"" $(find "$RESULTS" -name '*.xdmf' | awk -F/ '{print NF, $0}' | sort -n | cut -d' ' -f2-) /dev/null | head -1   # shallowest first
 }
 xdmf=$(find_xdmf)
 if [ -z "$xdmf" ]; then

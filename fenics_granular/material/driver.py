@@ -17,8 +17,7 @@ class DriverError(RuntimeError):
     """The mixed-control Newton of a homogeneous path did not converge."""
 
 
-def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=40,
-                  keep_residuals=False):
+def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=40):
     """Drive one point through the given axial strains (compression negative, index 1).
 
     `free` are the Mandel indices whose stress is held at `target` [Pa]; every other component
@@ -41,8 +40,7 @@ def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1
         state.commit(upd)
         # report the hardest local solve of the step (its first global iteration, typically)
         upd.iterations, upd.residuals = worst.iterations, worst.residuals
-        if not keep_residuals:
-            upd.tangent = None
+        upd.tangent = None  # a history needs no tangents; release them (or their lazy builders)
         updates.append(upd)
         its.append(k)
     return updates, np.array(its)

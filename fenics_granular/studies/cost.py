@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from .. import plots
 from ..material import triaxial_calibration
 from ..material.driver import triaxial

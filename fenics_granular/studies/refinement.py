@@ -7,8 +7,6 @@ says whether the rate term gives the band a length scale: 1 = the band is as wid
 mesh allows (no length scale), 0 = mesh-objective width."""
 from __future__ import annotations
 
-import numpy as np
-
 from .. import plots
 from ..material.params import MODELS
 from ..tables import markdown, write_csv

@@ -121,7 +121,6 @@ def _apex_from_zero():
 
 def material_point_cases():
     base = triaxial_calibration()
-    rd = "rate-dependent"
     cases = [
         ("stiff E = 40 GPa", _critical_state(replace(base, E=40e9))),
         ("nu = 0.49", _critical_state(replace(base, nu=0.49))),

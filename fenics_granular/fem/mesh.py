@@ -24,6 +24,12 @@ from ..material.errors import require, require_positive
 BOTTOM, TOP, LEFT, RIGHT = 1, 2, 3, 4
 BODY = 1
 FACET_NAMES = {"bottom": BOTTOM, "top": TOP, "left": LEFT, "right": RIGHT}
+# gmsh 2D algorithms for triangles.  Frontal-Delaunay (gmsh's own default) grows near-equilateral
+# patches whose edges run at 0° and ±60°: shear bands follow those edges (measured: 61–63° on
+# the 80 × 140 mm sample at 2–4 mm against the 55–56° of the acoustic tensor, 55–57° on Delaunay
+# or MeshAdapt meshes of the same size).  The shear-band scenes therefore mesh with "delaunay";
+# the default here stays gmsh's own.
+ALGORITHMS = {"meshadapt": 1, "delaunay": 5, "frontal-delaunay": 6}
 
 
 @dataclass(frozen=True)
@@ -61,10 +67,10 @@ class Sample:
         return self.facet_tags.find(FACET_NAMES[name])
 
 
-def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=None):
+def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=None, algorithm="frontal-delaunay"):
     """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
-    Triangles by default (Frontal-Delaunay).  Quads: a transfinite structured grid without
+    Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured grid without
     refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
     mixed meshes)."""
     import gmsh
@@ -74,9 +80,10 @@ def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=N
     require_positive("height", height)
     require_positive("h", h)
     require("h", h, h <= min(width, height) / 2, f"<= half the smaller side ({min(width, height) / 2:g} m)")
+    require("mesh algorithm", algorithm, algorithm in ALGORITHMS, " or ".join(map(repr, ALGORITHMS)))
     # gmsh options outlive models: set every one this function relies on, so a sample does
     # not depend on what was meshed before it in the same process
-    for key, val in (("Mesh.Algorithm", 6), ("Mesh.RecombineAll", 0), ("Mesh.RecombinationAlgorithm", 1),
+    for key, val in (("Mesh.Algorithm", ALGORITHMS[algorithm]), ("Mesh.RecombineAll", 0), ("Mesh.RecombinationAlgorithm", 1),
                      ("Mesh.MeshSizeExtendFromBoundary", 0 if refine is not None else 1),
                      ("Mesh.MeshSizeFromPoints", 1), ("Mesh.MeshSizeFactor", 1.0)):
         gmsh.option.setNumber(key, val)
@@ -134,14 +141,14 @@ def _add_refinement(zone, h):
 
 
 def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
-                     comm=MPI.COMM_WORLD):
+                     comm=MPI.COMM_WORLD, algorithm="frontal-delaunay"):
     """Mesh the rectangle on rank 0 and distribute it over `comm` → `Sample`.
 
     width, height, h in metres (defaults: 80 mm × 140 mm, 2 mm); quads: quadrilaterals instead
-    of triangles; refine: None, `Disc` or `Box`."""
+    of triangles; refine: None, `Disc` or `Box`; algorithm: gmsh triangle algorithm (`ALGORITHMS`)."""
     _init_gmsh()
     mesh, cell_tags, facet_tags = _distribute(
-        lambda: build_rectangle_model(width, height, h, quads, refine), comm)
+        lambda: build_rectangle_model(width, height, h, quads, refine, algorithm), comm)
     return Sample(mesh, cell_tags, facet_tags, width, height)
 
 

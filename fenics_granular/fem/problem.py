@@ -260,8 +260,9 @@ class PlasticityProblem:
         A.assemble()
 
     # -- public API ------------------------------------------------------------------------
-    def solve(self, dt, predictor=True):
-        """One load step of length `dt` [s] from the committed state to the current BC values.
+    def solve(self, dt, predictor=True, control=None):
+        """One load step of length `dt` [s] from the committed state to the current BC values
+        (or, with an `fem.control.IndirectControl`, to its target: its λ is then solved for).
 
         Initial guess (`predictor`): the committed displacement plus the last committed
         increment scaled by dt/dt_last (a homogeneous path stays homogeneous), or, before the
@@ -284,9 +285,14 @@ class PlasticityProblem:
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
         self.snes.setTolerances(atol=max(self.atol, self.rtol * f_ref))
+        its = lin = 0
         try:
-            self.snes.solve(None, self._x)
-            reason = self.snes.getConvergedReason()
+            if control is None:
+                self.snes.solve(None, self._x)
+                reason, its = self.snes.getConvergedReason(), self.snes.getIterationNumber()
+                lin = self.snes.getLinearSolveIterations()
+            else:
+                reason, its = control.iterate(self._x, max(self.atol, self.rtol * f_ref))
         except PETSc.Error:           # e.g. a factorisation error inside MUMPS
             reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
         total = time.perf_counter() - t0
@@ -296,9 +302,8 @@ class PlasticityProblem:
               and all(np.isfinite(self._norms)))
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
-        self.last_result = StepResult(bool(ok), int(self.snes.getIterationNumber()), list(self._norms),
-                                      int(reason), snes_setup.reason_name(reason), int(self._failures),
-                                      int(self.snes.getLinearSolveIterations()), f_ref, times)
+        self.last_result = StepResult(bool(ok), int(its), list(self._norms), int(reason),
+                                      snes_setup.reason_name(reason), int(self._failures), int(lin), f_ref, times)
         return self.last_result
 
     def _tangent_predictor(self):

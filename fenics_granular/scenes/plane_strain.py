@@ -28,7 +28,7 @@ from .stepping import Checkpoint, StepControl, SteppingError, advance, truncate_
 HISTORY = ("step", "time", "axial_strain", "dt", "stress_ratio", "sigma1_sigma3", "axial_stress",
            "lateral_stress", "out_of_plane_stress", "mu_bar_in_band", "mu_bar_out_band", "beta_in_band",
            "beta_out_band", "rate_in_band", "rate_out_band", "band_fraction", "band_angle_deg",
-           "det_min", "newton_iterations", "cuts")
+           "det_min", "newton_iterations", "cuts", "lateral_control")
 
 
 def add_arguments(p):
@@ -90,13 +90,14 @@ class Tracker:
 def _row(step, t, dt, its, cuts, model, band, acoustic):
     g = model.global_stress()
     seg = band.dominant
-    return {"step": step, "time": t, "axial_strain": model.setup.axial_strain(t), "dt": dt, **g,
+    return {"step": step, "time": t, "axial_strain": model.axial_strain(), "dt": dt, **g,
             "mu_bar_in_band": band.mu_bar_in_band, "mu_bar_out_band": band.mu_bar_out_band,
             "beta_in_band": band.beta_in_band, "beta_out_band": band.beta_out_band,
             "rate_in_band": band.rate_in_band, "rate_out_band": band.rate_out_band,
             "band_fraction": band.band_fraction,
             "band_angle_deg": seg.acute_deg if seg else float("nan"),
-            "det_min": acoustic["det_min"], "newton_iterations": its, "cuts": cuts}
+            "det_min": acoustic["det_min"], "newton_iterations": its, "cuts": cuts,
+            "lateral_control": int(model.loading["mode"] == "lateral")}
 
 
 def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=False):
@@ -110,18 +111,27 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
     model = PlaneStrainModel(setup, comm, petsc_options)
     ck = Checkpoint(out / "checkpoint", comm)
     sv = setup.solver
-    control = StepControl(setup.total_time / setup.steps, int(sv["max_cuts"]), float(sv["grow"]),
-                          int(sv["easy_iterations"]))
+    # under axial control a step that needs `indirect_after_cuts` halvings hands over to lateral
+    # control (a snap-back, see plane_strain_model); 0 = never, the run stops at max_cuts instead
+    handover = int(sv["indirect_after_cuts"])
+
+    def step_control(**kw):
+        cuts = int(sv["max_cuts"])
+        if handover and model.loading["mode"] == "axial":
+            cuts = min(cuts, handover)
+        return StepControl(**{"dt_nominal": setup.total_time / setup.steps, "grow": float(sv["grow"]),
+                              "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
+
+    control = step_control()
     tracker, step, t, wall_before, frames_done = Tracker(), 0, 0.0, 0.0, 0
     hist, newton = out / "history.csv", out / "newton.csv"
     if restart and ck.exists():
         meta, arrays = ck.load()
-        model.restore(arrays)
+        model.restore(arrays, meta)
         step, t, wall_before, frames_done = meta["step"], meta["time"], meta["wall_time_s"], meta["frames"]
         # the step size comes from the checkpoint, the limits from the scene (so a run stopped
         # by the cut-back limit can be continued with a larger max_cuts)
-        control = StepControl(**{**meta["control"], "max_cuts": control.max_cuts, "grow": control.grow,
-                                 "easy_iterations": control.easy_iterations})
+        control = step_control(dt=meta["control"]["dt"], cuts=meta["control"]["cuts"])
         tracker = Tracker(meta["tracker"])
         if rank0:
             truncate_csv(hist, "step", step)
@@ -146,8 +156,22 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         if rank0 and not quiet:
             print(f"  cut back: step to t = {t_try:.5g} (dt = {dt:.3g}) {reason} after {its} its", flush=True)
 
-    while t < t_end * (1 - 1e-12):
-        t, dt, its, norms, cuts = advance(t, t_end, control, model.solve, model.accept, model.reject, log_cut)
+    while t < model.end_time() * (1 - 1e-12) and model.axial_strain() < setup.axial_strain_end * (1 - 1e-12):
+        try:
+            t, dt, its, norms, cuts = advance(t, model.end_time(), control, model.solve, model.accept,
+                                              model.reject, log_cut)
+        except SteppingError:
+            if not (handover and model.loading["mode"] == "axial" and model.switch_to_lateral(t)):
+                raise
+            control = step_control()
+            if rank0 and not quiet:
+                print(f"  snap-back at eps_a {100 * model.axial_strain():.3f} %: lateral expansion control "
+                      f"at {model.loading['rate']:.3g} m/time", flush=True)
+            continue
+        if model.resume_axial(t):
+            control = step_control(dt=control.dt)
+            if rank0 and not quiet:
+                print(f"  axial control resumes at eps_a {100 * model.axial_strain():.3f} %", flush=True)
         step += 1
         fields = model.cell_fields()
         band, acoustic = model.band(fields), model.acoustic(model.band_cells(fields["rate"]))
@@ -159,12 +183,13 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
             write_csv(hist, row, mode="a")
             write_csv(newton, {"step": [step] * len(norms), "iteration": list(range(len(norms))),
                                "residual_norm": norms}, mode="a")
-        if t >= frames_done * frame_dt * (1 - 1e-9) or t >= t_end * (1 - 1e-12):
+        done = t >= model.end_time() * (1 - 1e-12)
+        if t >= frames_done * frame_dt * (1 - 1e-9) or done:
             frames_done = _save_frame(model, out, frames_done, t, fields)
         wall = wall_before + time.perf_counter() - t_start
-        if step % int(sv["checkpoint_every"]) == 0 or t >= t_end * (1 - 1e-12):
-            ck.save(step, {"time": t, "wall_time_s": wall, "frames": frames_done,
-                           "control": control.as_dict(), "tracker": tracker.d}, model.arrays())
+        if step % int(sv["checkpoint_every"]) == 0 or done:
+            ck.save(step, {"time": t, "wall_time_s": wall, "frames": frames_done, "control": control.as_dict(),
+                           "tracker": tracker.d, **model.meta()}, model.arrays())
         if rank0 and not quiet:
             print(f"step {step:4d}  eps_a {100 * row['axial_strain']:6.3f} %  s1/s3 {row['sigma1_sigma3']:7.4f}"
                   f"  -q/p {row['stress_ratio']:.4f}  newton {its:2d}  band {row['band_fraction']:.3f}"

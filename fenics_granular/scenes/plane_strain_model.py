@@ -5,6 +5,13 @@ Boundary conditions (stage 2, paper §4.2): bottom platen uy = 0, top platen uy 
 (ux = 0 on both); lateral faces carry the held traction σr.  The initial stress (stage 1) is
 the uniform consolidated state, which is in equilibrium with those tractions.
 
+Loading (`loading` dict, JSON-able for checkpoints): "axial" mode prescribes the top
+displacement −εa(t − t_shift)·height; "lateral" mode (taken over by the scene when a step will
+not converge under axial control: a snap-back) prescribes the mean lateral expansion
+c0 + rate·(t − t0) instead and solves for the top displacement (`fem.control`), until the
+platen passes the deepest position it had reached; then axial control resumes at the nominal
+rate, shifted in time by t_shift.
+
 Global measures: the axial stress σa is the top-platen reaction over the width; σr is the
 applied lateral stress; σzz the sample average of the out-of-plane stress.  From these,
 ``sigma1_sigma3`` = σa/σr and ``stress_ratio`` = −q/p of the average stress (q = √(3 J2)).
@@ -30,7 +37,8 @@ class PlaneStrainModel:
 
         self.setup, self.comm = setup, comm
         refine = Disc(setup.disc_center, setup.disc_radius, setup.refine_h) if setup.refine_h > 0 else None
-        self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm)
+        self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm,
+                                       algorithm=setup.mesh_algorithm)
         mesh = self.sample.mesh
         self.V = displacement_space(mesh, setup.degree)
         self.platens = platen_bcs(self.V, self.sample, rough=setup.rough)
@@ -51,18 +59,71 @@ class PlaneStrainModel:
         K, G = mat.K, mat.G
         self.elastic_det = (K + 4.0 * G / 3.0) * G
         self.dofs = self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs
+        self.lateral = self._lateral_control()
+        self.loading = {"mode": "axial", "t_shift": 0.0}
+        self._widening = [0.0, 0.0, 1.0]      # committed l·u before and after the last step, its dt
+        self._dt_try = 1.0
+
+    def _lateral_control(self):
+        import ufl
+
+        from ..fem import LEFT, RIGHT
+        from ..fem.control import IndirectControl
+
+        v = ufl.TestFunction(self.V)
+        ds = ufl.Measure("ds", domain=self.sample.mesh, subdomain_data=self.sample.facet_tags)
+        H = self.setup.height
+        return IndirectControl(self.problem, self.platens.top, v[0] / H * ds(RIGHT) - v[0] / H * ds(LEFT))
 
     # -- stepping ------------------------------------------------------------------------
     def solve(self, t, dt):
-        self.platens.top.value = self.setup.top_displacement(t)
-        r = self.problem.solve(dt)
+        ld, self._dt_try = self.loading, dt
+        if ld["mode"] == "axial":
+            self.platens.top.value = self.setup.top_displacement(t - ld["t_shift"])
+            r = self.problem.solve(dt)
+        else:
+            self.lateral.target = ld["c0"] + ld["rate"] * (t - ld["t0"])
+            self.lateral.predict(dt)
+            r = self.problem.solve(dt, control=self.lateral)
         return r.converged, r.iterations, r.residual_norms, r.reason_name
 
     def accept(self):
         self.problem.commit()
+        self.lateral.commit(self._dt_try)
+        self._widening = [self._widening[1], self.lateral.value(), self._dt_try]
 
     def reject(self):
         self.problem.reject()
+        self.lateral.reject()
+
+    def axial_strain(self):
+        """Global compressive axial strain −u_top/height of the committed step."""
+        return -float(self.platens.top.value) / self.setup.height
+
+    def switch_to_lateral(self, t):
+        """Lateral control from time t on, at the lateral expansion rate of the last step;
+        False when that rate is not positive (nothing to follow)."""
+        before, now, dt = self._widening
+        rate = (now - before) / dt
+        if not rate > 0:
+            return False
+        self.loading = {"mode": "lateral", "c0": now, "t0": t, "rate": rate, "t_shift": self.loading["t_shift"],
+                        "deepest": self.axial_strain()}
+        return True
+
+    def resume_axial(self, t):
+        """Back to axial control once the platen is past its deepest position (True if so)."""
+        ld = self.loading
+        if ld["mode"] != "lateral" or self.axial_strain() <= ld["deepest"]:
+            return False
+        self.loading = {"mode": "axial", "t_shift": t - self.axial_strain() / self.setup.axial_rate}
+        return True
+
+    def end_time(self):
+        """When the test ends, in the current loading mode (no end under lateral control)."""
+        if self.loading["mode"] == "lateral":
+            return np.inf
+        return self.setup.total_time + self.loading["t_shift"]
 
     # -- measures ------------------------------------------------------------------------
     def global_stress(self):
@@ -127,8 +188,15 @@ class PlaneStrainModel:
         """The committed step of this rank (`PlasticityProblem.checkpoint`)."""
         return self.problem.checkpoint()
 
-    def restore(self, arrays):
+    def meta(self):
+        """The loading state for the checkpoint's JSON."""
+        return {"loading": self.loading, "lateral": self.lateral.as_dict(), "widening": self._widening}
+
+    def restore(self, arrays, meta=None):
         self.problem.restore(arrays)
+        if meta and "loading" in meta:
+            self.loading, self._widening = meta["loading"], meta["widening"]
+            self.lateral.load(meta["lateral"])
 
     def frame(self, fields=None):
         """Arrays for one XDMF frame: owned-cell fields and the local displacement dofs."""

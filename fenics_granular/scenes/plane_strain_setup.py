@@ -15,13 +15,14 @@ from ..material.errors import ParameterError, require
 from ..material.params import Material
 from .config import load_scene, section
 
-SAMPLE = {"width_mm": 80.0, "height_mm": 140.0, "mesh_size_mm": 4.0, "degree": 2, "platens": "smooth"}
+SAMPLE = {"width_mm": 80.0, "height_mm": 140.0, "mesh_size_mm": 4.0, "degree": 2, "platens": "smooth",
+          "mesh_algorithm": "delaunay"}
 LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", "axial_strain": 0.085,
            "steps": 170, "time_scale": "pseudo", "physical_rate_per_hour": 0.014}
 IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
                 "refine_mm": 0.0}
 BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5}
-SOLVER = {"max_cuts": 8, "grow": 1.5, "easy_iterations": 4, "checkpoint_every": 1,
+SOLVER = {"max_cuts": 8, "indirect_after_cuts": 4, "grow": 1.5, "easy_iterations": 4, "checkpoint_every": 1,
           "regularization_eta": 0.0025, "petsc_options": {}}
 OUTPUT = {"frames": 17}
 # rate (1/time) up to which the regularizing viscosity stays linear (see `regularized`)
@@ -39,6 +40,7 @@ class PlaneStrainSetup:
     h: float                    # element size [m]
     degree: int
     rough: bool
+    mesh_algorithm: str         # gmsh triangle algorithm (fem.mesh.ALGORITHMS)
     sigma_a: float              # Pa, initial axial stress (< 0)
     sigma_r: float              # Pa, lateral stress, held (< 0)
     sigma_zz: float             # Pa, initial out-of-plane stress
@@ -67,6 +69,9 @@ class PlaneStrainSetup:
             s["mesh_size_mm"] = mesh_size_mm
         require("sample.platens", s["platens"], s["platens"] in ("smooth", "rough"), "'smooth' or 'rough'")
         require("sample.degree", s["degree"], s["degree"] in (1, 2), "1 or 2")
+        require("sample.mesh_algorithm", s["mesh_algorithm"],
+                s["mesh_algorithm"] in ("delaunay", "meshadapt", "frontal-delaunay"),
+                "'delaunay', 'meshadapt' or 'frontal-delaunay'")
         for key in ("width_mm", "height_mm", "mesh_size_mm"):
             require(f"sample.{key}", s[key], isinstance(s[key], (int, float)) and s[key] > 0, "> 0 (mm)")
         for key in ("sigma_a_kPa", "sigma_r_kPa"):
@@ -79,6 +84,9 @@ class PlaneStrainSetup:
                 "'sigma_r' or 'elastic'")
         require("imperfection.kind", imp["kind"], imp["kind"] in ("weak-disc", "none"), "'weak-disc' or 'none'")
         require("solver.max_cuts", solver["max_cuts"], int(solver["max_cuts"]) >= 0, ">= 0")
+        require("solver.indirect_after_cuts", solver["indirect_after_cuts"],
+                isinstance(solver["indirect_after_cuts"], int) and solver["indirect_after_cuts"] >= 0,
+                "an integer >= 0 (0: never hand over to lateral control)")
         require("solver.regularization_eta", solver["regularization_eta"], solver["regularization_eta"] >= 0,
                 ">= 0 (mu_bar per unit shear rate)")
         require("band.k", band["k"], band["k"] > 1, "> 1")
@@ -95,7 +103,7 @@ class PlaneStrainSetup:
             weak = replace(mat, mu_l=float(imp["mu_l"]))
         mat.check_plane_strain()          # warns when mu_u + beta can leave the plane-strain cone
         return cls(mat, weak, 1e-3 * s["width_mm"], 1e-3 * s["height_mm"], 1e-3 * s["mesh_size_mm"],
-                   int(s["degree"]), s["platens"] == "rough", sa, sr, szz, float(ld["axial_strain"]),
+                   int(s["degree"]), s["platens"] == "rough", s["mesh_algorithm"], sa, sr, szz, float(ld["axial_strain"]),
                    int(ld["steps"]), ld["time_scale"], float(total),
                    tuple(1e-3 * float(c) for c in imp["center_mm"]), 1e-3 * float(imp["radius_mm"]),
                    1e-3 * float(imp["refine_mm"]), band, solver, int(out["frames"]), scene["_path"])
@@ -130,6 +138,7 @@ class PlaneStrainSetup:
     def describe(self):
         return {"scene": self.scene_path, "model": self.model, "width_m": self.width, "height_m": self.height,
                 "mesh_size_m": self.h, "degree": self.degree, "platens": "rough" if self.rough else "smooth",
+                "mesh_algorithm": self.mesh_algorithm,
                 "time_scale": self.time_scale, "total_time": self.total_time, "axial_rate": self.axial_rate,
                 "initial_stress_Pa": self.initial_stress.tolist(),
                 "regularization_eta": float(self.solver["regularization_eta"]) if self.model == "rate-independent" else 0.0}

@@ -64,8 +64,9 @@ def test_msh_script_round_trip(tmp_path):
     spec.loader.exec_module(mod)
     assert mod.main([str(tmp_path / "s.msh"), "--h", "10"]) == 0
     read = msh_sample(tmp_path / "s.msh")
-    built = rectangle_sample(h=10e-3)
+    built = rectangle_sample(h=10e-3, algorithm="delaunay")        # the script's default, the scene's
     assert compat.num_owned_cells(read.mesh) == compat.num_owned_cells(built.mesh)
+    assert compat.num_owned_cells(rectangle_sample(h=10e-3).mesh) != compat.num_owned_cells(built.mesh)
     assert (read.width, read.height) == pytest.approx((0.08, 0.14))
     for tag, length in ((TOP, 0.08), (LEFT, 0.14)):
         assert abs(_measure(read, tag) - length) < 1e-15

@@ -1,0 +1,50 @@
+"""Indirect (lateral-expansion) control: the bordered Newton solve of `fem.control`.
+
+On a loaded, plastic sample, prescribing the lateral expansion that a displacement-controlled
+step produced must give back that step's platen displacement and field, with Newton's
+quadratic convergence (the augmented system is solved exactly)."""
+import numpy as np
+import pytest
+import ufl
+
+from fenics_granular.fem import LEFT, RIGHT
+from fenics_granular.fem.control import IndirectControl
+
+from compression import build, run, sand
+
+
+def _widening(sample, problem):
+    v = ufl.TestFunction(problem.V)
+    ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
+    return v[0] / sample.height * ds(RIGHT) - v[0] / sample.height * ds(LEFT)
+
+
+@pytest.mark.parametrize("model", ["rate-dependent", "no-dilatancy"])
+def test_prescribed_expansion_recovers_the_displacement_controlled_step(model):
+    sample, problem, platens = build(sand(model), h=20e-3, weak=0.9)
+    control = IndirectControl(problem, platens.top, _widening(sample, problem))
+    n, strain = 20, 0.03
+    run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit(1.0 / n))
+    assert problem.committed.regime.max() >= 1                 # plastic points take part
+    # the next step under displacement control: its expansion and platen value
+    lam_ref = -strain * (n + 1) / n * sample.height
+    platens.top.value = lam_ref
+    ref = problem.solve(1.0 / n)
+    assert ref.converged
+    c_ref, u_ref = control.value(), problem.u.x.array.copy()
+    problem.reject()
+    control.reject()
+    # the same step under lateral control, λ starting from the extrapolated platen value
+    control.target = c_ref
+    control.predict(1.0 / n)
+    res = problem.solve(1.0 / n, control=control)
+    assert res.converged, res.reason_name
+    assert float(platens.top.value) == pytest.approx(lam_ref, rel=1e-8)
+    assert np.abs(problem.u.x.array - u_ref).max() <= 1e-8 * np.abs(u_ref).max()
+    assert control.value() == pytest.approx(c_ref, rel=1e-12)
+    e = np.array(res.residual_norms) / res.residual_norms[0]
+    # quadratic: e_k+1 <= C e_k² with a modest C above the round-off floor (a wrong ∂r/∂λ would
+    # leave a linear rate), and no more iterations than the displacement-controlled step + 1
+    pairs = [(e[k], e[k + 1]) for k in range(1, len(e) - 1) if e[k + 1] > 1e-9]
+    assert pairs and all(b <= 100.0 * a * a for a, b in pairs), e
+    assert len(e) <= len(ref.residual_norms) + 1

@@ -9,8 +9,8 @@ Loading (`loading` dict, JSON-able for checkpoints): "axial" mode prescribes the
 displacement −εa(t − t_shift)·height; "lateral" mode (taken over by the scene when a step will
 not converge under axial control: a snap-back) prescribes the mean lateral expansion
 c0 + rate·(t − t0) instead and solves for the top displacement (`fem.control`), until the
-platen passes the deepest position it had reached; then axial control resumes at the nominal
-rate, shifted in time by t_shift.
+platen is one nominal step's travel past the deepest position it had reached; then axial
+control resumes at the nominal rate, shifted in time by t_shift.
 
 Global measures: the axial stress σa is the top-platen reaction over the width; σr is the
 applied lateral stress; σzz the sample average of the out-of-plane stress.  From these,
@@ -112,9 +112,11 @@ class PlaneStrainModel:
         return True
 
     def resume_axial(self, t):
-        """Back to axial control once the platen is past its deepest position (True if so)."""
-        ld = self.loading
-        if ld["mode"] != "lateral" or self.axial_strain() <= ld["deepest"]:
+        """Back to axial control once the platen is a nominal step's travel past its deepest
+        position (True if so): the turning points of the snap-back are behind."""
+        ld, setup = self.loading, self.setup
+        margin = setup.axial_strain_end / setup.steps
+        if ld["mode"] != "lateral" or self.axial_strain() <= ld["deepest"] + margin:
             return False
         self.loading = {"mode": "axial", "t_shift": t - self.axial_strain() / self.setup.axial_rate}
         return True

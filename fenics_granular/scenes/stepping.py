@@ -15,7 +15,8 @@ nominal one; the last step is shortened to land exactly on the end time.  The se
 step sizes depends only on the Newton outcomes, so a restart repeats the same steps.
 
 `Checkpoint` writes one ``.npz`` per rank plus a JSON pointer (written last, atomically):
-a run killed at any moment restarts from the last complete checkpoint.
+a run killed at any moment restarts from the last complete checkpoint, on any rank count
+(`load` returns all ranks' rows; `fem.checkpoint.restore` matches them by position).
 """
 from __future__ import annotations
 
@@ -100,7 +101,8 @@ class Checkpoint:
     """Checkpoint files in `folder`: ``rank{r}of{n}_step{k}.npz`` and ``checkpoint.json``.
 
     `save` is collective: every rank writes its arrays, then rank 0 writes the pointer, then
-    older steps are removed.  `load` refuses a different rank count (the partition differs)."""
+    older steps (and files of other rank counts) are removed.  `load` reads the pieces of
+    every rank that wrote the checkpoint, so a restart may use another rank count."""
 
     def __init__(self, folder, comm):
         self.folder = Path(folder)
@@ -114,8 +116,9 @@ class Checkpoint:
         if self.comm is not None:
             self.comm.barrier()
 
-    def _npz(self, step):
-        return self.folder / f"rank{self.rank}of{self.size}_step{step}.npz"
+    def _npz(self, step, rank=None, size=None):
+        rank, size = (self.rank, self.size) if rank is None else (rank, size)
+        return self.folder / f"rank{rank}of{size}_step{step}.npz"
 
     @property
     def pointer(self):
@@ -131,22 +134,35 @@ class Checkpoint:
             tmp.write_text(json.dumps({"step": step, "ranks": self.size, **meta}, indent=1))
             os.replace(tmp, self.pointer)
         self._barrier()
-        for old in self.folder.glob(f"rank{self.rank}of{self.size}_step*.npz"):
-            if old.name != self._npz(step).name:
-                old.unlink()
+        stale = [p for p in self.folder.glob(f"rank{self.rank}of{self.size}_step*.npz")
+                 if p.name != self._npz(step).name]
+        if self.rank == 0:       # pieces written by another rank count before a restart
+            stale += [p for p in self.folder.glob("rank*_step*.npz") if f"of{self.size}_" not in p.name]
+        for old in stale:
+            old.unlink(missing_ok=True)
 
     def exists(self):
         return self.pointer.exists()
 
     def load(self):
-        """(meta dict, arrays dict) of the last complete checkpoint of this rank."""
+        """(meta dict, arrays dict) of the last complete checkpoint: the arrays of all the ranks
+        that wrote it concatenated along their first axis, in rank order (scalars of rank 0)."""
         meta = json.loads(self.pointer.read_text())
-        if meta["ranks"] != self.size:
-            raise SteppingError(f"checkpoint in {self.folder} was written by {meta['ranks']} ranks; "
-                                f"restart with mpirun -n {meta['ranks']} (this run has {self.size})")
-        with np.load(self._npz(meta["step"])) as data:
-            arrays = {k: data[k] for k in data.files}
-        return meta, arrays
+        paths = [self._npz(meta["step"], r, meta["ranks"]) for r in range(meta["ranks"])]
+        for path in paths:
+            if not path.exists():
+                raise SteppingError(f"checkpoint in {self.folder} is incomplete: {path.name} is missing")
+        return meta, load_pieces(paths)
+
+
+def load_pieces(paths):
+    """The arrays of the ``.npz`` files `paths` (one per rank) concatenated along their first
+    axis in that order; 0-d arrays (scalars) from the first file."""
+    pieces = []
+    for path in paths:
+        with np.load(path) as data:
+            pieces.append({k: data[k] for k in data.files})
+    return {k: np.concatenate([p[k] for p in pieces]) if v.ndim else v for k, v in pieces[0].items()}
 
 
 def truncate_csv(path, column, last):

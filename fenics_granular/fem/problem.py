@@ -349,7 +349,8 @@ class PlasticityProblem:
         return checkpoint(self)
 
     def restore(self, arrays):
-        """Continue from `checkpoint()` arrays of the same mesh and partition (rank count)."""
+        """Continue from `checkpoint()` arrays of the same mesh (all ranks' rows concatenated,
+        any partition; see `fem.checkpoint`)."""
         from .checkpoint import restore
         restore(self, arrays)
 

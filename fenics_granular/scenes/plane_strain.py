@@ -23,7 +23,7 @@ from ..material.errors import ParameterError
 from ..material.params import MODELS
 from ..tables import write_csv
 from .plane_strain_setup import PlaneStrainSetup
-from .stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
+from .stepping import Checkpoint, StepControl, SteppingError, advance, load_pieces, truncate_csv
 
 HISTORY = ("step", "time", "axial_strain", "dt", "stress_ratio", "sigma1_sigma3", "axial_stress",
            "lateral_stress", "out_of_plane_stress", "mu_bar_in_band", "mu_bar_out_band", "beta_in_band",
@@ -37,7 +37,7 @@ def add_arguments(p):
                    help="scene TOML (default: plane_strain, 80 x 140 mm; also plane_strain_140x40)")
     p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
-    p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (same rank count)")
+    p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (any rank count)")
     p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
     p.add_argument("--regularization-eta", type=float, metavar="ETA",
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
@@ -111,14 +111,14 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
     model = PlaneStrainModel(setup, comm, petsc_options)
     ck = Checkpoint(out / "checkpoint", comm)
     sv = setup.solver
-    # under axial control a step that needs `indirect_after_cuts` halvings hands over to lateral
-    # control (a snap-back, see plane_strain_model); 0 = never, the run stops at max_cuts instead
-    handover = int(sv["indirect_after_cuts"])
+    # a step that fails at max_cuts under axial control is taken as a snap-back: with snap_back =
+    # "lateral" the test goes on under lateral-expansion control (see plane_strain_model), which
+    # starts from the last step size and may halve max_cuts more times; "stop" ends the run there
+    handover = sv["snap_back"] == "lateral"
+    max_steps = int(sv["max_steps_factor"]) * setup.steps
 
     def step_control(**kw):
-        cuts = int(sv["max_cuts"])
-        if handover and model.loading["mode"] == "axial":
-            cuts = min(cuts, handover)
+        cuts = int(sv["max_cuts"]) * (2 if model.loading["mode"] == "lateral" else 1)
         return StepControl(**{"dt_nominal": setup.total_time / setup.steps, "grow": float(sv["grow"]),
                               "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
 
@@ -136,6 +136,10 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         if rank0:
             truncate_csv(hist, "step", step)
             truncate_csv(newton, "step", step)
+            for f in (out / "frames").glob("rank*of*_frame*.npz"):   # written after the checkpoint
+                if int(f.stem.split("frame")[1]) >= frames_done:
+                    f.unlink()
+        comm.barrier()
     else:
         if rank0:
             for f in (hist, newton, out / "summary.json"):
@@ -163,11 +167,16 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         except SteppingError:
             if not (handover and model.loading["mode"] == "axial" and model.switch_to_lateral(t)):
                 raise
-            control = step_control()
+            # from the last converged step size: the predictor extrapolates that step's increment
+            control = step_control(dt=model.last_dt)
             if rank0 and not quiet:
                 print(f"  snap-back at eps_a {100 * model.axial_strain():.3f} %: lateral expansion control "
                       f"at {model.loading['rate']:.3g} m/time", flush=True)
             continue
+        if step >= max_steps:
+            raise SteppingError(f"{step} steps taken at eps_a = {model.axial_strain():.4g} without reaching "
+                                f"the end: more than [solver] max_steps_factor = {sv['max_steps_factor']} x "
+                                f"the {setup.steps} nominal steps (steps this small cannot finish the test)")
         if model.resume_axial(t):
             control = step_control(dt=control.dt)
             if rank0 and not quiet:
@@ -214,11 +223,13 @@ def _finish(model, out, tracker, wall):
     from .plane_strain_model import gather_polygons
 
     comm, setup = model.comm, model.setup
+    by_index = {}
+    for f in (out / "frames").glob("rank*of*_frame*.npz"):     # any rank count (restarts)
+        by_index.setdefault(int(f.stem.split("frame")[1]), []).append(f)
     frames = []
-    for f in sorted((out / "frames").glob(f"rank{comm.rank}of{comm.size}_frame*.npz"),
-                    key=lambda p: int(p.stem.split("frame")[1])):
-        with np.load(f) as d:
-            frames.append((float(d["time"]), {k: d[k] for k in d.files if k != "time"}))
+    for k in sorted(by_index):
+        arr = load_pieces(sorted(by_index[k]))
+        frames.append((float(arr.pop("time")), arr))
     model.write_xdmf(out, frames)
     fields = model.cell_fields()
     band = model.band(fields)

@@ -96,6 +96,11 @@ class PlaneStrainModel:
         self.problem.reject()
         self.lateral.reject()
 
+    @property
+    def last_dt(self):
+        """Length of the last committed step."""
+        return self._widening[2]
+
     def axial_strain(self):
         """Global compressive axial strain −u_top/height of the committed step."""
         return -float(self.platens.top.value) / self.setup.height
@@ -201,24 +206,33 @@ class PlaneStrainModel:
             self.lateral.load(meta["lateral"])
 
     def frame(self, fields=None):
-        """Arrays for one XDMF frame: owned-cell fields and the local displacement dofs."""
+        """Arrays for one XDMF frame of this rank, each row with its position (so that frames
+        written before a restart on another rank count still place): owned-cell fields at the
+        cell midpoints, the displacement of the owned nodes."""
         f = fields or self.cell_fields()
         keep = ("eps_s", "rate", "mu_bar", "beta", "q", "p")
-        return {"u": self.problem.u.x.array.copy(), **{k: f[k] for k in keep}}
+        n, bs = self.V.dofmap.index_map.size_local, self.V.dofmap.index_map_bs
+        return {"u": self.problem.u.x.array[: n * bs].reshape(n, bs).copy(),
+                "node_xy": self.V.tabulate_dof_coordinates()[:n, :2], "cell_xy": self.centroids,
+                **{k: f[k] for k in keep}}
 
     def write_xdmf(self, folder, frames):
-        """XDMF (+h5) per field over the frames [(t, arrays)]: displacement (P1 interpolant),
-        eps_s, shear_strain_rate, mu_bar, beta, q, p as DG0 cell averages."""
+        """XDMF (+h5) per field over the frames [(t, arrays of all ranks joined)]: displacement
+        (P1 interpolant), eps_s, shear_strain_rate, mu_bar, beta, q, p as DG0 cell averages."""
+        from ..fem.checkpoint import match_rows
         from ..fem.output import FieldWriter, dg0_functions
 
         names = {"eps_s": "eps_s", "rate": "shear_strain_rate", "mu_bar": "mu_bar", "beta": "beta",
                  "q": "q", "p": "p"}
         mesh = self.sample.mesh
+        nodes = self.V.tabulate_dof_coordinates()[:, :2]
         u_keep = self.problem.u.x.array.copy()
         with FieldWriter(folder, mesh) as w:
             for t, arr in frames:
-                self.problem.u.x.array[:] = arr["u"]
-                funcs = dg0_functions(mesh, {names[k]: arr[k] for k in names})
+                at_node = match_rows(arr["node_xy"], nodes, "frame nodes")
+                at_cell = match_rows(arr["cell_xy"], self.centroids, "frame cells")
+                self.problem.u.x.array[:] = arr["u"][at_node].reshape(-1)
+                funcs = dg0_functions(mesh, {names[k]: arr[k][at_cell] for k in names})
                 w.write([self.problem.u] + list(funcs.values()), t)
         self.problem.u.x.array[:] = u_keep
 

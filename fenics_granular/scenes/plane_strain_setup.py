@@ -22,7 +22,7 @@ LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", 
 IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
                 "refine_mm": 0.0}
 BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5}
-SOLVER = {"max_cuts": 8, "indirect_after_cuts": 4, "grow": 1.5, "easy_iterations": 4, "checkpoint_every": 1,
+SOLVER = {"max_cuts": 8, "snap_back": "lateral", "max_steps_factor": 10, "grow": 1.5, "easy_iterations": 4, "checkpoint_every": 1,
           "regularization_eta": 0.0025, "petsc_options": {}}
 OUTPUT = {"frames": 17}
 # rate (1/time) up to which the regularizing viscosity stays linear (see `regularized`)
@@ -84,9 +84,10 @@ class PlaneStrainSetup:
                 "'sigma_r' or 'elastic'")
         require("imperfection.kind", imp["kind"], imp["kind"] in ("weak-disc", "none"), "'weak-disc' or 'none'")
         require("solver.max_cuts", solver["max_cuts"], int(solver["max_cuts"]) >= 0, ">= 0")
-        require("solver.indirect_after_cuts", solver["indirect_after_cuts"],
-                isinstance(solver["indirect_after_cuts"], int) and solver["indirect_after_cuts"] >= 0,
-                "an integer >= 0 (0: never hand over to lateral control)")
+        require("solver.snap_back", solver["snap_back"], solver["snap_back"] in ("lateral", "stop"),
+                "'lateral' (hand over to lateral-expansion control) or 'stop'")
+        require("solver.max_steps_factor", solver["max_steps_factor"],
+                isinstance(solver["max_steps_factor"], int) and solver["max_steps_factor"] >= 1, "an integer >= 1")
         require("solver.regularization_eta", solver["regularization_eta"], solver["regularization_eta"] >= 0,
                 ">= 0 (mu_bar per unit shear rate)")
         require("band.k", band["k"], band["k"] > 1, "> 1")

@@ -131,3 +131,29 @@ def test_two_ranks_give_the_one_rank_history(runs, tmp_path):
     assert (s1["ranks"], s2["ranks"]) == (1, 2)
     _same(read_csv(out1 / "history.csv"), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
     assert s2["band_angle_deg"] == pytest.approx(s1["band_angle_deg"], abs=1e-6)
+
+
+def test_snap_back_is_traced_under_lateral_control(runs, tmp_path):
+    """With max_cuts = 1 the rate-independent band's nucleation cannot be passed under axial
+    control: snap_back = "stop" ends the run with the named stepping error; "lateral" hands over
+    to lateral-expansion control, traces the snap-back (εa decreases while σ1/σ3 drops), resumes
+    axial control and ends on the reference curve (which got through by halving the step)."""
+    from fenics_granular.studies.runs import scene_variant
+
+    ref, _ = runs["rate-independent"]
+    stop = scene_variant(tmp_path / "stop.toml", solver={"max_cuts": 1, "snap_back": "stop"})
+    proc = subprocess.run(_cmd(tmp_path / "stopped", "rate-independent", extra=("--scene", str(stop))),
+                          capture_output=True, text=True, timeout=320, cwd=ROOT, env=dict(os.environ))
+    assert proc.returncode == 3 and "did not converge" in proc.stdout
+    lateral = scene_variant(tmp_path / "lateral.toml", solver={"max_cuts": 1})
+    s = _run(tmp_path / "lateral", "rate-independent", extra=("--scene", str(lateral)))
+    h = read_csv(tmp_path / "lateral" / "history.csv")
+    on = h["lateral_control"] == 1
+    assert on.any() and h["lateral_control"][-1] == 0            # handed over, and back
+    ea, ratio = h["axial_strain"], h["sigma1_sigma3"]
+    assert np.diff(ea[on]).min() < -1e-4                          # the platen moves back up ...
+    assert ratio[on][-1] < ratio[on].max() - 0.5                  # ... while the band softens
+    assert ea[-1] == pytest.approx(0.085, rel=1e-9)
+    for key in ("peak_sigma1_sigma3", "residual_sigma1_sigma3"):
+        assert s[key] == pytest.approx(ref[key], rel=0.02)
+    assert abs(s["band_angle_deg"] - ref["band_angle_deg"]) < 2.0

@@ -13,7 +13,8 @@ def save(fig, path):
     """Save `fig` as PNG at `path` and close it; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    if not fig.get_constrained_layout():
+        fig.tight_layout()
     fig.savefig(path, dpi=130)
     pyplot().close(fig)
     return path

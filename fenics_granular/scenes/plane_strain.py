@@ -234,6 +234,7 @@ def _finish(model, out, tracker, wall):
     fields = model.cell_fields()
     band = model.band(fields)
     polys, gathered = gather_polygons(model, fields)
+    q_in, q_out = model.in_out_means(fields, "q")
     summary = None
     if comm.rank == 0:
         h = read_csv(out / "history.csv")
@@ -262,6 +263,7 @@ def _finish(model, out, tracker, wall):
             "residual_sigma1_sigma3": float(h["sigma1_sigma3"][-1]),
             "final_stress_ratio": float(h["stress_ratio"][-1]),
             "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
+            "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
             "dofs": model.dofs, "cells": int(len(gathered["eps_s"])),
             "ranks": comm.size, "wall_time_s": wall, "steps": int(h["step"][-1]),
             "cut_backs": int(h["cuts"].sum()),
@@ -274,6 +276,7 @@ def _finish(model, out, tracker, wall):
         figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
                    loc["axial_strain"] if loc else None)
         figs.end_contours(polys, gathered, out, tag)
+        np.savez(out / "contours.npz", polygons=polys, **gathered)     # for --compare's Fig 17
     return comm.bcast(summary, root=0)
 
 
@@ -330,6 +333,11 @@ def compare_runs(args, comm, petsc):
         labels.append((lab, folder / "history.csv"))
     if comm.rank == 0:
         figs.fig15(labels, args.out / "fig15_stress_ratio.png")
+        panels = []
+        for model in ("rate-dependent", "rate-independent"):
+            with np.load(args.out / f"{model}_h{h_mm:g}" / "contours.npz") as c:
+                panels.append((f"{model}, h = {h_mm:g} mm", c["polygons"], c["q"]))
+        figs.fig17_models(panels, args.out / "fig17_q_models.png")
         (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=_json_default))
     return summaries
 

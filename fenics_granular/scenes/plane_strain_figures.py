@@ -4,6 +4,8 @@ fig14_mu_bar_band.png      μ̄ inside vs outside the band against εa (paper Fi
 fig15_stress_ratio.png     σ1/σ3 = σa/σr against εa for several runs (paper Fig 15)
 fig16_shear_strain.png     accumulated plastic shear strain εs at the end (Fig 16)
 fig17_q.png                deviatoric stress q = √(3 J2) at the end (Fig 17)
+fig17_q_models.png         q at the end, rate-dependent beside rate-independent (`--compare`):
+                           the paper's Fig 17 compares the models' bands, not in vs out
 """
 from __future__ import annotations
 
@@ -60,13 +62,12 @@ def cell_polygons(mesh, n_cells):
     return poly
 
 
-def contour(polys, values, path, label, title):
+def _panel(ax, polys, values, title, vmin=None, vmax=None):
     from matplotlib.collections import PolyCollection
 
-    plt = plots.pyplot()
-    fig, ax = plt.subplots(figsize=(3.8, 5.6))
     pc = PolyCollection(1e3 * polys, array=np.asarray(values), cmap="viridis", edgecolors="face",
                         linewidths=0.1)
+    pc.set_clim(vmin, vmax)
     ax.add_collection(pc)
     ax.set_xlim(1e3 * polys[..., 0].min(), 1e3 * polys[..., 0].max())
     ax.set_ylim(1e3 * polys[..., 1].min(), 1e3 * polys[..., 1].max())
@@ -74,7 +75,27 @@ def contour(polys, values, path, label, title):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_title(title, fontsize=9)
-    fig.colorbar(pc, ax=ax, label=label)
+    return pc
+
+
+def contour(polys, values, path, label, title):
+    plt = plots.pyplot()
+    fig, ax = plt.subplots(figsize=(3.8, 5.6))
+    fig.colorbar(_panel(ax, polys, values, title), ax=ax, label=label)
+    return plots.save(fig, path)
+
+
+def fig17_models(panels, path):
+    """panels: [(title, polygons, q [Pa])] on one colour scale."""
+    plt = plots.pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels) + 1, 5.6), squeeze=False,
+                             constrained_layout=True)
+    lo = min(float(np.min(q)) for _, _, q in panels) / 1e3
+    hi = max(float(np.max(q)) for _, _, q in panels) / 1e3
+    for ax, (title, polys, q) in zip(axes[0], panels):
+        pc = _panel(ax, polys, q / 1e3, title, lo, hi)
+    fig.colorbar(pc, ax=list(axes[0]), label="q [kPa]")
+    fig.suptitle("Fig 17: deviatoric stress q at the end", fontsize=10)
     return plots.save(fig, path)
 
 

@@ -155,6 +155,12 @@ class PlaneStrainModel:
             self.comm, self.centroids, self.areas, f["rate"], f["mu_bar"], f["beta"])
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
+    def in_out_means(self, fields, name):
+        """Area-weighted means of cell field `name` inside and outside the band (`band_cells`)."""
+        mask, a, f = self.band_cells(fields["rate"]), self.areas, fields[name]
+        s = self.comm.allreduce(np.array([a[mask] @ f[mask], a[mask].sum(), a[~mask] @ f[~mask], a[~mask].sum()]))
+        return s[0] / s[1] if s[1] > 0 else float("nan"), s[2] / s[3] if s[3] > 0 else float("nan")
+
     def band_cells(self, rate):
         """Local mask of the in-band owned cells (the criterion of `analysis.band.in_band`,
         with the area-weighted mean rate reduced over all ranks)."""

@@ -10,7 +10,7 @@ from ..scenes.config import load_scene
 from .convergence import curve_errors
 from .runs import run_plane_strain
 
-H_LEVELS, H_QUICK = (8.0, 4.0, 2.0, 1.0), (16.0, 8.0)
+H_LEVELS, H_QUICK = (16.0, 8.0, 4.0, 2.0, 1.0), (16.0, 8.0)
 STEPS, STEPS_QUICK = (43, 85, 170, 340), (20, 40, 80)
 
 

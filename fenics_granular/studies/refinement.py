@@ -16,7 +16,7 @@ from .runs import run_plane_strain
 COLUMNS = ("model", "h_mm", "ok", "dofs", "cells", "wall_time_s", "mean_newton_iterations", "cut_backs",
            "peak_sigma1_sigma3", "residual_sigma1_sigma3", "l2_vs_finest", "band_angle_deg", "band_width_mm",
            "mu_bar_in_band_final", "mu_bar_out_band_final", "reason")
-LEVELS = (8.0, 4.0, 2.0, 1.0)   # 1 mm: rate-dependent only unless --all-fine (~25 min a run, 1 core)
+LEVELS = (16.0, 8.0, 4.0, 2.0, 1.0)   # 1 mm: rate-dependent only unless --all-fine (~30 min, 2 ranks)
 QUICK = (16.0, 8.0)
 
 

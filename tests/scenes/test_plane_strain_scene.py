@@ -58,6 +58,18 @@ def test_band_forms_at_the_acoustic_angle(runs, model):
     assert 45.0 < s["band_angle_deg"] < 70.0
 
 
+def test_free_band_of_the_40_mm_section_is_at_the_acoustic_angle(tmp_path):
+    """On the 140 × 40 mm section the band runs from the weak disc to the opposite side without
+    touching a platen, so only the material sets its angle: the fitted band lies within 3° of the
+    acoustic-tensor angle at onset (on the 80 mm wide sample the smooth-platen reflections close
+    into a diamond whose corners pin the angle near atan(70/40) = 60.3° on fine meshes)."""
+    s = _run(tmp_path / "n40", "rate-dependent", extra=("--scene", "plane_strain_140x40", "--mesh-size", "4"))
+    assert s["localized"] and s["setup"]["width_m"] == pytest.approx(0.04)
+    assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < 3.0
+    dominant = max(s["band_segments"], key=lambda g: g["weight_fraction"])
+    assert dominant["length"] >= 0.9 * 0.04 / np.cos(np.radians(dominant["acute_deg"]))   # side to side
+
+
 def test_mu_bar_rises_in_the_band_only_when_rate_dependent(runs):
     rd, ri = runs["rate-dependent"][0], runs["rate-independent"][0]
     assert rd["localized"] and ri["localized"]

@@ -115,7 +115,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
     # "lateral" the test goes on under lateral-expansion control (see plane_strain_model), which
     # starts from the last step size and may halve max_cuts more times; "stop" ends the run there
     handover = sv["snap_back"] == "lateral"
-    max_steps = int(sv["max_steps_factor"]) * setup.steps
+    max_steps, lateral_steps = int(sv["max_steps_factor"]) * setup.steps, 0
 
     def step_control(**kw):
         cuts = int(sv["max_cuts"]) * (2 if model.loading["mode"] == "lateral" else 1)
@@ -173,10 +173,11 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
                 print(f"  snap-back at eps_a {100 * model.axial_strain():.3f} %: lateral expansion control "
                       f"at {model.loading['rate']:.3g} m/time", flush=True)
             continue
-        if step >= max_steps:
-            raise SteppingError(f"{step} steps taken at eps_a = {model.axial_strain():.4g} without reaching "
-                                f"the end: more than [solver] max_steps_factor = {sv['max_steps_factor']} x "
-                                f"the {setup.steps} nominal steps (steps this small cannot finish the test)")
+        lateral_steps += model.loading["mode"] == "lateral"
+        if lateral_steps > max_steps:
+            raise SteppingError(f"{lateral_steps} steps under lateral control by eps_a = {model.axial_strain():.4g}: "
+                                f"more than [solver] max_steps_factor = {sv['max_steps_factor']} x the "
+                                f"{setup.steps} nominal steps (the path cannot be followed at useful step sizes)")
         if model.resume_axial(t):
             control = step_control(dt=control.dt)
             if rank0 and not quiet:

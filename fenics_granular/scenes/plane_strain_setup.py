@@ -22,7 +22,7 @@ LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", 
 IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
                 "refine_mm": 0.0}
 BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5}
-SOLVER = {"max_cuts": 8, "snap_back": "lateral", "max_steps_factor": 10, "grow": 1.5, "easy_iterations": 4, "checkpoint_every": 1,
+SOLVER = {"max_cuts": 8, "snap_back": "lateral", "max_steps_factor": 10, "grow": 1.5, "easy_iterations": 6, "checkpoint_every": 1,
           "regularization_eta": 0.0025, "petsc_options": {}}
 OUTPUT = {"frames": 17}
 # rate (1/time) up to which the regularizing viscosity stays linear (see `regularized`)

@@ -39,14 +39,16 @@ fi
 PNG=${PNG:-$(dirname "$xdmf")/paraview_$ARRAY.png}
 rm -f "$PNG"
 
-# xvfb-run -a can race another Xvfb for the same display number; pvbatch then aborts
-# (SIGABRT, "bad X server connection"): try once more. Other failures are final.
-for attempt in 1 2; do
+# xvfb-run -a can race another Xvfb for the same display number, and under load its X server
+# may not be up when pvbatch connects; pvbatch then aborts (SIGABRT, 134; or xvfb-run's own 5
+# when its clean-up trips over it): try up to three times. Other failures are final.
+for attempt in 1 2 3; do
   rc=0
   xvfb-run -a -s '-screen 0 1024x768x24' \
     pvbatch scripts/paraview_render.py "$xdmf" "$PNG" --array "$ARRAY" || rc=$?
-  [ $rc -eq 134 ] && [ $attempt -eq 1 ] || break
+  { [ $rc -eq 134 ] || [ $rc -eq 5 ]; } && [ $attempt -lt 3 ] || break
   echo "check-paraview: pvbatch aborted (X server race?), retrying" >&2
+  sleep 2
 done
 [ $rc -eq 0 ] || { echo "check-paraview: FAIL: pvbatch exited with $rc" >&2; exit 1; }
 [ -s "$PNG" ] || { echo "check-paraview: FAIL: no picture at $PNG" >&2; exit 1; }

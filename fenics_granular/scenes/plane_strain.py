@@ -25,6 +25,7 @@ from ..tables import write_csv
 from .plane_strain_setup import PlaneStrainSetup
 from .stepping import Checkpoint, StepControl, SteppingError, advance, load_pieces, truncate_csv
 
+LATERAL_CUTS = 8       # halvings below nominal/2^max_cuts allowed under lateral control
 HISTORY = ("step", "time", "axial_strain", "dt", "stress_ratio", "sigma1_sigma3", "axial_stress",
            "lateral_stress", "out_of_plane_stress", "mu_bar_in_band", "mu_bar_out_band", "beta_in_band",
            "beta_out_band", "rate_in_band", "rate_out_band", "band_fraction", "band_angle_deg",
@@ -113,12 +114,12 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
     sv = setup.solver
     # a step that fails at max_cuts under axial control is taken as a snap-back: with snap_back =
     # "lateral" the test goes on under lateral-expansion control (see plane_strain_model), which
-    # starts from the last step size and may halve max_cuts more times; "stop" ends the run there
+    # starts from the last step size and may halve LATERAL_CUTS more times; "stop" ends the run there
     handover = sv["snap_back"] == "lateral"
     max_steps, lateral_steps = int(sv["max_steps_factor"]) * setup.steps, 0
 
     def step_control(**kw):
-        cuts = int(sv["max_cuts"]) * (2 if model.loading["mode"] == "lateral" else 1)
+        cuts = int(sv["max_cuts"]) + (LATERAL_CUTS if model.loading["mode"] == "lateral" else 0)
         return StepControl(**{"dt_nominal": setup.total_time / setup.steps, "grow": float(sv["grow"]),
                               "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
 

@@ -82,10 +82,12 @@ def fem_cases(quick=False):
     ]
     out = [(name, "finite element", fn, None) for name, fn in (cases[:3] if quick else cases)]
     # documented limit: the regularized rate-independent band with E/p ~ 4e5 snaps back at
-    # localization; Newton's radius (~ the elastic strain) falls below the 2^-14 step floor
+    # localization; Newton's radius (~ the elastic strain) falls below the 2^-14 step floor, and
+    # lateral control then only crawls until the lateral step budget stops it
     out.append(("FE: rate-independent (regularized), E = 40 GPa (max_cuts 14)", "finite element",
                 _case("ri", material={"E": 40e9}, model="rate-independent", solver=deep),
-                (RunFailed, "named stepping error at localization (snap-back, E/p ~ 4e5)")))
+                (RunFailed, "named stepping error after the snap-back at localization: lateral control "
+                            "crawls (E/p ~ 4e5) until max_steps_factor stops it")))
     out.append(("FE: unconfined (lateral stress 0)", "finite element",
                 _case("free", loading={"sigma_r_kPa": -1e-9, "sigma_a_kPa": -2e-9}),
                 (RunFailed, "named stepping error: a cohesionless sample has no strength unconfined")))

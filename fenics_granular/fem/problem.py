@@ -22,7 +22,7 @@ A dolfinx user brings the displacement space, Dirichlet conditions and tractions
         axial_stress = problem.reaction(platens.top_facets, 1) / sample.width   # [Pa]
     fields = problem.cell_averages()                       # DG0 Functions: eps_s, mu_bar, ...
 
-API: `solve(dt, predictor=True) -> StepResult` (converged, iterations, residual_norms,
+API: `solve(dt, predictor=True, control=None) -> StepResult` (converged, iterations, residual_norms,
 reason, reason_name, return_map_failures, linear_iterations, force_scale, times), `commit()`,
 `reject()`, `reaction(facets, component)` [N/m], `cell_averages()` → DG0 Functions,
 `point_fields()` → per-point arrays, `checkpoint()` / `restore(arrays)`, `residual_vector(x)` / `jacobian_matrix(x)` (tests);

@@ -39,10 +39,10 @@ class IndirectControl:
     `functional` (a UFL form linear in the test function of V, e.g. a mean boundary
     displacement).  Set `target` before each `PlasticityProblem.solve(dt, control=self)`.
 
-    `predict(dt)` moves λ along its last committed increment (scaled by dt/dt_last, like the
-    problem's displacement predictor) as the starting guess; call `commit(dt)` / `reject()`
-    with the problem's (also for steps solved without this control, so λ's increment is known
-    when it takes over)."""
+    `predict(dt)` moves λ along its last committed increment (scaled by dt over the problem's
+    last committed step, like its displacement predictor) as the starting guess; call
+    `commit()` after the problem's commit, `reject()` with its reject (also for steps solved
+    without this control, so λ's increment is known when it takes over)."""
 
     def __init__(self, problem, constant, functional):
         self.problem, self.constant = problem, constant
@@ -51,28 +51,33 @@ class IndirectControl:
         self.target = None
         self.max_it = int(problem.options.get("snes_max_it", 25))
         self._lam_committed = float(constant.value)
-        self._dlam_last, self._dt_last = 0.0, 1.0
+        self._dlam_last = 0.0
 
     def value(self, x=None):
         """l·u at the displacement vector x (default: the problem's current u)."""
         return float(self.l.dot(x if x is not None else compat.petsc_vec(self.problem.u)))
 
     # -- step bookkeeping -------------------------------------------------------------------
-    def predict(self, dt):
-        self.constant.value = self._lam_committed + (dt / self._dt_last) * self._dlam_last
+    @property
+    def dt_last(self):
+        """Length of the problem's last committed step."""
+        return self.problem._dt_last
 
-    def commit(self, dt):
+    def predict(self, dt):
+        self.constant.value = self._lam_committed + (dt / self.dt_last) * self._dlam_last
+
+    def commit(self):
         lam = float(self.constant.value)
-        self._dlam_last, self._lam_committed, self._dt_last = lam - self._lam_committed, lam, float(dt)
+        self._dlam_last, self._lam_committed = lam - self._lam_committed, lam
 
     def reject(self):
         self.constant.value = self._lam_committed
 
     def as_dict(self):
-        return {"lambda": self._lam_committed, "dlambda": self._dlam_last, "dt": self._dt_last}
+        return {"lambda": self._lam_committed, "dlambda": self._dlam_last}
 
     def load(self, d):
-        self._lam_committed, self._dlam_last, self._dt_last = float(d["lambda"]), float(d["dlambda"]), float(d["dt"])
+        self._lam_committed, self._dlam_last = float(d["lambda"]), float(d["dlambda"])
         self.constant.value = self._lam_committed
 
     # -- the bordered Newton loop ------------------------------------------------------------

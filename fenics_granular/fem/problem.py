@@ -284,7 +284,8 @@ class PlasticityProblem:
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
-        self.snes.setTolerances(atol=max(self.atol, self.rtol * f_ref))
+        tol = max(self.atol, self.rtol * f_ref)
+        self.snes.setTolerances(atol=tol)
         its = lin = 0
         try:
             if control is None:
@@ -292,7 +293,7 @@ class PlasticityProblem:
                 reason, its = self.snes.getConvergedReason(), self.snes.getIterationNumber()
                 lin = self.snes.getLinearSolveIterations()
             else:
-                reason, its = control.iterate(self._x, max(self.atol, self.rtol * f_ref))
+                reason, its = control.iterate(self._x, tol)
         except PETSc.Error:           # e.g. a factorisation error inside MUMPS
             reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
         total = time.perf_counter() - t0

@@ -161,7 +161,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         if rank0 and not quiet:
             print(f"  cut back: step to t = {t_try:.5g} (dt = {dt:.3g}) {reason} after {its} its", flush=True)
 
-    while t < model.end_time() * (1 - 1e-12) and model.axial_strain() < setup.axial_strain_end * (1 - 1e-12):
+    while not model.finished(t):
         try:
             t, dt, its, norms, cuts = advance(t, model.end_time(), control, model.solve, model.accept,
                                               model.reject, log_cut)
@@ -194,7 +194,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
             write_csv(hist, row, mode="a")
             write_csv(newton, {"step": [step] * len(norms), "iteration": list(range(len(norms))),
                                "residual_norm": norms}, mode="a")
-        done = t >= model.end_time() * (1 - 1e-12)
+        done = model.finished(t)
         if t >= frames_done * frame_dt * (1 - 1e-9) or done:
             frames_done = _save_frame(model, out, frames_done, t, fields)
         wall = wall_before + time.perf_counter() - t_start

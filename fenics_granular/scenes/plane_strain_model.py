@@ -61,8 +61,7 @@ class PlaneStrainModel:
         self.dofs = self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs
         self.lateral = self._lateral_control()
         self.loading = {"mode": "axial", "t_shift": 0.0}
-        self._widening = [0.0, 0.0, 1.0]      # committed l·u before and after the last step, its dt
-        self._dt_try = 1.0
+        self._widening = (0.0, 0.0)           # committed l·u before and after the last step
 
     def _lateral_control(self):
         import ufl
@@ -77,7 +76,7 @@ class PlaneStrainModel:
 
     # -- stepping ------------------------------------------------------------------------
     def solve(self, t, dt):
-        ld, self._dt_try = self.loading, dt
+        ld = self.loading
         if ld["mode"] == "axial":
             self.platens.top.value = self.setup.top_displacement(t - ld["t_shift"])
             r = self.problem.solve(dt)
@@ -89,8 +88,8 @@ class PlaneStrainModel:
 
     def accept(self):
         self.problem.commit()
-        self.lateral.commit(self._dt_try)
-        self._widening = [self._widening[1], self.lateral.value(), self._dt_try]
+        self.lateral.commit()
+        self._widening = (self._widening[1], self.lateral.value())
 
     def reject(self):
         self.problem.reject()
@@ -99,7 +98,7 @@ class PlaneStrainModel:
     @property
     def last_dt(self):
         """Length of the last committed step."""
-        return self._widening[2]
+        return self.lateral.dt_last
 
     def axial_strain(self):
         """Global compressive axial strain −u_top/height of the committed step."""
@@ -108,8 +107,8 @@ class PlaneStrainModel:
     def switch_to_lateral(self, t):
         """Lateral control from time t on, at the lateral expansion rate of the last step;
         False when that rate is not positive (nothing to follow)."""
-        before, now, dt = self._widening
-        rate = (now - before) / dt
+        before, now = self._widening
+        rate = (now - before) / self.last_dt
         if not rate > 0:
             return False
         self.loading = {"mode": "lateral", "c0": now, "t0": t, "rate": rate, "t_shift": self.loading["t_shift"],
@@ -131,6 +130,11 @@ class PlaneStrainModel:
         if self.loading["mode"] == "lateral":
             return np.inf
         return self.setup.total_time + self.loading["t_shift"]
+
+    def finished(self, t):
+        """At the end time, or (under lateral control) at the final axial strain."""
+        return (t >= self.end_time() * (1 - 1e-12)
+                or self.axial_strain() >= self.setup.axial_strain_end * (1 - 1e-12))
 
     # -- measures ------------------------------------------------------------------------
     def global_stress(self):
@@ -203,12 +207,12 @@ class PlaneStrainModel:
 
     def meta(self):
         """The loading state for the checkpoint's JSON."""
-        return {"loading": self.loading, "lateral": self.lateral.as_dict(), "widening": self._widening}
+        return {"loading": self.loading, "lateral": self.lateral.as_dict(), "widening": list(self._widening)}
 
     def restore(self, arrays, meta=None):
         self.problem.restore(arrays)
         if meta and "loading" in meta:
-            self.loading, self._widening = meta["loading"], meta["widening"]
+            self.loading, self._widening = meta["loading"], tuple(meta["widening"][:2])
             self.lateral.load(meta["lateral"])
 
     def frame(self, fields=None):

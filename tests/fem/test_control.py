@@ -24,7 +24,7 @@ def test_prescribed_expansion_recovers_the_displacement_controlled_step(model):
     sample, problem, platens = build(sand(model), h=20e-3, weak=0.9)
     control = IndirectControl(problem, platens.top, _widening(sample, problem))
     n, strain = 20, 0.03
-    run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit(1.0 / n))
+    run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit())
     assert problem.committed.regime.max() >= 1                 # plastic points take part
     # the next step under displacement control: its expansion and platen value
     lam_ref = -strain * (n + 1) / n * sample.height

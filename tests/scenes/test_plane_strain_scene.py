@@ -168,7 +168,7 @@ def test_snap_back_is_traced_under_lateral_control(runs, tmp_path):
     assert on.any() and h["lateral_control"][-1] == 0            # handed over, and back
     ea, ratio = h["axial_strain"], h["sigma1_sigma3"]
     # the band softens under lateral control; on gmsh 4.11's mesh the path snaps back there (the
-    # platen rises from εa = 2.708 % to 2.636 % while σ1/σ3 falls 6.41 → 5.67), on 4.13's it turns
+    # platen rises from εa = 2.713 % to 2.648 % while σ1/σ3 falls 6.41 → 5.21), on 4.13's it turns
     # without reversing
     assert ratio[on][-1] < ratio[on].max() - 0.2
     assert ea[-1] == pytest.approx(0.085, rel=1e-9)

@@ -206,3 +206,43 @@ def analyse(xy, area, rate, mu_bar, beta, cell_size, k=2.0, fit=True, **fit_opti
         segments = fit_segments(xy[mask], area[mask], area[mask] * rate[mask], cell_size, **fit_options)
     return BandReport(float(area[mask].sum() / area.sum()), avg(mu_bar, mask), avg(mu_bar, out),
                       avg(beta, mask), avg(beta, out), avg(rate, mask), avg(rate, out), segments)
+
+
+def incipient_rays(xy, area, rate, nucleus, r_inner, r_outer, cell_size, min_share=0.1):
+    """The incipient band around an imperfection, before it carries the deformation.
+
+    At the onset of localization the shear-strain rate is still diffuse, but it is already
+    raised along the rays the band will take from its nucleus.  Each quadrant around `nucleus`
+    [m] is fitted separately over the annulus r_inner < r < r_outer [m], weighted by the excess
+    rate area × max(rate − mean, 0): weighted principal axes, then Tukey-weighted total least
+    squares within r_outer/4 of the line (the precursor is diffuse, several cells wide; a
+    `fit_segments` strip with trimmed ends is too narrow and short for it): the ray's acute
+    inclination [deg] and its share of the annulus' excess.  Rays holding less than
+    `min_share` of the excess (a quadrant outside the sample, or without a band) are dropped.
+    Returns [(acute_deg, share)] sorted by share, largest first."""
+    xy, area, rate = (np.asarray(a, dtype=float) for a in (xy, area, rate))
+    d = xy - np.asarray(nucleus, dtype=float)
+    r = np.hypot(d[:, 0], d[:, 1])
+    excess = area * np.clip(rate - weighted_mean(rate, area), 0.0, None)
+    ring = (r > r_inner) & (r < r_outer) & (excess > 0)
+    total = excess[ring].sum()
+    rays = []
+    for sx in (1.0, -1.0):
+        for sy in (1.0, -1.0):
+            sel = ring & (sx * d[:, 0] > 0) & (sy * d[:, 1] > 0)
+            share = excess[sel].sum() / total if total > 0 else 0.0
+            if share < min_share or sel.sum() < 5:
+                continue
+            center, incl, _ = _principal_axis(xy[sel], excess[sel])
+            _, incl, _ = _robust_line(xy[sel], excess[sel], center, incl,
+                                      max(0.25 * r_outer, TUKEY_CELLS * cell_size), 10)
+            rays.append((float(min(incl, 180.0 - incl)), float(share)))
+    return sorted(rays, key=lambda ray: -ray[1])
+
+
+def incipient_angle(rays):
+    """Share-weighted mean acute inclination [deg] of `incipient_rays`, NaN without rays."""
+    if not rays:
+        return float("nan")
+    a, w = np.array(rays).T
+    return float(np.sum(a * w) / np.sum(w))

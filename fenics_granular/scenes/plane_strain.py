@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.band import incipient_angle
 from ..material.errors import ParameterError
 from ..material.params import MODELS
 from ..tables import write_csv
@@ -67,14 +68,18 @@ class Tracker:
     skips the start of yielding, when only part of the sample flows; the last, a blob.
     Acoustic onset: the first step with det A <= 0 at some Gauss point; the predicted angle is
     taken from the band's Gauss points at the first step from onset on that has band cells
-    (`onset_band`), else at the point of minimal det A."""
+    (`onset_band`), else at the point of minimal det A.  At that onset step the incipient band
+    is measured too: the rays of raised shear rate around the imperfection (`incipient`, a
+    callable returning `analysis.band.incipient_rays`), i.e. the band as it nucleates, which is
+    what the acoustic tensor predicts; the band that later carries the deformation can turn
+    (on the 80 mm wide sample it curves into the platens' diamond, see README)."""
 
     def __init__(self, d=None):
         self.d = d or {"onset": None, "onset_band": None, "localization": None, "diffuse": False}
 
-    def update(self, step, ea, acoustic, band, setup):
+    def update(self, step, ea, acoustic, band, setup, incipient):
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
-            self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic}
+            self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, "incipient_rays": incipient()}
         if self.d["onset"] is not None and self.d.get("onset_band") is None and acoustic["n_points"] > 0:
             self.d["onset_band"] = {"step": step, "axial_strain": ea, **acoustic}
         out_rate = band.rate_out_band if np.isfinite(band.rate_out_band) else 0.0
@@ -187,7 +192,8 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         fields = model.cell_fields()
         band, acoustic = model.band(fields), model.acoustic(model.band_cells(fields["rate"]))
         row = _row(step, t, dt, its, cuts, model, band, acoustic)
-        tracker.update(step, row["axial_strain"], acoustic, band, setup)
+        nucleus = setup.disc_center if setup.weak is not None else acoustic["point_m"]
+        tracker.update(step, row["axial_strain"], acoustic, band, setup, lambda: model.incipient(fields, nucleus))
         if tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
             row["band_angle_deg"] = float("nan")
         if rank0:
@@ -255,6 +261,10 @@ def _finish(model, out, tracker, wall):
             "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
             "localization_axial_strain": loc["axial_strain"] if loc else None,
             "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
+            # the nucleating band at the acoustic onset step: compare with acoustic_band_angle_deg
+            "band_angle_at_onset_deg": (incipient_angle(onset["incipient_rays"])
+                                        if onset and onset["incipient_rays"] else None),
+            "band_onset_rays": onset["incipient_rays"] if onset else None,
             "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
             "acoustic_band_angle_deg": _matching_conjugate(tracker.d.get("onset_band") or onset, loc or measured),
             "acoustic_band_onset": tracker.d.get("onset_band"),
@@ -278,6 +288,8 @@ def _finish(model, out, tracker, wall):
         figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
                    loc["axial_strain"] if loc else None)
         figs.end_contours(polys, gathered, out, tag)
+        figs.band_evolution(frames, out / "band_evolution.png", setup.width, setup.height, setup.disc_center,
+                            summary["acoustic_band_angle_deg"], summary["acoustic_onset_axial_strain"], tag)
         np.savez(out / "contours.npz", polygons=polys, **gathered)     # for --compare's Fig 17
     return comm.bcast(summary, root=0)
 
@@ -380,7 +392,7 @@ def run(args):
             print(f"fenics_granular plane-strain: error: {exc}", flush=True)
         return 3
     if comm.rank == 0:
-        print(json.dumps({k: summary[k] for k in ("model", "band_angle_deg", "acoustic_band_angle_deg",
+        print(json.dumps({k: summary[k] for k in ("model", "band_angle_at_onset_deg", "acoustic_band_angle_deg", "band_angle_deg",
                                                   "localization_axial_strain", "acoustic_onset_axial_strain",
                                                   "peak_sigma1_sigma3", "residual_sigma1_sigma3",
                                                   "mu_bar_in_band_final", "mu_bar_out_band_final",

@@ -6,6 +6,8 @@ fig16_shear_strain.png     accumulated plastic shear strain εs at the end (Fig 
 fig17_q.png                deviatoric stress q = √(3 J2) at the end (Fig 17)
 fig17_q_models.png         q at the end, rate-dependent beside rate-independent (`--compare`):
                            the paper's Fig 17 compares the models' bands, not in vs out
+band_evolution.png         log10 of the shear strain rate at the frames around localization, with
+                           the acoustic-tensor direction drawn through the imperfection
 """
 from __future__ import annotations
 
@@ -104,3 +106,46 @@ def end_contours(polys, fields, folder, tag):
     contour(polys, fields["eps_s"], folder / "fig16_shear_strain.png", r"$\epsilon_s$",
             f"Fig 16: plastic shear strain at the end\n{tag}")
     contour(polys, fields["q"] / 1e3, folder / "fig17_q.png", "q [kPa]", f"Fig 17: deviatoric stress q at the end\n{tag}")
+
+
+def _axial_strain(arr, height):
+    """Global axial strain of a frame from the platen displacement (top nodes)."""
+    top = arr["node_xy"][:, 1] > height * (1.0 - 1e-9)
+    return float(-np.mean(arr["u"][top, 1]) / height)
+
+
+def band_evolution(frames, path, width, height, nucleus, acoustic_deg, onset_strain, tag="", panels=6):
+    """log10 ε̇s at up to `panels` frames from the last one before the acoustic onset on; each panel
+    draws the acoustic prediction (band inclination `acoustic_deg` [deg], acute, leaning right)
+    through `nucleus` [m], so a band that leaves that line shows it.  frames: [(t, arrays)] with
+    cell_xy [m], rate, node_xy [m] and u [m]."""
+    import matplotlib.tri as mtri
+
+    strains = np.array([_axial_strain(arr, height) for _, arr in frames])
+    first = max(int(np.searchsorted(strains, onset_strain)) - 1, 0) if onset_strain is not None else 0
+    pick = np.unique(np.linspace(first, len(frames) - 1, min(panels, len(frames) - first)).round().astype(int))
+    plt = plots.pyplot()
+    fig, axes = plt.subplots(1, len(pick), figsize=(1.9 * len(pick) + 1, 3.9), squeeze=False,
+                             constrained_layout=True)
+    for ax, k in zip(axes[0], pick):
+        t, arr = frames[k]
+        xy, rate = 1e3 * arr["cell_xy"], np.maximum(arr["rate"], 1e-12)
+        im = ax.tripcolor(mtri.Triangulation(xy[:, 0], xy[:, 1]), np.log10(rate / rate.max()),
+                          shading="gouraud", cmap="viridis", vmin=-3, vmax=0)
+        if acoustic_deg is not None:
+            slope = np.tan(np.radians(acoustic_deg))
+            x = np.array([0.0, 1e3 * width])
+            for sign in (1.0, -1.0):
+                ax.plot(x, 1e3 * nucleus[1] + sign * slope * (x - 1e3 * nucleus[0]), color="w", lw=0.8, ls="--")
+        ax.set_xlim(0, 1e3 * width)
+        ax.set_ylim(0, 1e3 * height)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"εa {100 * strains[k]:.2f} %", fontsize=8)
+    fig.colorbar(im, ax=list(axes[0]), label=r"$\log_{10}(\dot\epsilon_s/\max)$", shrink=0.8)
+    fig.suptitle(f"shear strain rate; dashed: acoustic prediction {acoustic_deg:.1f}° through the imperfection"
+                 if acoustic_deg is not None else "shear strain rate", fontsize=9)
+    if tag:
+        fig.text(0.01, 0.01, tag, fontsize=7)
+    return plots.save(fig, path)

@@ -159,6 +159,16 @@ class PlaneStrainModel:
             self.comm, self.centroids, self.areas, f["rate"], f["mu_bar"], f["beta"])
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
+    def incipient(self, fields, nucleus):
+        """`analysis.band.incipient_rays` around `nucleus` [m] (the weak disc's centre, or the
+        point of first loss of ellipticity), identical on every rank.  The annulus runs from one
+        cell beyond the disc (at least 3 mm) to [band] onset_radius_mm, at least 8 cells."""
+        s = self.setup
+        xy, area, rate = band_analysis.gather_cells(self.comm, self.centroids, self.areas, fields["rate"])
+        inner = (s.disc_radius if s.weak is not None else 0.0) + max(s.h, 3e-3)
+        outer = max(1e-3 * s.band["onset_radius_mm"], 8.0 * s.h, 2.0 * inner)
+        return band_analysis.incipient_rays(xy, area, rate, nucleus, inner, outer, s.h)
+
     def in_out_means(self, fields, name):
         """Area-weighted means of cell field `name` inside and outside the band (`band_cells`)."""
         mask, a, f = self.band_cells(fields["rate"]), self.areas, fields[name]

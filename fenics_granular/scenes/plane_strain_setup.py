@@ -21,7 +21,7 @@ LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", 
            "steps": 170, "time_scale": "pseudo", "physical_rate_per_hour": 0.014}
 IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
                 "refine_mm": 0.0}
-BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5}
+BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5, "onset_radius_mm": 40.0}
 SOLVER = {"max_cuts": 8, "snap_back": "lateral", "max_steps_factor": 10, "grow": 1.5, "easy_iterations": 6, "checkpoint_every": 1,
           "regularization_eta": 0.0025, "petsc_options": {}}
 OUTPUT = {"frames": 17}
@@ -91,6 +91,7 @@ class PlaneStrainSetup:
         require("solver.regularization_eta", solver["regularization_eta"], solver["regularization_eta"] >= 0,
                 ">= 0 (mu_bar per unit shear rate)")
         require("band.k", band["k"], band["k"] > 1, "> 1")
+        require("band.onset_radius_mm", band["onset_radius_mm"], band["onset_radius_mm"] > 0, "> 0 (mm)")
         sa, sr = 1e3 * ld["sigma_a_kPa"], 1e3 * ld["sigma_r_kPa"]
         szz = sr if ld["sigma_zz"] == "sigma_r" else mat.nu * (sa + sr)
         if ld["time_scale"] == "pseudo":

@@ -1,4 +1,4 @@
-"""The plane-strain scene end to end on a coarse mesh (h = 8 mm, P2): a band forms at the
+"""The plane-strain scene end to end on a coarse mesh (h = 8 mm, P2): a band nucleates at the
 acoustic-tensor angle, μ̄ rises inside it only with the rate-dependent model, Newton stays
 fast, a killed run restarts to the same history, and two ranks give the one-rank history."""
 import json
@@ -47,17 +47,18 @@ def runs(tmp_path_factory):
 
 
 @pytest.mark.parametrize("model", ["rate-dependent", "rate-independent"])
-def test_band_forms_at_the_acoustic_angle(runs, model):
-    """The fitted band lies within 5° of the acoustic-tensor angle of the consistent tangent
-    of the band's Gauss points at onset (first det A <= 0), and onset precedes the measured
-    localization (a band needs loss of ellipticity)."""
+def test_band_nucleates_at_the_acoustic_angle(runs, model):
+    """The band as it nucleates — the rays of raised shear rate around the weak disc at the
+    acoustic onset step (first det A <= 0) — lies within 5° of the acoustic-tensor angle of the
+    consistent tangent of the band's Gauss points at onset, and onset precedes the measured
+    localization (a band needs loss of ellipticity).  The band at the end is a fitted straight
+    segment of a band that may curve (on fine meshes into the platens' diamond, 63°, README):
+    only a range is asserted for it."""
     s, _ = runs[model]
     assert s["localized"]
     assert s["acoustic_onset_axial_strain"] <= s["localization_axial_strain"]
-    # the rate-independent band is 1-2 cells wide on this 10-cell-wide mesh and may zigzag into a
-    # platen (measured: 53.7° on gmsh 4.11's mesh, 45.5° on gmsh 4.13's, acoustic 55°)
-    tolerance = 5.0 if model == "rate-dependent" else 10.0
-    assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < tolerance
+    assert len(s["band_onset_rays"]) == 2          # up and down from the disc on the left side
+    assert abs(s["band_angle_at_onset_deg"] - s["acoustic_band_angle_deg"]) < 5.0
     assert 40.0 < s["band_angle_deg"] < 70.0
 
 
@@ -69,6 +70,7 @@ def test_free_band_of_the_40_mm_section_is_at_the_acoustic_angle(tmp_path):
     s = _run(tmp_path / "n40", "rate-dependent", extra=("--scene", "plane_strain_140x40", "--mesh-size", "4"))
     assert s["localized"] and s["setup"]["width_m"] == pytest.approx(0.04)
     assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < 5.0
+    assert abs(s["band_angle_at_onset_deg"] - s["acoustic_band_angle_deg"]) < 5.0
     dominant = max(s["band_segments"], key=lambda g: g["weight_fraction"])
     assert dominant["length"] >= 0.9 * 0.04 / np.cos(np.radians(dominant["acute_deg"]))   # side to side
 

@@ -19,17 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
+from ..gmsh_algorithms import ALGORITHMS
 from ..material.errors import require, require_positive
 
 BOTTOM, TOP, LEFT, RIGHT = 1, 2, 3, 4
 BODY = 1
 FACET_NAMES = {"bottom": BOTTOM, "top": TOP, "left": LEFT, "right": RIGHT}
-# gmsh 2D algorithms for triangles.  Frontal-Delaunay (gmsh's own default) grows near-equilateral
-# patches whose edges run at 0° and ±60°: shear bands follow those edges (measured: 61–63° on
-# the 80 × 140 mm sample at 2–4 mm against the 55–56° of the acoustic tensor, 55–57° on Delaunay
-# or MeshAdapt meshes of the same size).  The shear-band scenes therefore mesh with "delaunay";
-# the default here stays gmsh's own.
-ALGORITHMS = {"meshadapt": 1, "delaunay": 5, "frontal-delaunay": 6}
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,16 @@ def dg0_functions(mesh, cell_values):
     return out
 
 
+def cell_averages(problem, names=None):
+    """DG0 Functions of the cell averages of `problem.point_fields()`; regime is the cell
+    maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
+    fields = problem.point_fields()
+    rule = problem.rule
+    cells = {name: (fields[name].reshape(rule.n_cells, -1).max(axis=1) if name == "regime"
+                    else rule.cell_average(fields[name])) for name in (names or list(fields))}
+    return dg0_functions(problem.mesh, cells)
+
+
 def vertex_displacement(u):
     """P1 interpolant of a (P2) displacement, for XDMF."""
     mesh = u.function_space.mesh

@@ -383,19 +383,9 @@ class PlasticityProblem:
                 "beta": upd.beta, "p": p, "q": q, "regime": upd.regime.astype(float)}
 
     def cell_averages(self, names=None):
-        """DG0 Functions (name → Function) of the cell averages of `point_fields`; regime is the
-        cell maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
-        from .output import dg0_functions
-
-        fields = self.point_fields()
-        names = names or list(fields)
-        cells = {}
-        for name in names:
-            if name == "regime":
-                cells[name] = fields[name].reshape(self.rule.n_cells, -1).max(axis=1)
-            else:
-                cells[name] = self.rule.cell_average(fields[name])
-        return dg0_functions(self.mesh, cells)
+        """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""
+        from .output import cell_averages
+        return cell_averages(self, names)
 
     def reaction(self, facets, component=1):
         """Total force [N per m of thickness] that the sample's stress (minus applied loads)

@@ -135,6 +135,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         meta, arrays = ck.load()
         model.restore(arrays, meta)
         step, t, wall_before, frames_done = meta["step"], meta["time"], meta["wall_time_s"], meta["frames"]
+        lateral_steps = meta.get("lateral_steps", 0)
         # the step size comes from the checkpoint, the limits from the scene (so a run stopped
         # by the cut-back limit can be continued with a larger max_cuts)
         control = step_control(dt=meta["control"]["dt"], cuts=meta["control"]["cuts"])
@@ -206,6 +207,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         wall = wall_before + time.perf_counter() - t_start
         if step % int(sv["checkpoint_every"]) == 0 or done:
             ck.save(step, {"time": t, "wall_time_s": wall, "frames": frames_done, "control": control.as_dict(),
+                           "lateral_steps": lateral_steps,
                            "tracker": tracker.d, **model.meta()}, model.arrays())
         if rank0 and not quiet:
             print(f"step {step:4d}  eps_a {100 * row['axial_strain']:6.3f} %  s1/s3 {row['sigma1_sigma3']:7.4f}"
@@ -261,10 +263,11 @@ def _finish(model, out, tracker, wall):
             "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
             "localization_axial_strain": loc["axial_strain"] if loc else None,
             "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
-            # the nucleating band at the acoustic onset step: compare with acoustic_band_angle_deg
+            # the nucleating band at the acoustic onset step, compare with acoustic_band_angle_deg
+            # (reported once a band was detected: a mesh that never localizes has no band)
             "band_angle_at_onset_deg": (incipient_angle(onset["incipient_rays"])
-                                        if onset and onset["incipient_rays"] else None),
-            "band_onset_rays": onset["incipient_rays"] if onset else None,
+                                        if loc and onset and onset["incipient_rays"] else None),
+            "band_onset_rays": onset["incipient_rays"] if loc and onset else None,
             "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
             "acoustic_band_angle_deg": _matching_conjugate(tracker.d.get("onset_band") or onset, loc or measured),
             "acoustic_band_onset": tracker.d.get("onset_band"),

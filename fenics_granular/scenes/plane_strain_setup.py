@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..gmsh_algorithms import ALGORITHMS
 from ..material.errors import ParameterError, require
 from ..material.params import Material
 from .config import load_scene, section
@@ -40,7 +41,7 @@ class PlaneStrainSetup:
     h: float                    # element size [m]
     degree: int
     rough: bool
-    mesh_algorithm: str         # gmsh triangle algorithm (fem.mesh.ALGORITHMS)
+    mesh_algorithm: str         # gmsh triangle algorithm (gmsh_algorithms.ALGORITHMS)
     sigma_a: float              # Pa, initial axial stress (< 0)
     sigma_r: float              # Pa, lateral stress, held (< 0)
     sigma_zz: float             # Pa, initial out-of-plane stress
@@ -69,9 +70,8 @@ class PlaneStrainSetup:
             s["mesh_size_mm"] = mesh_size_mm
         require("sample.platens", s["platens"], s["platens"] in ("smooth", "rough"), "'smooth' or 'rough'")
         require("sample.degree", s["degree"], s["degree"] in (1, 2), "1 or 2")
-        require("sample.mesh_algorithm", s["mesh_algorithm"],
-                s["mesh_algorithm"] in ("delaunay", "meshadapt", "frontal-delaunay"),
-                "'delaunay', 'meshadapt' or 'frontal-delaunay'")
+        require("sample.mesh_algorithm", s["mesh_algorithm"], s["mesh_algorithm"] in ALGORITHMS,
+                " or ".join(map(repr, ALGORITHMS)))
         for key in ("width_mm", "height_mm", "mesh_size_mm"):
             require(f"sample.{key}", s[key], isinstance(s[key], (int, float)) and s[key] > 0, "> 0 (mm)")
         for key in ("sigma_a_kPa", "sigma_r_kPa"):

@@ -148,7 +148,8 @@ def test_two_ranks_give_the_one_rank_history(runs, tmp_path):
     s2 = _run(tmp_path / "two", "rate-dependent", ranks=2)
     assert (s1["ranks"], s2["ranks"]) == (1, 2)
     _same(read_csv(out1 / "history.csv"), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
-    assert s2["band_angle_deg"] == pytest.approx(s1["band_angle_deg"], abs=1e-6)
+    for key in ("band_angle_deg", "band_angle_at_onset_deg", "acoustic_band_angle_deg"):
+        assert s2[key] == pytest.approx(s1[key], abs=1e-6), key
 
 
 def test_snap_back_is_traced_under_lateral_control(runs, tmp_path):

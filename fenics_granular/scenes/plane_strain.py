@@ -109,9 +109,10 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         if rank0:
             truncate_csv(hist, "step", step)
             truncate_csv(newton, "step", step)
-            for f in (out / "frames").glob("rank*of*_frame*.npz"):   # written after the checkpoint
-                if int(f.stem.split("frame")[1]) >= frames_done:
-                    f.unlink()
+            for index, files in _frame_files(out).items():   # written after the checkpoint
+                if index >= frames_done:
+                    for f in files:
+                        f.unlink()
         comm.barrier()
     else:
         if rank0:
@@ -159,8 +160,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
         fields = model.cell_fields()
         band, acoustic = model.band(fields), model.acoustic(model.band_cells(fields["rate"]))
         row = _row(step, t, dt, its, cuts, model, band, acoustic)
-        nucleus = setup.disc_center if setup.weak is not None else acoustic["point_m"]
-        tracker.update(step, row["axial_strain"], acoustic, band, setup, lambda: model.incipient(fields, nucleus))
+        tracker.update(step, row["axial_strain"], acoustic, band, setup, lambda: model.incipient(fields, acoustic))
         if tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
             row["band_angle_deg"] = float("nan")
         if rank0:
@@ -182,6 +182,14 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
     return _finish(model, out, tracker, wall_before + time.perf_counter() - t_start)
 
 
+def _frame_files(out):
+    """{frame index: [its per-rank .npz files]} in out/frames (of any rank count)."""
+    by_index = {}
+    for f in (out / "frames").glob("rank*of*_frame*.npz"):
+        by_index.setdefault(int(f.stem.split("frame")[1]), []).append(f)
+    return by_index
+
+
 def _save_frame(model, out, index, t, fields):
     """Store frame `index` (arrays per rank) for the XDMF written at the end; returns index + 1."""
     folder = out / "frames"
@@ -199,12 +207,9 @@ def _finish(model, out, tracker, wall):
     from .plane_strain_model import gather_polygons
 
     comm, setup = model.comm, model.setup
-    by_index = {}
-    for f in (out / "frames").glob("rank*of*_frame*.npz"):     # any rank count (restarts)
-        by_index.setdefault(int(f.stem.split("frame")[1]), []).append(f)
     frames = []
-    for k in sorted(by_index):
-        arr = load_pieces(sorted(by_index[k]))
+    for _, files in sorted(_frame_files(out).items()):         # any rank count (restarts)
+        arr = load_pieces(sorted(files))
         frames.append((float(arr.pop("time")), arr))
     model.write_xdmf(out, frames)
     fields = model.cell_fields()
@@ -257,8 +262,11 @@ def _finish(model, out, tracker, wall):
         figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
                    loc["axial_strain"] if loc else None)
         figs.end_contours(polys, gathered, out, tag)
-        figs.band_evolution(frames, out / "band_evolution.png", setup.width, setup.height, setup.disc_center,
-                            summary["acoustic_band_angle_deg"], summary["acoustic_onset_axial_strain"], tag)
+        times = np.array([t for t, _ in frames])
+        t_onset = h["time"][h["step"] == onset["step"]][0] if onset else -np.inf
+        figs.band_evolution(frames, np.interp(times, h["time"], h["axial_strain"]),
+                            max(int(np.searchsorted(times, t_onset)) - 1, 0), out / "band_evolution.png",
+                            setup.width, setup.height, setup.disc_center, summary["acoustic_band_angle_deg"], tag)
         np.savez(out / "contours.npz", polygons=polys, **gathered)     # for --compare's Fig 17
     return comm.bcast(summary, root=0)
 

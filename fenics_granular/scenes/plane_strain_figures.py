@@ -108,21 +108,13 @@ def end_contours(polys, fields, folder, tag):
     contour(polys, fields["q"] / 1e3, folder / "fig17_q.png", "q [kPa]", f"Fig 17: deviatoric stress q at the end\n{tag}")
 
 
-def _axial_strain(arr, height):
-    """Global axial strain of a frame from the platen displacement (top nodes)."""
-    top = arr["node_xy"][:, 1] > height * (1.0 - 1e-9)
-    return float(-np.mean(arr["u"][top, 1]) / height)
-
-
-def band_evolution(frames, path, width, height, nucleus, acoustic_deg, onset_strain, tag="", panels=6):
-    """log10 ε̇s at up to `panels` frames from the last one before the acoustic onset on; each panel
-    draws the acoustic prediction (band inclination `acoustic_deg` [deg], acute, leaning right)
-    through `nucleus` [m], so a band that leaves that line shows it.  frames: [(t, arrays)] with
-    cell_xy [m], rate, node_xy [m] and u [m]."""
+def band_evolution(frames, strains, first, path, width, height, nucleus, acoustic_deg, tag="", panels=6):
+    """log10 ε̇s at up to `panels` frames from frame `first` (the last one before the acoustic
+    onset) on; each panel draws the acoustic prediction (band inclination `acoustic_deg` [deg],
+    acute, leaning right) through `nucleus` [m], so a band that leaves that line shows it.
+    frames: [(t, arrays)] with cell_xy [m] and rate; strains: their global axial strains."""
     import matplotlib.tri as mtri
 
-    strains = np.array([_axial_strain(arr, height) for _, arr in frames])
-    first = max(int(np.searchsorted(strains, onset_strain)) - 1, 0) if onset_strain is not None else 0
     pick = np.unique(np.linspace(first, len(frames) - 1, min(panels, len(frames) - first)).round().astype(int))
     plt = plots.pyplot()
     fig, axes = plt.subplots(1, len(pick), figsize=(1.9 * len(pick) + 1, 3.9), squeeze=False,

@@ -159,11 +159,13 @@ class PlaneStrainModel:
             self.comm, self.centroids, self.areas, f["rate"], f["mu_bar"], f["beta"])
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
-    def incipient(self, fields, nucleus):
-        """`analysis.band.incipient_rays` around `nucleus` [m] (the weak disc's centre, or the
-        point of first loss of ellipticity), identical on every rank.  The annulus runs from one
-        cell beyond the disc (at least 3 mm) to [band] onset_radius_mm, at least 8 cells."""
+    def incipient(self, fields, acoustic):
+        """`analysis.band.incipient_rays` around the weak disc's centre (without a disc: the point
+        of first loss of ellipticity of the `acoustic` dict), identical on every rank.  The
+        annulus runs from one cell beyond the disc (at least 3 mm) to [band] onset_radius_mm, at
+        least 8 cells."""
         s = self.setup
+        nucleus = s.disc_center if s.weak is not None else acoustic["point_m"]
         xy, area, rate = band_analysis.gather_cells(self.comm, self.centroids, self.areas, fields["rate"])
         inner = (s.disc_radius if s.weak is not None else 0.0) + max(s.h, 3e-3)
         outer = max(1e-3 * s.band["onset_radius_mm"], 8.0 * s.h, 2.0 * inner)

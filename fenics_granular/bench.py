@@ -62,7 +62,7 @@ def material(args):
 def plane_strain(args):
     from .fem.boundary import compression_problem
     from .fem.snes import options_from_argv
-    from .material.errors import require
+    from .errors import require
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
     require("--steps", args.steps, args.steps >= 1, ">= 1")

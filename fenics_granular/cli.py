@@ -8,7 +8,7 @@ import argparse
 import importlib
 import sys
 
-from .material.errors import ParameterError
+from .errors import ParameterError
 
 SUBCOMMANDS = {
     "triaxial": "fenics_granular.scenes.triaxial",

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..material.errors import require
+from ..errors import require
 from ..material.tensors import deviator, principal
 
 SQRT2 = np.sqrt(2.0)

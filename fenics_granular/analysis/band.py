@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..material.errors import require
+from ..errors import require
 
 TUKEY_CELLS = 2.0      # Tukey biweight cut-off of the segment fit, in cell sizes
 

@@ -14,7 +14,7 @@ Gauss point and every local (owned and ghost) node, the saved row at the same po
 """
 import numpy as np
 
-from ..material.errors import ParameterError
+from ..errors import ParameterError
 
 FIELDS = ("stress", "strain", "eps_s", "eps_v", "rate")
 POINT_ROWS = ("committed_strain",) + tuple("prev_" + name for name in FIELDS)    # rows per Gauss point

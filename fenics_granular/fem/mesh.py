@@ -20,7 +20,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..gmsh_algorithms import ALGORITHMS
-from ..material.errors import require, require_positive
+from ..errors import require, require_positive
 
 BOTTOM, TOP, LEFT, RIGHT = 1, 2, 3, 4
 BODY = 1

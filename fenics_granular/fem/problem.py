@@ -72,7 +72,7 @@ from petsc4py import PETSc
 import dolfinx.fem
 import dolfinx.fem.petsc
 
-from ..material.errors import ParameterError, require
+from ..errors import ParameterError, require
 from ..material.return_map import State
 from ..material.tensors import p_q
 from . import compat, snes as snes_setup

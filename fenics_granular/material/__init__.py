@@ -1,5 +1,5 @@
 """The constitutive model, pure numpy (no dolfinx, no gmsh)."""
-from .errors import ParameterError, PlaneStrainBoundWarning
+from ..errors import ParameterError, PlaneStrainBoundWarning
 from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, psi_to_beta
 from .params import MODELS, Material, triaxial_calibration
 from .return_map import APEX, CONE, ELASTIC, State, Update, return_map

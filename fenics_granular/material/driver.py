@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import ParameterError, require, require_positive
+from ..errors import ParameterError, require, require_positive
 from .return_map import State, return_map
 from .tensors import SQRT23, deviator, norm, p_q, principal
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ParameterError, require, require_finite
+from ..errors import ParameterError, require, require_finite
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from .errors import ParameterError, require, require_finite, warn
+from ..errors import ParameterError, require, require_finite, warn
 from .laws import (ConstantFriction, Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy,
                    plane_strain_sin_phi)
 

@@ -17,7 +17,7 @@ from functools import partial
 
 import numpy as np
 
-from .errors import ParameterError, require
+from ..errors import ParameterError, require
 from .tensors import SQRT32, elastic_matrix, identity
 
 ELASTIC, CONE, APEX = 0, 1, 2

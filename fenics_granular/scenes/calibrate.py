@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plots
-from ..material.errors import ParameterError, require
+from ..errors import ParameterError, require
 from ..material.laws import Eq29Dilatancy, ResidualFriction
 from ..tables import markdown, read_csv
 from .calibrate_fit import (DILATANCY_PARAMS, RESIDUAL_PARAMS, dilatancy_samples, fit_dilatancy,

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ..material.errors import ParameterError, require
+from ..errors import ParameterError, require
 from ..material.laws import Eq29Dilatancy, ResidualFriction
 
 RESIDUAL_PARAMS = ("mu_l", "mu_u", "rate_star")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from ..material.errors import ParameterError
+from ..errors import ParameterError
 from ..material.params import Material
 
 HERE = Path(__file__).parent

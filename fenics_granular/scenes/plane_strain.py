@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.band import incipient_angle
-from ..material.errors import ParameterError
+from ..errors import ParameterError
 from ..material.params import MODELS
 from ..tables import write_csv
 from .plane_strain_setup import PlaneStrainSetup

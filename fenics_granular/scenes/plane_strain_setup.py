@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..gmsh_algorithms import ALGORITHMS
-from ..material.errors import ParameterError, require
+from ..errors import ParameterError, require
 from ..material.params import Material
 from .config import load_scene, section
 

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..material.errors import ParameterError, require
+from ..errors import ParameterError, require
 from ..material.laws import Eq29Dilatancy
 from ..material.params import MODELS
 from ..tables import write_csv

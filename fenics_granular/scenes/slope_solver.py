@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..material.errors import require, require_positive
+from ..errors import require, require_positive
 from ..material.laws import ConstantFriction, Eq29Dilatancy, NoDilatancy, TableDilatancy
 
 

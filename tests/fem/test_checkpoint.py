@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from fenics_granular.fem.checkpoint import NODE_ROWS, POINT_ROWS, match_rows
-from fenics_granular.material.errors import ParameterError
+from fenics_granular.errors import ParameterError
 
 from compression import build, run, sand
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fenics_granular.material.driver import triaxial
-from fenics_granular.material.errors import ParameterError
+from fenics_granular.errors import ParameterError
 from fenics_granular.material.laws import ResidualFriction
 from fenics_granular.material.params import triaxial_calibration
 from fenics_granular.scenes import calibrate

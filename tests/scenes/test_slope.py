@@ -11,7 +11,7 @@ import pytest
 
 from dataclasses import replace
 
-from fenics_granular.material.errors import ParameterError
+from fenics_granular.errors import ParameterError
 from fenics_granular.material.laws import TableDilatancy
 from fenics_granular.scenes import slope
 from fenics_granular.scenes.config import load_scene

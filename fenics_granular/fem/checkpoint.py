@@ -16,9 +16,6 @@ import numpy as np
 
 from ..errors import ParameterError
 
-FIELDS = ("stress", "strain", "eps_s", "eps_v", "rate")
-POINT_ROWS = ("committed_strain",) + tuple("prev_" + name for name in FIELDS)    # rows per Gauss point
-NODE_ROWS = ("u", "u_increment")                                                   # rows per node
 RTOL = 1e-9          # position tolerance relative to the extent of the points
 
 
@@ -28,18 +25,27 @@ def _nodes(problem):
     return problem.V.tabulate_dof_coordinates()[:, :2], imap.size_local, problem.V.dofmap.index_map_bs
 
 
+def _is_node_row(name):
+    return name in ("u", "u_increment") or name.startswith("load_")
+
+
+def row_groups(arrays):
+    """{position key: names of its rows} of checkpoint arrays: "node_xy" — per displacement
+    node (u, its increment, the loads' data), "point_xy" — per Gauss point (state, strain)."""
+    rows = [k for k, v in arrays.items() if np.ndim(v) > 0 and k not in ("node_xy", "point_xy")]
+    return {"node_xy": [k for k in rows if _is_node_row(k)],
+            "point_xy": [k for k in rows if not _is_node_row(k)]}
+
+
 def checkpoint(problem):
-    """Owned rows of {u, u_increment (per node), committed_strain, prev_<field> (state before
-    the last commit, per Gauss point)}, their positions point_xy / node_xy, dt, has_increment."""
+    """Owned rows of the committed step (`PlasticityProblem.step_arrays`) with their positions
+    node_xy / point_xy (see `row_groups`), and its scalars (dt, has_increment)."""
     xy, owned, bs = _nodes(problem)
-    du = np.zeros_like(problem._u_committed) if problem._du_last is None else problem._du_last
-    out = {"point_xy": problem.rule.coordinates[:, :2].copy(), "node_xy": xy[:owned].copy(),
-           "u": problem._u_committed.reshape(-1, bs)[:owned].copy(),
-           "u_increment": du.reshape(-1, bs)[:owned].copy(),
-           "committed_strain": problem.state.strain.copy(),
-           "dt": np.array(problem._dt_last), "has_increment": np.array(problem._du_last is not None)}
-    for name in FIELDS:
-        out["prev_" + name] = getattr(problem._state_prev, name).copy()
+    step = problem.step_arrays()
+    out = {"point_xy": problem.rule.coordinates[:, :2].copy(), "node_xy": xy[:owned].copy()}
+    for k, v in step.items():
+        v = np.asarray(v)
+        out[k] = v.reshape(-1, bs)[:owned].copy() if _is_node_row(k) else v.copy()
     return out
 
 
@@ -85,26 +91,19 @@ def match_rows(saved, local, what, rtol=RTOL):
 
 
 def restore(problem, arrays):
-    """Set the committed displacement, state and Update from `checkpoint` arrays (all ranks'
-    rows concatenated, in any order; scalars as written)."""
-    if "point_xy" not in arrays or "node_xy" not in arrays:
-        raise ParameterError("checkpoint: no point_xy / node_xy (written by an older version): start afresh")
-    at_point = match_rows(arrays["point_xy"], problem.rule.coordinates[:, :2], "Gauss points")
-    at_node = match_rows(arrays["node_xy"], _nodes(problem)[0], "displacement nodes")
-    rows = {**{k: np.asarray(arrays[k])[at_point] for k in POINT_ROWS},
-            **{k: np.asarray(arrays[k])[at_node].reshape(-1) for k in NODE_ROWS}}
-    st = problem.state
-    for name in FIELDS:
-        getattr(st, name)[:] = rows["prev_" + name]
-    problem._state_prev = st.copy()
-    problem.points.refresh()
-    dt = float(arrays["dt"])
-    trial = problem.points.return_map(rows["committed_strain"], dt)
-    st.commit(trial.update)
-    problem.points.refresh()
-    problem.committed_trial, problem.trial, problem.last_result = trial, None, None
-    problem._u_committed[:] = rows["u"]
-    problem.u.x.array[:] = rows["u"]
-    problem._du_last = rows["u_increment"] if bool(arrays["has_increment"]) else None
-    problem._dt_last = dt
-    problem.points.write(trial, problem.sigma, problem.tangent, problem.apex_stiffness)
+    """Continue from `checkpoint` arrays (all ranks' rows concatenated, in any order; scalars
+    as written): rows are matched to this partition by position, then `load_step` replays."""
+    if "point_xy" not in arrays or "node_xy" not in arrays or "load_g" not in arrays:
+        raise ParameterError("checkpoint: no point_xy / node_xy / load_g (written by an older version): start afresh")
+    xy, owned, bs = _nodes(problem)
+    at = {"point_xy": match_rows(arrays["point_xy"], problem.rule.coordinates[:, :2], "Gauss points"),
+          "node_xy": match_rows(arrays["node_xy"], xy, "displacement nodes")}
+    rows = {k: np.asarray(v) for k, v in arrays.items() if np.ndim(v) == 0}
+    for where, names in row_groups(arrays).items():
+        for k in names:
+            rows[k] = np.asarray(arrays[k])[at[where]]
+    for k in row_groups(arrays)["node_xy"]:
+        rows[k] = rows[k].reshape(-1)
+        if k.startswith("load_"):          # PETSc vectors hold the owned dofs only
+            rows[k] = rows[k][: owned * bs]
+    problem.load_step(rows)

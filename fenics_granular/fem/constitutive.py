@@ -1,111 +1,168 @@
-"""The material of the Gauss points: one `Material` per zone, the return map run per zone, and
-the stress/tangent written into the quadrature functions the forms read.
+"""Laws bound to cells: the material of the owned Gauss points, evaluated per zone, and the
+stress/tangent written into the quadrature functions that the forms read.
 
-Zones let a scene give a weak disc its own parameters: `return_map` takes one `Material`, so
-each zone's points are mapped in one vectorised call on their own sub-state.  The merged
-`Update` over all points is built only when asked for (commit, fields), not every iteration.
+Each zone is one `material.law.Law` on the points of some cells, with its own committed state
+(`law.initial_state`), so a weak disc can be another law object, or another law altogether.
+Rows are the 4-component plane-strain Mandel rows [xx, yy, zz, √2 xy]; the forms see the
+in-plane part (`IN_PLANE`).  The merged view over all points (`Trial.merged`) is built only
+when asked for (commit-time measures, output), not at every Newton iteration.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..material.return_map import APEX, State, Update, return_map
-from ..material.tensors import elastic_matrix
+from ..errors import ParameterError
 
 IN_PLANE = [0, 1, 3]          # Mandel indices xx, yy, √2xy of the 4-component rows
-_FIELDS = ("stress", "strain", "eps_s", "eps_v", "rate")
+NCOMP = 4
 
 
-class MaterialPoints:
-    """`state` (all owned points, committed) and the zones [(Material, point indices | None)]."""
+def as_law(obj, what="law"):
+    """A `Law` from a law or a `Material` (whose `.law` is its model variant)."""
+    law = getattr(obj, "law", obj)
+    if not callable(getattr(law, "evaluate", None)) or not hasattr(law, "elastic_tangent"):
+        raise ParameterError(f"{what} = {obj!r} is not allowed; expected a material.law.Law "
+                             "(evaluate, elastic_tangent, history) or a Material")
+    return law
 
-    def __init__(self, rule, material, zones, state):
-        self.rule, self.state = rule, state
+
+class Zone:
+    """One law on a set of owned points (`idx` None: all of them) with its committed state."""
+
+    def __init__(self, law, idx, n, stress0):
+        self.law, self.idx = law, idx
+        rows = stress0 if idx is None or stress0 is None or np.ndim(stress0) == 1 else stress0[idx]
+        self.state = law.initial_state(n if idx is None else len(idx), NCOMP, rows)
+        self.C = law.elastic_tangent(NCOMP)[np.ix_(IN_PLANE, IN_PLANE)]
+
+    def select(self, rows):
+        return rows if self.idx is None else rows[self.idx]
+
+
+class LawPoints:
+    """The zones of the owned Gauss points of `rule`: `law` everywhere except the cells of
+    each (cells, law) in `zones` (later zones win).  `stress0`: initial stress row(s) [Pa]."""
+
+    def __init__(self, rule, law, zones=(), stress0=None):
+        self.rule = rule
         owner = np.zeros(rule.n_cells, dtype=np.int32)
-        mats = [material]
-        for k, (cells, mat) in enumerate(zones, start=1):
+        laws = [as_law(law)]
+        for k, (cells, zone_law) in enumerate(zones, start=1):
             cells = np.asarray(cells, dtype=np.int64)
             owner[cells[cells < rule.n_cells]] = k
-            mats.append(mat)
+            laws.append(as_law(zone_law, f"zones[{k - 1}] law"))
         pts = np.repeat(owner, rule.n_points)
-        self.groups = [(m, np.flatnonzero(pts == k)) for k, m in enumerate(mats) if (pts == k).any()]
-        if len(self.groups) == 1:
-            self.groups = [(self.groups[0][0], None)]   # one zone: no gather/scatter at all
-        self.refresh()
+        used = [k for k in range(len(laws)) if (pts == k).any()]
+        if len(used) <= 1:      # one law on this rank: no gather/scatter at all
+            self.zones = [Zone(laws[used[0] if used else 0], None, rule.size, stress0)]
+        else:
+            self.zones = [Zone(laws[k], np.flatnonzero(pts == k), rule.size, stress0) for k in used]
 
-    def refresh(self):
-        """Rebuild the per-zone sub-states after `state` changed (commit)."""
-        self._subs = [self.state if idx is None else State(*(getattr(self.state, f)[idx] for f in _FIELDS))
-                      for _, idx in self.groups]
+    def evaluate(self, strain, dt, guess=None):
+        """Every zone's law from its committed state to `strain` (N, 4) → `Trial`.  `guess`:
+        the previous Trial (warm start of the local solves)."""
+        parts = [z.law.evaluate(z.select(strain), z.state, dt, None if guess is None else guess.parts[k])
+                 for k, z in enumerate(self.zones)]
+        return Trial(self, parts)
 
-    def return_map(self, strain, dt, guess=None):
-        """Return-map every zone from the committed state → `Trial`.  guess: a Trial whose
-        Δλ warm-starts the local Newton (the previous global iteration)."""
-        parts = []
-        for k, ((mat, idx), sub) in enumerate(zip(self.groups, self._subs)):
-            eps = strain if idx is None else strain[idx]
-            warm = None if guess is None else guess.parts[k].eps_s - sub.eps_s
-            parts.append(return_map(mat, sub, eps, dt, guess=warm))
-        return Trial(parts, [idx for _, idx in self.groups], self.rule.size)
+    def commit(self, trial):
+        for z, part in zip(self.zones, trial.parts):
+            z.state.commit(part)
 
-    def write(self, trial, sigma, tangent, apex_stiffness):
-        """Stress and tangent of `trial` into the quadrature functions (see the two parts)."""
-        self.write_stress(trial, sigma)
-        self.write_tangent(trial, tangent, apex_stiffness)
+    # -- committed state as flat arrays over all points (checkpoints) -----------------------
+    def state_arrays(self):
+        """{name: (N, ...) array} of every zone's committed state, merged by name."""
+        return merge([z.state.arrays() for z in self.zones], [z.idx for z in self.zones], self.rule.size)
 
+    def assign_state(self, arrays):
+        """Overwrite every zone's committed state from merged `arrays` (as `state_arrays`)."""
+        for z in self.zones:
+            z.state.assign({k: z.select(np.asarray(v)) for k, v in arrays.items()})
+
+    # -- into the quadrature functions ------------------------------------------------------
     def write_stress(self, trial, sigma):
         """In-plane stress into the owned entries of `sigma`, ghosts updated."""
         n = self.rule.size
         sig = sigma.x.array[: 3 * n].reshape(n, 3)
-        for (_, idx), part in zip(self.groups, trial.parts):
-            sel = slice(None) if idx is None else idx
+        for z, part in zip(self.zones, trial.parts):
+            sel = slice(None) if z.idx is None else z.idx
             for i, a in enumerate(IN_PLANE):     # column copies: no (N, 3) temporaries
                 sig[sel, i] = part.stress[:, a]
         sigma.x.scatter_forward()
 
     def write_tangent(self, trial, tangent, apex_stiffness):
-        """In-plane tangent block (+ apex_stiffness·C at apex points, Jacobian only) into the
-        owned entries of `tangent`, ghosts updated.  Builds the (lazy) tangent of `trial`."""
+        """In-plane tangent block (+ apex_stiffness·C at the law's degenerate points: the
+        Jacobian only) into the owned entries of `tangent`, ghosts updated."""
         n = self.rule.size
         tan = tangent.x.array[: 9 * n].reshape(n, 3, 3)
-        for (mat, idx), part in zip(self.groups, trial.parts):
-            sel = slice(None) if idx is None else idx
+        for z, part in zip(self.zones, trial.parts):
+            sel = slice(None) if z.idx is None else z.idx
             T = part.tangent
             for i, a in enumerate(IN_PLANE):
                 for j, b in enumerate(IN_PLANE):
                     tan[sel, i, j] = T[:, a, b]
-            apex = np.flatnonzero(part.regime == APEX)
-            if apex_stiffness > 0 and len(apex):
-                C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
-                tan[apex if idx is None else idx[apex]] += apex_stiffness * C
+            weak = z.law.degenerate(part)
+            if apex_stiffness > 0 and weak is not None and weak.any():
+                at = np.flatnonzero(weak)
+                tan[at if z.idx is None else z.idx[at]] += apex_stiffness * z.C
         tangent.x.scatter_forward()
 
 
 class Trial:
-    """The per-zone Updates of one return map; `update` merges them over all points."""
+    """The per-zone responses of one evaluation; `merged` is their view over all points."""
 
-    def __init__(self, parts, indices, n):
-        self.parts, self.indices, self.n = parts, indices, n
-        self.failed = sum(p.failed for p in parts)
-        self._merged = parts[0] if indices[0] is None else None
+    def __init__(self, points, parts):
+        self.points, self.parts = points, parts
+        self.failed = int(sum(p.failed for p in parts))
+        self._merged = None
 
     @property
-    def update(self):
+    def merged(self):
         if self._merged is None:
-            self._merged = _merge(self.parts, self.indices, self.n)
+            self._merged = Merged(self.points, self.parts)
         return self._merged
 
 
-def _merge(parts, indices, n):
+class Merged:
+    """Stress, strain, tangent and the laws' per-point fields of all zones, by point.
+
+    Fields are attributes too (``merged.eps_s``, ``merged.regime``); a field that some zone's
+    law does not have is NaN on its points."""
+
+    def __init__(self, points, parts):
+        self._points, self._parts = points, parts
+        zones = points.zones
+        idx, n = [z.idx for z in zones], points.rule.size
+        self.stress = merge([{"s": p.stress} for p in parts], idx, n)["s"]
+        self.strain = merge([{"s": p.strain} for p in parts], idx, n)["s"]
+        self.fields = merge([z.law.fields(p) for z, p in zip(zones, parts)], idx, n)
+        self.failed = int(sum(p.failed for p in parts))
+        self._tangent = None
+
+    @property
+    def tangent(self):
+        """dσ/dε (N, 4, 4) of every point (built on first access)."""
+        if self._tangent is None:
+            self._tangent = merge([{"t": p.tangent} for p in self._parts],
+                                  [z.idx for z in self._points.zones], self._points.rule.size)["t"]
+        return self._tangent
+
+    def __getattr__(self, name):
+        fields = self.__dict__.get("fields", {})
+        if name in fields:
+            return fields[name]
+        raise AttributeError(name)
+
+
+def merge(dicts, indices, n):
+    """{name: array over all n points} from per-zone dicts of arrays on `indices` (None: all)."""
+    if len(dicts) == 1 and indices[0] is None:
+        return dict(dicts[0])
     out = {}
-    for name in ("strain", "stress", "tangent", "eps_s", "eps_v", "rate", "mu_bar", "beta",
-                 "regime", "iterations"):
-        ref = getattr(parts[0], name)
-        arr = np.zeros((n,) + ref.shape[1:], dtype=ref.dtype)
-        for part, idx in zip(parts, indices):
-            arr[idx] = getattr(part, name)
-        out[name] = arr
-    width = max(len(p.residuals) for p in parts)
-    residuals = [max(p.residuals[i] for p in parts if i < len(p.residuals)) for i in range(width)]
-    out["_tangent"] = out.pop("tangent")
-    return Update(**out, residuals=residuals, failed=sum(p.failed for p in parts))
+    for d, idx in zip(dicts, indices):
+        for k, v in d.items():
+            v = np.asarray(v)
+            if k not in out:
+                out[k] = np.full((n,) + v.shape[1:], np.nan)
+            out[k][idx] = v
+    return out

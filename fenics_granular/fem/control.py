@@ -16,7 +16,8 @@ a bordered solve with the Jacobian K (identity on Dirichlet rows) of the displac
 
 which is Newton's method on the augmented system [r; l·u − c] (quadratic convergence is
 kept; the constraint holds exactly after the first iteration since it is linear).  Both solves
-reuse one factorisation.  Convergence: the same residual test as the SNES solves.
+reuse one factorisation.  Convergence: the same residual test as the SNES solves.  Only the
+problem's public surface is used (`residual`, `jacobian`, `linear_solver`, `lift_dirichlet`).
 """
 from __future__ import annotations
 
@@ -37,12 +38,12 @@ class IndirectControl:
     """λ = `constant.value` (the Dirichlet value of some of `problem.bcs`) solved together with
     u under the constraint l·u = `target`, where l is the vector of the linear form
     `functional` (a UFL form linear in the test function of V, e.g. a mean boundary
-    displacement).  Set `target` before each `PlasticityProblem.solve(dt, control=self)`.
+    displacement).  Set `target`, then `problem.solve(dt, control=self)`.
 
-    `predict(dt)` moves λ along its last committed increment (scaled by dt over the problem's
-    last committed step, like its displacement predictor) as the starting guess; call
-    `commit()` after the problem's commit, `reject()` with its reject (also for steps solved
-    without this control, so λ's increment is known when it takes over)."""
+    The predictor follows the control's data: λ and u move along their last committed
+    increments scaled by (target − c_n)/(c_n − c_{n−1}), c = l·u at the commits.  Call
+    `commit()` after the problem's commit, `reject()` with its reject — also for steps solved
+    without this control, so the increments are known when it takes over."""
 
     def __init__(self, problem, constant, functional):
         self.problem, self.constant = problem, constant
@@ -50,58 +51,67 @@ class IndirectControl:
         self.l.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.target = None
         self.max_it = int(problem.options.get("snes_max_it", 25))
-        self._lam_committed = float(constant.value)
-        self._dlam_last = 0.0
+        self._lam_committed, self._dlam_last = float(constant.value), 0.0
+        self._c_committed, self._dc_last = self.value(problem.committed_displacement), 0.0
 
-    def value(self, x=None):
-        """l·u at the displacement vector x (default: the problem's current u)."""
-        return float(self.l.dot(x if x is not None else compat.petsc_vec(self.problem.u)))
+    def value(self, u=None):
+        """l·u for dof values `u` (an array or a Vec; default: the problem's current u)."""
+        if u is None:
+            return float(self.l.dot(compat.petsc_vec(self.problem.u)))
+        if isinstance(u, PETSc.Vec):
+            return float(self.l.dot(u))
+        n = len(self.l.array_r)
+        return float(self.l.comm.tompi4py().allreduce(np.dot(self.l.array_r, np.asarray(u)[:n])))
 
     # -- step bookkeeping -------------------------------------------------------------------
-    @property
-    def dt_last(self):
-        """Length of the problem's last committed step."""
-        return self.problem._dt_last
+    def ratio(self):
+        """(target − c_n)/(c_n − c_{n−1}): the data ratio of the predictor (None: no increment)."""
+        if self._dc_last == 0.0:
+            return None
+        return (self.target - self._c_committed) / self._dc_last
 
-    def predict(self, dt):
-        self.constant.value = self._lam_committed + (dt / self.dt_last) * self._dlam_last
+    def predict(self, s):
+        """λ ← λ_n + s·Δλ_last (the problem moves u alike)."""
+        self.constant.value = self._lam_committed + s * self._dlam_last
 
     def commit(self):
-        lam = float(self.constant.value)
+        lam, c = float(self.constant.value), self.value()
         self._dlam_last, self._lam_committed = lam - self._lam_committed, lam
+        self._dc_last, self._c_committed = c - self._c_committed, c
 
     def reject(self):
         self.constant.value = self._lam_committed
 
     def as_dict(self):
-        return {"lambda": self._lam_committed, "dlambda": self._dlam_last}
+        return {"lambda": self._lam_committed, "dlambda": self._dlam_last,
+                "c": self._c_committed, "dc": self._dc_last}
 
     def load(self, d):
         self._lam_committed, self._dlam_last = float(d["lambda"]), float(d["dlambda"])
+        self._c_committed, self._dc_last = float(d["c"]), float(d["dc"])
         self.constant.value = self._lam_committed
 
     # -- the bordered Newton loop ------------------------------------------------------------
-    def iterate(self, x, tol):
-        """Newton on [r(u, λ); l·u − target] from x (updated in place) → (reason, iterations)."""
-        pb = self.problem
-        b, a, w, db = pb._b, x.duplicate(), x.duplicate(), x.duplicate()
-        ksp = pb.snes.getKSP()
+    def iterate(self, problem, x, tol):
+        """Newton on [r(u, λ); l·u − target] from x (updated in place) → (reason, iterations,
+        residual norms)."""
+        a, w, db = x.duplicate(), x.duplicate(), x.duplicate()
+        ksp, norms = problem.linear_solver, []
         try:
             for it in range(self.max_it + 1):
-                pb._snes_function(None, x, b)
+                b = problem.residual(x)
                 norm = b.norm()
-                pb._norms.append(float(norm))
+                norms.append(float(norm))
                 if not np.isfinite(norm):
-                    return DIVERGED_NAN, it
+                    return DIVERGED_NAN, it, norms
                 if norm <= tol and it > 0:
-                    return CONVERGED, it
+                    return CONVERGED, it, norms
                 if it == self.max_it:
-                    return DIVERGED_MAX_IT, it
-                pb._snes_jacobian(None, x, pb._A, pb._A)
-                ksp.setOperators(pb._A)
+                    return DIVERGED_MAX_IT, it, norms
+                ksp.setOperators(problem.jacobian(x))
                 ksp.solve(b, a)
                 a.scale(-1.0)
-                self._unit_lifting(w)
+                self._unit_lifting(problem, w)
                 ksp.solve(w, db)
                 dlam = (self.target - self.l.dot(x) - self.l.dot(a)) / self.l.dot(db)
                 x.axpy(1.0, a)
@@ -111,15 +121,10 @@ class IndirectControl:
             for v in (a, w, db):
                 v.destroy()
 
-    def _unit_lifting(self, w):
-        """w = −∂r/∂λ: −K_ib e in the free rows and e on the Dirichlet rows, where e is 1 on the
-        dofs of `constant`'s conditions (the other Dirichlet values are 0 here: platens and
-        pins; a non-zero one would need its own unit field)."""
-        pb, lam = self.problem, float(self.constant.value)
+    def _unit_lifting(self, problem, w):
+        """w = −∂r/∂λ: the lifting of a unit value of `constant` (the other Dirichlet values are
+        0 here: platens and pins; a non-zero one would need its own unit field)."""
+        lam = float(self.constant.value)
         self.constant.value = 1.0
-        with w.localForm() as loc:
-            loc.set(0.0)
-        compat.apply_lifting(w, [pb.J_form], [pb.bcs], [], 1.0)
-        w.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        compat.set_bc(w, pb.bcs, None, 1.0)
+        problem.lift_dirichlet(w)
         self.constant.value = lam

@@ -1,64 +1,40 @@
-"""Plane-strain small-strain plasticity with the granular return map, driven by a PETSc SNES.
+"""Plane-strain small-strain plasticity at the Gauss points, driven by a PETSc SNES.
 
-A dolfinx user brings the displacement space, Dirichlet conditions and tractions::
+A dolfinx user brings the displacement space, a law (any `material.law.Law`, or a `Material`
+whose `.law` is its model variant), Dirichlet conditions and tractions, then runs the load
+loop — see `demos/compression_api.py` for the whole story and `demos/` for more::
 
-    from fenics_granular.fem import (PlasticityProblem, displacement_space, rectangle_sample,
-                                     platen_bcs, lateral_pressure)
-    from fenics_granular.material import triaxial_calibration
-
-    sample = rectangle_sample(h=10e-3)                     # 80 × 140 mm, metres inside
-    V = displacement_space(sample.mesh)                    # vector P2
-    platens = platen_bcs(V, sample)                        # smooth; platens.top is a Constant [m]
-    _, tractions = lateral_pressure(sample, 105e3)         # [Pa], t = −p n on left and right
-    problem = PlasticityProblem(V, triaxial_calibration(), platens.bcs, tractions,
-                                initial_stress=[-105e3, -210e3, -105e3, 0.0])
-    for step in range(1, 11):
-        platens.top.value = -1e-4 * step                   # top displacement [m]
-        result = problem.solve(dt=1.0)                     # StepResult
+    problem = PlasticityProblem(V, material, bcs, tractions, initial_stress=[sr, sa, sr, 0.0])
+    for k in range(1, n + 1):
+        top.value = -1e-4 * k                     # new boundary data [m]
+        result = problem.solve(dt=1.0)            # StepResult; nothing committed yet
         if not result.converged:
-            problem.reject()                               # u and state as before the step
+            problem.reject()                      # back to the committed step
             break
         problem.commit()
-        axial_stress = problem.reaction(platens.top_facets, 1) / sample.width   # [Pa]
-    fields = problem.cell_averages()                       # DG0 Functions: eps_s, mu_bar, ...
-
-API: `solve(dt, predictor=True, control=None) -> StepResult` (converged, iterations, residual_norms,
-reason, reason_name, return_map_failures, linear_iterations, force_scale, times), `commit()`,
-`reject()`, `reaction(facets, component)` [N/m], `cell_averages()` → DG0 Functions,
-`point_fields()` → per-point arrays, `checkpoint()` / `restore(arrays)`, `residual_vector(x)` / `jacobian_matrix(x)` (tests);
-attributes `u`, `state` (committed `material.State`), `current` / `committed` (`Update`s),
-`rule` (`QuadratureRule`: point_cells, coordinates, volumes), `snes`, `options`.  PETSc
-options: `petsc_options={"ksp_type": "gmres", ...}` or unprefixed `-snes_*/-ksp_*/-pc_*`
-entries in the PETSc options database (see `fenics_granular.fem.snes`).
 
 Data flow per Newton iteration (one SNES function evaluation): displacement → strain at the
-Gauss points (dolfinx Expression, Mandel rows [xx, yy, zz = 0, √2 xy]) → `material.return_map`
-→ stress (in-plane part in a 3-component quadrature function) and consistent tangent (its
-in-plane 3×3 block, rows/cols xx, yy, √2xy, in a 9-component *vector* quadrature function —
-a (3, 3) TensorElement would be silently symmetrised, and the tangent is not symmetric).  The
-Jacobian form uses that tangent explicitly (the derivative through a quadrature coefficient
-is zero in UFL).  The state is committed only by `commit()` after a converged step.
+Gauss points (a dolfinx Expression, Mandel rows [xx, yy, zz = 0, √2 xy]) → each zone's
+`law.evaluate` → stress (in-plane part, a 3-component quadrature function); in the Jacobian
+callback the consistent tangent's in-plane 3×3 block goes to a 9-component *vector*
+quadrature function (a (3, 3) TensorElement is silently symmetrised in dolfinx 0.5, and a
+non-associative tangent is not symmetric).  The Jacobian form uses that tangent explicitly
+(the derivative through a quadrature coefficient is zero in UFL).
 
 Choices, and why:
-- P2 displacement by default: plastic flow ties the volumetric strain to the shear strain
-  (εv = β εs, isochoric once β → 0) at every Gauss point.  P1 triangles have one point per
-  cell and about one node (two dofs) per two cells: as many constraints as dofs, so the mesh
-  locks.  P2 triangles with the 3-point rule (degree 2, exact for the elastic stiffness) have
-  about 4 dofs per cell against 3 constraints, and resolve band gradients better.
-- Apex points (σ = 0) have a zero tangent; the *Jacobian only* gets `apex_stiffness`·C there
-  so MUMPS does not see a singular matrix.  The residual is exact, so the converged answer
-  does not depend on it; only the Newton rate near apex points does.
+- The initial guess follows the loading, not dt (`fem.predictor`): the last increment scaled
+  by the ratio of the boundary-data increments, the committed state when the data did not
+  change (relaxation), one linear solve with the committed tangent otherwise.
+- P2 displacement by default: plastic flow ties εv to εs at every Gauss point; P1 triangles
+  have about as many such constraints as dofs and lock.
+- Degenerate points (the law's `degenerate` mask, e.g. the apex σ = 0 of a cohesionless cone,
+  whose tangent is zero) get `apex_stiffness`·C in the Jacobian only, so MUMPS never sees a
+  singular matrix; the residual is exact, so the converged answer does not depend on it.
 - Stopping: ‖r‖ <= max(snes_atol, snes_rtol·max(‖r0‖, ‖f_int‖)) with f_int the internal
-  force vector at the start of the step: with a good predictor ‖r0‖ alone can be so small that
-  snes_rtol·‖r0‖ falls below the round-off of the local return map.  Success means SNES
-  converged reason > 0 *and* no local return-map failure at the final iterate.
-  A failed local return (or a non-finite strain) makes the residual NaN, so SNES stops at once
-  with DIVERGED_FNORM_NAN and the caller can cut the step.
-
-Heterogeneity: `zones=[(cells, Material), ...]` gives other materials to some local cells
-(e.g. a weak disc from `mesh.cells_in_disc`); the return map runs once per material on its
-own subset of points.  Per-point arrays (`rule.point_cells`, `rule.coordinates`,
-`rule.volumes`, `current`, `state`) hold the owned Gauss points of this rank in dof order.
+  force vector at the start of the step (with a good predictor ‖r0‖ alone can fall below the
+  round-off of the local solves).  Success: SNES reason > 0 *and* no local failure at the final
+  iterate.  A local failure (or a non-finite strain) makes the residual NaN, so SNES stops at
+  once with DIVERGED_FNORM_NAN and the caller can cut the step.
 """
 from __future__ import annotations
 
@@ -67,23 +43,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import ufl
+from mpi4py import MPI
 from petsc4py import PETSc
 
 import dolfinx.fem
 import dolfinx.fem.petsc
 
 from ..errors import ParameterError, require
-from ..material.return_map import State
+from ..material.law import LawState
 from ..material.tensors import p_q
 from . import compat, snes as snes_setup
 from .boundary import boundary_indicator
-from .constitutive import IN_PLANE, MaterialPoints
+from .constitutive import IN_PLANE, LawPoints
+from .predictor import BoundaryData
 from .quadrature import QuadratureRule, default_degree
 
 SQRT2 = np.sqrt(2.0)
+PREDICTORS = ("auto", "tangent", "none")
 
 
-def displacement_space(mesh, degree=2):
+def displacement_space(mesh, degree: int = 2):
     """Vector Lagrange space of the displacement [m], P2 by default (see module docstring)."""
     return compat.lagrange_space(mesh, degree, shape=(mesh.geometry.dim,))
 
@@ -96,11 +75,10 @@ def mandel_strain(u):
 
 @dataclass
 class StepResult:
-    """Outcome of one `solve(dt)`.  residual_norms: SNES residual 2-norm per iteration,
-    starting with the initial one [N/m]; reason: SNES converged reason (> 0 converged);
-    force_scale: ‖∫σ:ε(v)‖ at the start [N/m]; converged means ‖r‖ <= max(snes_atol,
-    snes_rtol·max(‖r0‖, force_scale)) — relative to the forces, not only to the predictor's ‖r0‖;
-    times [s]: constitutive (strain evaluation + return map), assembly, solve (the rest)."""
+    """Outcome of one `solve(dt)`.  residual_norms: residual 2-norm per iteration, the initial
+    one first [N/m]; reason: SNES converged reason (> 0 converged) and its name; force_scale:
+    ‖f_int‖ at the start [N/m]; predictor: "extrapolate", "relax", "tangent" or "none";
+    times [s]: constitutive (strain evaluation + laws), assembly, solve (the rest)."""
 
     converged: bool
     iterations: int
@@ -110,52 +88,34 @@ class StepResult:
     return_map_failures: int
     linear_iterations: int
     force_scale: float
+    predictor: str = "none"
     times: dict = field(default_factory=dict)
 
 
 class PlasticityProblem:
-    """See the module docstring.
-
-    V: vector Lagrange space (`displacement_space`); material: `Material` of every cell;
-    bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions: list of
-    (UFL vector [Pa], measure) pairs, −∫ t·v ds in the residual; body_force: UFL vector [N/m³]
-    or None; initial_stress: Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned
-    points, or a callable coords (N, 2) → (N, 4); zones: [(local cells, Material), ...];
+    """V: vector Lagrange space (`displacement_space`); law: a `Law` (or `Material`) of every
+    cell; bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions:
+    (UFL vector [Pa], measure) pairs; body_force: UFL vector [N/m³] or None; initial_stress:
+    Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned points, or a callable
+    coords (N, 2) → (N, 4); zones: [(local cells, law), ...] (later zones win);
     quadrature_degree: default `default_degree`; petsc_options: dict, see `snes`;
-    apex_stiffness: fraction of C kept in the Jacobian at apex points."""
+    apex_stiffness: fraction of C kept in the Jacobian at the laws' degenerate points."""
 
-    def __init__(self, V, material, bcs=(), tractions=(), *, body_force=None, initial_stress=None,
+    def __init__(self, V, law, bcs=(), tractions=(), *, body_force=None, initial_stress=None,
                  zones=(), quadrature_degree=None, petsc_options=None, options_prefix=None,
-                 apex_stiffness=1e-6):
+                 apex_stiffness: float = 1e-6):
         require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
-        self.V, self.mesh = V, V.mesh
-        self.comm = V.mesh.comm
+        self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
         self.bcs = list(bcs)
         self.apex_stiffness = float(apex_stiffness)
         degree = quadrature_degree or default_degree(self.mesh, compat.element_degree(V))
         self.rule = rule = QuadratureRule(self.mesh, degree)
-
         self.u = dolfinx.fem.Function(V, name="displacement")
         self.sigma = rule.function(3, "stress")
         self.tangent = rule.function(9, "tangent")
-        self.state = State.initial(rule.size, 4, stress=self._initial_stress(initial_stress))
-        self.points = MaterialPoints(rule, material, zones, self.state)
-        self._u_committed = self.u.x.array.copy()
+        self.points = LawPoints(rule, law, zones, self._initial_stress(initial_stress))
         self._strain_expr = rule.compile(mandel_strain(self.u))
-
-        v, du = ufl.TestFunction(V), ufl.TrialFunction(V)
-        T = ufl.as_matrix([[self.tangent[3 * i + j] for j in range(3)] for i in range(3)])
-        residual = ufl.inner(self.sigma, mandel_strain(v)) * rule.dx
-        for t, ds in tractions:
-            residual -= ufl.inner(t, v) * ds
-        if body_force is not None:
-            residual -= ufl.inner(body_force, v) * ufl.dx(domain=self.mesh)
-        self._v, self._residual_ufl = v, residual
-        self.F_form = dolfinx.fem.form(residual)
-        self._f_int_form = dolfinx.fem.form(ufl.inner(self.sigma, mandel_strain(v)) * rule.dx)
-        self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
-        self._reaction_forms = {}
-
+        self._build_forms(tractions, body_force)
         self.options = snes_setup.merged_options(petsc_options)
         self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
@@ -166,20 +126,19 @@ class PlasticityProblem:
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
         self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
-
         self.dt = 1.0
+        self.loads = BoundaryData(self.bcs, self._external, self._b)
+        self._u_committed = self.u.x.array.copy()
         self._du_last, self._dt_last = None, 1.0
-        self._state_prev = self.state.copy()       # before the last commit (for checkpoints)
-        self._norms, self._times = [], {}
-        self._x_seen, self._failures = None, 0
-        # Trials: of the current solve (None outside one) and of the last commit; the first
-        # committed one is an elastic zero-increment map of the initial state
-        self.trial = self._tangent_pending = None
-        self.committed_trial = self.points.return_map(self.state.strain, 1.0)
-        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
+        self._norms, self._times, self._x_seen, self._failures = [], {}, None, 0
+        # the committed step's response; the first is an elastic zero-increment evaluation
+        self.trial = self._tangent_pending = self._data = None
+        self.committed_trial = self.points.evaluate(self.points.state_arrays()["strain"], 1.0)
+        self._prev_state = self._copy_state()
+        self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
+        snes_setup.check_constrained(self)
 
-    # -- set-up helpers -------------------------------------------------------------------
     def _initial_stress(self, s0):
         if s0 is None:
             return None
@@ -190,42 +149,91 @@ class PlasticityProblem:
                 f"(4,) or ({self.rule.size}, 4): Mandel [xx, yy, zz, sqrt2*xy] in Pa")
         return s0
 
+    def _build_forms(self, tractions, body_force):
+        rule, V = self.rule, self.V
+        v, du = ufl.TestFunction(V), ufl.TrialFunction(V)
+        T = ufl.as_matrix([[self.tangent[3 * i + j] for j in range(3)] for i in range(3)])
+        internal = ufl.inner(self.sigma, mandel_strain(v)) * rule.dx
+        external = None
+        for t, ds in tractions:
+            external = ufl.inner(t, v) * ds if external is None else external + ufl.inner(t, v) * ds
+        if body_force is not None:
+            fb = ufl.inner(body_force, v) * ufl.dx(domain=self.mesh)
+            external = fb if external is None else external + fb
+        self._v, self._external = v, external
+        self._residual_ufl = internal if external is None else internal - external
+        self.F_form = dolfinx.fem.form(self._residual_ufl)
+        self._f_int_form = dolfinx.fem.form(internal)
+        self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
+        self._reaction_forms = {}
+
+    # -- views of the response and the state -----------------------------------------------
     @property
     def update(self):
-        """Merged `Update` of the last return map of the current solve (None outside one)."""
-        return None if self.trial is None else self.trial.update
+        """Merged response of the last evaluation of the current solve (None outside one)."""
+        return None if self.trial is None else self.trial.merged
 
     @property
     def committed(self):
-        """Merged `Update` of the last committed step (or the initial state)."""
-        return self.committed_trial.update
+        """Merged response of the last committed step (or the initial state)."""
+        return self.committed_trial.merged
 
     @property
     def current(self):
         """The last solved values if a solve is pending, else the committed ones."""
-        return (self.trial or self.committed_trial).update
+        return (self.trial or self.committed_trial).merged
 
-    # -- constitutive update ---------------------------------------------------------------
+    @property
+    def state(self):
+        """The committed state of all owned points as one `LawState` (read it, do not write)."""
+        return LawState(**self.points.state_arrays())
+
+    @property
+    def committed_displacement(self):
+        """Displacement dof values of the committed step (a copy) [m]."""
+        return self._u_committed.copy()
+
+    @property
+    def last_increment(self):
+        """Δu of the last committed step (a copy), None before the first commit."""
+        return None if self._du_last is None else self._du_last.copy()
+
+    @property
+    def last_dt(self):
+        """dt of the last committed step."""
+        return self._dt_last
+
+    @property
+    def linear_solver(self):
+        """The KSP of the Newton iterations (its operator: `jacobian()`)."""
+        return self.snes.getKSP()
+
+    def _copy_state(self):
+        return {k: v.copy() for k, v in self.points.state_arrays().items()}
+
+    # -- one evaluation ----------------------------------------------------------------------
     def _constitutive(self, x):
-        """u ← x, strains at the points, return map, stress/tangent written; failures counted."""
+        """u ← x, strains at the points, the laws, stress written; failures counted."""
         x.copy(compat.petsc_vec(self.u))
         self.u.x.scatter_forward()
         rows = np.zeros((self.rule.size, 4))
         rows[:, IN_PLANE] = self.rule.evaluate(self._strain_expr)
         try:
-            trial = self.points.return_map(rows, self.dt, guess=self.trial)
+            trial = self.points.evaluate(rows, self.dt, guess=self.trial)
             failed = trial.failed
         except ParameterError:       # non-finite strain: a diverging Newton iterate
             trial, failed = None, 1
         self._failures = self.comm.allreduce(failed)
-        if trial is not None:
-            # the tangent waits for the Jacobian callback: the last residual of a step needs none
+        if trial is not None:        # the tangent waits for the Jacobian: a step's last residual needs none
             self.points.write_stress(trial, self.sigma)
-        self._tangent_pending = trial
-        self.trial = trial
+        self._tangent_pending = self.trial = trial
         self._x_seen = x.array_r.copy()
 
-    # -- SNES callbacks --------------------------------------------------------------------
+    def _seen(self, x):
+        """True on every rank when x is the iterate last evaluated (a collective decision)."""
+        same = self._x_seen is not None and np.array_equal(self._x_seen, x.array_r)
+        return bool(self.comm.allreduce(int(same), op=MPI.MIN))
+
     def _timed(self, key, fn, *args):
         t = time.perf_counter()
         fn(*args)
@@ -246,7 +254,7 @@ class PlasticityProblem:
             b.set(np.nan)
 
     def _snes_jacobian(self, _snes, x, A, _P):
-        if self._x_seen is None or not np.array_equal(self._x_seen, x.array_r):
+        if not self._seen(x):
             self._timed("constitutive", self._constitutive, x)
         if self._tangent_pending is not None:
             self._timed("constitutive", self.points.write_tangent, self._tangent_pending, self.tangent,
@@ -259,59 +267,109 @@ class PlasticityProblem:
         dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
         A.assemble()
 
-    # -- public API ------------------------------------------------------------------------
-    def solve(self, dt, predictor=True, control=None):
-        """One load step of length `dt` [s] from the committed state to the current BC values
-        (or, with an `fem.control.IndirectControl`, to its target: its λ is then solved for).
+    def residual(self, x, out=None):
+        """The residual at displacement vector `x` (laws from the committed state over the
+        current dt; Dirichlet rows hold x − g), into `out` or the problem's own vector (which
+        the next evaluation overwrites)."""
+        b = self._b if out is None else out
+        self._snes_function(None, x, b)
+        return b
 
-        Initial guess (`predictor`): the committed displacement plus the last committed
-        increment scaled by dt/dt_last (a homogeneous path stays homogeneous), or, before the
-        first commit, one linear solve with the committed tangent (a bare jump of the Dirichlet
-        values strains only the boundary layer and Newton may cycle there); then the new
-        Dirichlet values.  Runs SNES and returns a `StepResult`.  Neither `state` nor the
-        committed displacement changes: call `commit()` (after a converged step) or `reject()`."""
-        require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
+    def jacobian(self, x, out=None):
+        """The Jacobian at `x` (Dirichlet rows and columns identity), into `out` or the
+        problem's own matrix — the operator of `linear_solver`."""
+        A = self._A if out is None else out
+        self._snes_jacobian(None, x, A, A)
+        return A
+
+    def residual_vector(self, x):
+        """`residual(x)` into a new Vec (for tests and analysis)."""
+        return self.residual(x, self._b.duplicate())
+
+    def jacobian_matrix(self, x):
+        """`jacobian(x)` into a new Mat (for tests and analysis)."""
+        return self.jacobian(x, self._A.duplicate())
+
+    def lift_dirichlet(self, out):
+        """`out` ← the response vector of the present Dirichlet values with u = 0: −K_fd g in
+        the free rows, g in the Dirichlet rows (K: the Jacobian last assembled)."""
+        with out.localForm() as loc:
+            loc.set(0.0)
+        compat.apply_lifting(out, [self.J_form], [self.bcs], [], 1.0)
+        out.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(out, self.bcs, None, 1.0)
+        return out
+
+    # -- the load step -----------------------------------------------------------------------
+    def solve(self, dt: float, predictor="auto", control=None) -> StepResult:
+        """One load step of length `dt` [s] from the committed state to the present boundary
+        data (or, with an `fem.control.IndirectControl`, to its target: its load parameter is
+        then solved for).  dt sets the material's rates only; the initial guess follows the
+        change of the boundary data (`predictor`: "auto", "tangent" or "none"; True = "auto",
+        False = "none").  Neither the state nor the committed displacement changes: call
+        `commit()` after a converged step, or `reject()`."""
+        require("dt", dt, isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0,
+                "a finite number > 0 (s): the step's length in the material's time")
+        mode = {True: "auto", False: "none"}.get(predictor, predictor)
+        require("predictor", predictor, mode in PREDICTORS, f"one of {PREDICTORS} (or True/False)")
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
         self._tangent_pending = None
         t0 = time.perf_counter()
-        self.u.x.array[:] = self._u_committed
-        f_ref = self._internal_force_norm()       # also writes the committed stress and tangent
-        if predictor and self._du_last is not None:
-            self.u.x.array[:] += (self.dt / self._dt_last) * self._du_last
-        elif predictor:
-            self._tangent_predictor()
+        f_ref = self._start_step()
+        kind = self._predict(mode, control)
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
         tol = max(self.atol, self.rtol * f_ref)
         self.snes.setTolerances(atol=tol)
-        its = lin = 0
-        try:
-            if control is None:
-                self.snes.solve(None, self._x)
-                reason, its = self.snes.getConvergedReason(), self.snes.getIterationNumber()
-                lin = self.snes.getLinearSolveIterations()
-            else:
-                reason, its = control.iterate(self._x, tol)
-        except PETSc.Error:           # e.g. a factorisation error inside MUMPS
-            reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+        reason, its, lin = self._iterate(control, tol)
         total = time.perf_counter() - t0
-        if not np.array_equal(self._x_seen, self._x.array_r):
+        if not self._seen(self._x):
             self._constitutive(self._x)
-        ok = (reason > 0 and self._failures == 0 and self.trial is not None
-              and all(np.isfinite(self._norms)))
+        ok = (reason > 0 and self._failures == 0 and self.trial is not None and all(np.isfinite(self._norms)))
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
         self.last_result = StepResult(bool(ok), int(its), list(self._norms), int(reason),
-                                      snes_setup.reason_name(reason), int(self._failures), int(lin), f_ref, times)
+                                      snes_setup.reason_name(reason), int(self._failures), int(lin), f_ref,
+                                      kind, times)
         return self.last_result
 
+    def _start_step(self):
+        """u ← committed, its stress into σ; returns ‖f_int‖ (the force scale of the test)."""
+        self.u.x.array[:] = self._u_committed
+        self.points.write_stress(self.committed_trial, self.sigma)
+        b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        norm = b.norm()
+        b.destroy()
+        return norm
+
+    def _predict(self, mode, control):
+        """Initial guess of u (and of the control's parameter); returns what was done."""
+        self._data = None if control is not None else self.loads.now()
+        if mode == "none":
+            return "none"
+        s = control.ratio() if control is not None else self.loads.ratio(self._data)
+        if mode == "auto" and s is not None and (s == 0.0 or self._du_last is not None):
+            if control is not None:
+                control.predict(s)
+            if s == 0.0:
+                return "relax"
+            self.u.x.array[:] += s * self._du_last
+            return "extrapolate"
+        if control is not None:      # no bordered tangent predictor: start from the committed step
+            return "none"
+        self._tangent_predictor()
+        return "tangent"
+
     def _tangent_predictor(self):
-        """u ← u − J⁻¹ r(u) with the committed stress and tangent (no return map)."""
+        """u ← u − J⁻¹ r(u) with the committed stress and tangent (no law evaluation)."""
         x = compat.petsc_vec(self.u)
         b, d = self._b.duplicate(), x.duplicate()
         self._failures = 0
+        self._timed("constitutive", self.points.write_tangent, self.committed_trial, self.tangent,
+                    self.apex_stiffness)
         self._timed("assembly", self._assemble_residual, x, b)
         self._timed("assembly", self._assemble_jacobian, self._A)
         ksp = self.snes.getKSP()
@@ -322,65 +380,87 @@ class PlasticityProblem:
         b.destroy()
         d.destroy()
 
-    def _internal_force_norm(self):
-        """‖∫ σ:ε(v) dx‖ at the committed stress: the force scale of the convergence test."""
-        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
-        b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        norm = b.norm()
-        b.destroy()
-        return norm
+    def _iterate(self, control, tol):
+        """Newton from self._x → (reason, iterations, linear iterations)."""
+        try:
+            if control is not None:
+                reason, its, norms = control.iterate(self, self._x, tol)
+                self._norms.extend(norms)
+                return reason, its, its
+            self.snes.solve(None, self._x)
+            return (self.snes.getConvergedReason(), self.snes.getIterationNumber(),
+                    self.snes.getLinearSolveIterations())
+        except PETSc.Error:           # e.g. a factorisation error inside MUMPS
+            return PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
 
     def commit(self):
-        """Accept the last converged step: state and committed displacement advance."""
+        """Accept the last converged step: state, committed displacement and data advance."""
         require("commit", "after a non-converged solve", self.last_result is not None
                 and self.last_result.converged, "a converged solve() before commit()")
-        self._state_prev = self.state.copy()
-        self.state.commit(self.trial.update)
-        self.points.refresh()
+        self._prev_state = self._copy_state()
+        self.points.commit(self.trial)
+        self.loads.commit(self._data)
         self._du_last = self.u.x.array - self._u_committed
         self._dt_last = self.dt
         self._u_committed[:] = self.u.x.array
-        self.committed_trial, self.trial = self.trial, None
-        self.last_result = None
+        self.committed_trial, self.trial, self.last_result = self.trial, None, None
+
+    def reject(self):
+        """Drop the last step: displacement and stress back to the committed ones."""
+        self.u.x.array[:] = self._u_committed
+        self.points.write_stress(self.committed_trial, self.sigma)
+        self.trial, self.last_result = None, None
+
+    # -- the committed step as arrays (checkpoints) ---------------------------------------------
+    def step_arrays(self):
+        """The committed step as local arrays in this rank's order: u and its last increment
+        (dof values), the loads' data, the state before the last commit and the committed
+        strain (per owned Gauss point), dt.  `load_step` replays it exactly."""
+        du = np.zeros_like(self._u_committed) if self._du_last is None else self._du_last
+        out = {"u": self._u_committed.copy(), "u_increment": du.copy(), "dt": self._dt_last,
+               "has_increment": self._du_last is not None,
+               "committed_strain": self.points.state_arrays()["strain"].copy(),
+               **{"prev_" + k: v.copy() for k, v in self._prev_state.items()}}
+        out.update({"load_" + k: v for k, v in self.loads.arrays().items()})
+        return out
+
+    def load_step(self, arrays):
+        """Continue from `step_arrays()` of this mesh and partition (fem.checkpoint matches
+        rows of another partition first): the state before that step is set and its law
+        evaluation replayed at the committed strain over its dt, so the committed response
+        (tangent, fields) is exactly what the uninterrupted run had."""
+        prev = {k[5:]: np.asarray(v) for k, v in arrays.items() if k.startswith("prev_")}
+        self.points.assign_state(prev)
+        self._prev_state = self._copy_state()
+        dt = float(arrays["dt"])
+        trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt)
+        self.points.commit(trial)
+        self.committed_trial, self.trial, self.last_result = trial, None, None
+        self._u_committed[:] = arrays["u"]
+        self.u.x.array[:] = arrays["u"]
+        has = bool(arrays["has_increment"])
+        self._du_last = np.array(arrays["u_increment"], dtype=float) if has else None
+        self._dt_last = dt
+        self.loads.load({k[5:]: v for k, v in arrays.items() if k.startswith("load_")}, has)
+        self.points.write_stress(trial, self.sigma)
 
     def checkpoint(self):
-        """The committed step as a dict of numpy arrays of this rank (see `restore`)."""
+        """The committed step as position-tagged owned rows (see `fem.checkpoint`)."""
         from .checkpoint import checkpoint
         return checkpoint(self)
 
     def restore(self, arrays):
-        """Continue from `checkpoint()` arrays of the same mesh (all ranks' rows concatenated,
-        any partition; see `fem.checkpoint`)."""
+        """Continue from `checkpoint()` rows of the same mesh, any partition (`fem.checkpoint`)."""
         from .checkpoint import restore
         restore(self, arrays)
 
-    def reject(self):
-        """Drop the last step: displacement, stress and fields back to the committed ones."""
-        self.u.x.array[:] = self._u_committed
-        self.points.write(self.committed_trial, self.sigma, self.tangent, self.apex_stiffness)
-        self.trial, self.last_result = None, None
-
-    def residual_vector(self, x):
-        """The SNES residual at displacement vector `x` (return map from the committed state
-        over the current dt; rows of Dirichlet dofs hold x − g).  For tests and analysis."""
-        b = self._b.duplicate()
-        self._snes_function(None, x, b)
-        return b
-
-    def jacobian_matrix(self, x):
-        """The assembled Jacobian at `x` (a new Mat; Dirichlet rows/cols are identity)."""
-        A = self._A.duplicate()
-        self._snes_jacobian(None, x, A, A)
-        return A
-
+    # -- measures ------------------------------------------------------------------------------
     def point_fields(self, upd=None):
-        """Per-point arrays (N,) of the current (last solved or committed) values:
-        eps_s, eps_v, rate [1/s], mu_bar, beta, p, q [Pa], regime (0 elastic, 1 cone, 2 apex)."""
+        """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
+        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]."""
         upd = upd or self.current
         p, q = p_q(upd.stress)
-        return {"eps_s": upd.eps_s, "eps_v": upd.eps_v, "rate": upd.rate, "mu_bar": upd.mu_bar,
-                "beta": upd.beta, "p": p, "q": q, "regime": upd.regime.astype(float)}
+        return {**upd.fields, "p": p, "q": q}
 
     def cell_averages(self, names=None):
         """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""
@@ -388,10 +468,10 @@ class PlasticityProblem:
         return cell_averages(self, names)
 
     def reaction(self, facets, component=1):
-        """Total force [N per m of thickness] that the sample's stress (minus applied loads)
-        puts on the boundary `facets` in direction `component`: the residual tested with a
-        function that is 1 on the dofs of those facets (the lifting), summed over ranks.
-        For the top platen, reaction/width is the global axial stress (< 0 in compression)."""
+        """Total force [N per m of thickness] that the stress (minus applied loads) puts on the
+        boundary `facets` in direction `component`: the residual tested with a function that
+        is 1 on the dofs of those facets, summed over ranks.  For the top platen of a
+        compression sample, reaction/width is the axial stress (< 0 in compression)."""
         key = (component, hash(np.asarray(facets).tobytes()))
         if key not in self._reaction_forms:
             w = boundary_indicator(self.V, facets, component)
@@ -399,4 +479,3 @@ class PlasticityProblem:
             self._reaction_forms[key] = (w, form)
         _, form = self._reaction_forms[key]
         return self.comm.allreduce(dolfinx.fem.assemble_scalar(form))
-

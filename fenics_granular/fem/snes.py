@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
+
 from petsc4py import PETSc
 
 from . import compat
@@ -141,3 +143,29 @@ def ksp_reason_name(reason):
     names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items()
              if isinstance(v, int) and not k.startswith("_")}
     return names.get(reason, str(reason))
+
+
+def check_constrained(problem):
+    """Refuse Dirichlet conditions that leave a rigid-body motion free (the stiffness matrix
+    would be singular at every step): the rigid modes restricted to the Dirichlet dofs must be
+    linearly independent.  Raises `ParameterError` naming what is free."""
+    from ..errors import ParameterError
+
+    modes = rigid_body_modes(problem.V).getVecs()
+    on_bc = []
+    for m in modes:
+        a, b = m.duplicate(), m.duplicate()
+        a.zeroEntries()
+        b.zeroEntries()
+        compat.set_bc(a, problem.bcs, m, -1.0)     # m − g on the Dirichlet dofs
+        compat.set_bc(b, problem.bcs)              # g there
+        a.axpy(1.0, b)                             # m on the Dirichlet dofs, 0 elsewhere
+        on_bc.append(a)
+    gram = [[u.dot(v) for v in on_bc] for u in on_bc]
+    eig, vec = np.linalg.eigh(np.array(gram))
+    if eig[0] <= 1e-10 * max(eig[-1], 1e-300):
+        names = ("translation in x", "translation in y", "rotation")
+        free = ", ".join(f"{w:+.2f} {n}" for w, n in zip(vec[:, 0], names) if abs(w) > 1e-3)
+        raise ParameterError(f"bcs = {len(problem.bcs)} Dirichlet condition(s) is not allowed: they leave a "
+                             f"rigid-body motion free ({free}; orthonormalised modes), so the stiffness is "
+                             "singular; expected conditions that fix both translations and the rotation")

@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 
 from ..errors import ParameterError, require, require_finite, warn
-from .laws import (ConstantFriction, Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy,
-                   plane_strain_sin_phi)
+from .granular import VARIANTS
+from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, plane_strain_sin_phi
 
-MODELS = ("rate-dependent", "rate-independent", "no-dilatancy")
+MODELS = tuple(VARIANTS)      # the model variants of the paper: rate-dependent, rate-independent, no-dilatancy
 
 
 @dataclass(frozen=True)
@@ -54,15 +55,21 @@ class Material:
         """Shear modulus [Pa]."""
         return self.E / (2.0 * (1.0 + self.nu))
 
+    @cached_property
+    def law(self):
+        """The `material.granular` law of this model variant, built once (a `Law` for
+        `fem.PlasticityProblem`, and what `return_map` evaluates)."""
+        return VARIANTS[self.model](self)
+
     @property
     def beta_law(self):
-        return NoDilatancy() if self.model == "no-dilatancy" else self.dilatancy
+        """β(εs) of this model (built once, with `law`)."""
+        return self.law.beta_law
 
     @property
     def mu_bar_law(self):
-        if self.model == "rate-independent":
-            return ConstantFriction(self.mu_l)
-        return ResidualFriction(self.mu_l, self.mu_u, self.rate_star)
+        """μ̄(ε̇s) of this model (built once, with `law`)."""
+        return self.law.mu_bar_law
 
     def with_model(self, model):
         return replace(self, model=model)

@@ -82,7 +82,6 @@ class PlaneStrainModel:
             r = self.problem.solve(dt)
         else:
             self.lateral.target = ld["c0"] + ld["rate"] * (t - ld["t0"])
-            self.lateral.predict(dt)
             r = self.problem.solve(dt, control=self.lateral)
         return r.converged, r.iterations, r.residual_norms, r.reason_name
 
@@ -98,7 +97,7 @@ class PlaneStrainModel:
     @property
     def last_dt(self):
         """Length of the last committed step."""
-        return self.lateral.dt_last
+        return self.problem.last_dt
 
     def axial_strain(self):
         """Global compressive axial strain −u_top/height of the committed step."""

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fenics_granular.fem.checkpoint import NODE_ROWS, POINT_ROWS, match_rows
+from fenics_granular.fem.checkpoint import match_rows, row_groups
 from fenics_granular.errors import ParameterError
 
 from compression import build, run, sand
@@ -40,7 +40,7 @@ def test_restore_from_shuffled_rows_continues_exactly():
     saved = a[1].checkpoint()
     rng = np.random.default_rng(0)
     shuffled = dict(saved)
-    for rows, keys in (("point_xy", POINT_ROWS), ("node_xy", NODE_ROWS)):
+    for rows, keys in row_groups(saved).items():
         perm = rng.permutation(len(saved[rows]))
         for k in (rows, *keys):
             shuffled[k] = saved[k][perm]

@@ -46,7 +46,7 @@ def test_taylor_jacobian(loaded):
     problem.dt = 1.0 / 15
     x = compat.petsc_vec(problem.u).copy()
     with x.localForm() as loc:
-        loc.array[:] = problem._u_committed + 0.5 * problem._du_last
+        loc.array[:] = problem.committed_displacement + 0.5 * problem.last_increment
     compat.set_bc(x, problem.bcs)                    # on the constraint: the lifting vanishes
     x.ghostUpdate()
     r0 = problem.residual_vector(x)
@@ -100,14 +100,14 @@ def test_failed_return_map_stops_newton(monkeypatch):
     sample, problem, platens = build(sand(), h=20e-3)
     run(sample, problem, platens, 0.002, 1)
     before = problem.u.x.array.copy()
-    real = problem.points.return_map
+    real = problem.points.evaluate
 
     def failing(*args, **kw):
         trial = real(*args, **kw)
         trial.failed = 1          # as if one point's local Newton had not converged
         return trial
 
-    monkeypatch.setattr(problem.points, "return_map", failing)
+    monkeypatch.setattr(problem.points, "evaluate", failing)
     platens.top.value = -0.004 * sample.height
     res = problem.solve(0.1)
     assert not res.converged and res.return_map_failures == 1

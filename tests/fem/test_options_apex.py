@@ -45,9 +45,10 @@ def test_apex_stiffness_in_jacobian_only():
     n = problem.rule.size
     strain = np.zeros((n, 4))
     strain[:, :2] = 0.05                          # strong dilation: every point at the apex
-    trial = problem.points.return_map(strain, 1.0)
-    assert (trial.update.regime == APEX).all()
-    problem.points.write(trial, problem.sigma, problem.tangent, problem.apex_stiffness)
+    trial = problem.points.evaluate(strain, 1.0)
+    assert (trial.merged.regime == APEX).all()
+    problem.points.write_stress(trial, problem.sigma)
+    problem.points.write_tangent(trial, problem.tangent, problem.apex_stiffness)
     C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
     tan = problem.tangent.x.array[: 9 * n].reshape(n, 3, 3)
     assert np.allclose(tan, 1e-6 * C, rtol=1e-14, atol=0)

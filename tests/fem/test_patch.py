@@ -50,7 +50,7 @@ def test_homogeneous_compression_matches_driver(model, quads):
     strain = np.array(strains)
     assert np.abs(strain - ref["strain"][:, None, :]).max() <= 1e-8 * np.abs(ref["strain"]).max()
     for name in ("eps_s", "eps_v", "mu_bar", "beta"):
-        got = problem.current.__getattribute__(name)
+        got = getattr(problem.current, name)
         assert np.abs(got - ref[name][-1]).max() <= 1e-8 * max(np.abs(ref[name]).max(), 1e-12), name
     # the path goes through a peak of q/|p| and softens after it (not for the fluid model)
     p, q = p_q(ref["stress"])

@@ -1,0 +1,141 @@
+"""The law interface at the Gauss points: what `fem.PlasticityProblem` needs from a material.
+
+A law maps, for N points at once, total strains (Mandel rows, tension positive) and the
+committed state to stresses, a consistent tangent and a trial state, over a time step dt [s]:
+
+    response = law.evaluate(strain, state, dt, guess=None)   # nothing committed
+    state.commit(response)                                   # after a converged global step
+
+Rows have `law.ncomp` components: 4 = the plane-strain subspace [xx, yy, zz, √2 xy] (the
+finite-element problem uses these, with εzz = 0), 6 = 3D [xx, yy, zz, √2 yz, √2 xz, √2 xy].
+`law.history` declares the per-point state beyond stress and strain (name → width), so the
+caller can store, checkpoint and merge it without knowing the law.  The granular cone
+(`material.granular`) and von Mises (`material.mises`) are two implementations.
+
+A response carries `stress` (N, ncomp), `strain` (N, ncomp), the history arrays by name as
+attributes, `tangent` (N, ncomp, ncomp) dσ/dε (it may be built lazily, on first access),
+`failed` (points whose local solve did not converge), `degenerate` (a bool mask of points whose
+tangent is singular, e.g. the apex of a cohesionless cone, or None) and `fields()` (per-point
+output arrays by name).  `Response` below is a plain container laws may use.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .tensors import elastic_matrix
+
+
+class LawState:
+    """Per-point state at the last accepted step: `stress`, `strain` (N, ncomp) rows and the
+    law's history arrays, reachable by name (``state.eps_s``)."""
+
+    def __init__(self, stress: np.ndarray, strain: np.ndarray, **history: np.ndarray):
+        self.stress, self.strain, self.history = stress, strain, history
+
+    def __getattr__(self, name):
+        history = self.__dict__.get("history", {})
+        if name in history:
+            return history[name]
+        raise AttributeError(name)
+
+    @classmethod
+    def initial(cls, n: int, ncomp: int, history: dict, stress=None) -> "LawState":
+        """Zero strain and history, `stress` (a row or (n, ncomp) rows [Pa]) or zero."""
+        s = np.zeros((n, ncomp))
+        if stress is not None:
+            s[:] = stress
+        hist = {k: np.zeros(n) if w == 1 else np.zeros((n, w)) for k, w in history.items()}
+        return cls(s, np.zeros((n, ncomp)), **hist)
+
+    def arrays(self) -> dict:
+        """Every per-point array by name: stress, strain and the history."""
+        return {"stress": self.stress, "strain": self.strain, **self.history}
+
+    def take(self, idx) -> "LawState":
+        """The state of the points `idx` (a copy)."""
+        return type(self)(**{k: v[idx] for k, v in self.arrays().items()})
+
+    def copy(self) -> "LawState":
+        return type(self)(**{k: v.copy() for k, v in self.arrays().items()})
+
+    def assign(self, arrays: dict) -> None:
+        """Overwrite every array in place from `arrays` (same names and shapes)."""
+        for k, v in self.arrays().items():
+            v[...] = arrays[k]
+
+    def commit(self, response) -> None:
+        """Take the trial values of a converged step: stress, strain and each history array."""
+        self.stress[...] = response.stress
+        self.strain[...] = response.strain
+        for k, v in self.history.items():
+            v[...] = getattr(response, k)
+
+
+@dataclass
+class Response:
+    """A law's trial values for one step (see the module docstring); `history` by name."""
+
+    stress: np.ndarray
+    strain: np.ndarray
+    tangent: np.ndarray
+    history: dict
+    failed: int = 0
+    degenerate: np.ndarray | None = None
+    extra: dict = field(default_factory=dict)
+
+    def __getattr__(self, name):
+        history = self.__dict__.get("history", {})
+        if name in history:
+            return history[name]
+        raise AttributeError(name)
+
+    def fields(self) -> dict:
+        """Per-point output fields: the history (scalar entries) and any extra arrays."""
+        return {**{k: v for k, v in self.history.items() if v.ndim == 1}, **self.extra}
+
+
+class Law(ABC):
+    """A small-strain law on Mandel rows, evaluated for many points in one call."""
+
+    ncomp: int = 4
+    history: dict = {}
+
+    @abstractmethod
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess=None):
+        """Response of all points from the committed `state` to total `strain` (N, ncomp) over
+        `dt` [s].  `guess`: this law's previous response for the same points (a warm start)."""
+
+    @abstractmethod
+    def elastic_tangent(self, ncomp: int) -> np.ndarray:
+        """The elastic stiffness C (ncomp, ncomp) [Pa]: kept in the Jacobian at degenerate points."""
+
+    def initial_state(self, n: int, ncomp: int, stress=None) -> LawState:
+        """The state before the first step (zero strain and history, `stress` [Pa])."""
+        return LawState.initial(n, ncomp, self.history, stress)
+
+    def fields(self, response) -> dict:
+        """Per-point output arrays (N,) by name (for cell averages, XDMF)."""
+        return response.fields()
+
+    def degenerate(self, response):
+        """Mask of points whose tangent is singular (or None): the Jacobian keeps a small
+        fraction of `elastic_tangent` there; the residual stays exact."""
+        return response.degenerate
+
+
+class IsotropicElastic:
+    """Mix-in: `E` [Pa] and `nu` give K, G [Pa] and C."""
+
+    @property
+    def K(self) -> float:
+        return self.E / (3.0 * (1.0 - 2.0 * self.nu))
+
+    @property
+    def G(self) -> float:
+        return self.E / (2.0 * (1.0 + self.nu))
+
+    def elastic_tangent(self, ncomp: int) -> np.ndarray:
+        return elastic_matrix(self.K, self.G, ncomp)

@@ -160,6 +160,15 @@ def msh_sample(path, comm=MPI.COMM_WORLD):
     return Sample(mesh, cell_tags, facet_tags, width, height)
 
 
+def from_gmsh(build, comm=MPI.COMM_WORLD):
+    """Your own gmsh geometry as a distributed mesh: `build()` runs on rank 0 and must leave a
+    meshed current gmsh model with physical groups (2D cells; facet groups for the boundary
+    conditions) → (mesh, cell_tags, facet_tags).  gmsh is initialised once per process;
+    errors inside `build` are raised on every rank."""
+    _init_gmsh()
+    return _distribute(build, comm)
+
+
 def _distribute(make_model, comm):
     """Run `make_model` on rank 0 (errors re-raised on every rank, else the others hang), then
     distribute the gmsh model: (mesh, cell_tags, facet_tags)."""

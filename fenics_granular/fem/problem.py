@@ -165,7 +165,7 @@ class PlasticityProblem:
         self.F_form = dolfinx.fem.form(self._residual_ufl)
         self._f_int_form = dolfinx.fem.form(internal)
         self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
-        self._reaction_forms = {}
+        self._reaction_forms, self._work_forms = {}, {}
 
     # -- views of the response and the state -----------------------------------------------
     @property
@@ -469,13 +469,19 @@ class PlasticityProblem:
 
     def reaction(self, facets, component=1):
         """Total force [N per m of thickness] that the stress (minus applied loads) puts on the
-        boundary `facets` in direction `component`: the residual tested with a function that
-        is 1 on the dofs of those facets, summed over ranks.  For the top platen of a
-        compression sample, reaction/width is the axial stress (< 0 in compression)."""
+        boundary `facets` in direction `component`: `virtual_work` of a function that is 1 on
+        the dofs of those facets.  For the top platen of a compression sample, reaction/width
+        is the axial stress (< 0 in compression)."""
         key = (component, hash(np.asarray(facets).tobytes()))
         if key not in self._reaction_forms:
-            w = boundary_indicator(self.V, facets, component)
-            form = dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w}))
-            self._reaction_forms[key] = (w, form)
-        _, form = self._reaction_forms[key]
-        return self.comm.allreduce(dolfinx.fem.assemble_scalar(form))
+            self._reaction_forms[key] = boundary_indicator(self.V, facets, component)
+        return self.virtual_work(self._reaction_forms[key])
+
+    def virtual_work(self, w):
+        """The residual tested with a virtual displacement `w` (a Function of V, non-zero only
+        on Dirichlet dofs): the work of the reactions there [N·m/m per unit of w], summed over
+        ranks.  E.g. w = e_r on a cavity wall gives the radial reaction force."""
+        key = id(w)
+        if key not in self._work_forms:
+            self._work_forms[key] = (w, dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w})))
+        return self.comm.allreduce(dolfinx.fem.assemble_scalar(self._work_forms[key][1]))

@@ -42,13 +42,26 @@ def run(args):
     return BENCHMARKS[args.name](args)
 
 
-def _sand():
+def _specimen(h_mm, degree, petsc_options):
+    """The bench's sample, built by the plane-strain scene's `Specimen`: the scene's geometry,
+    stresses and platens with the material the bench has always measured — Eq 2.9 sand
+    (β* = tan 15°, εs* = 0.02; the scene's E, ν, μ̄l, μ̄u, ε̇s*), a weak disc of radius 8 mm with
+    μ̄l and μ̄u times 0.9, on gmsh's default (frontal-Delaunay) mesh."""
     import math
+    from dataclasses import replace
+
+    from mpi4py import MPI
 
     from .material import Eq29Dilatancy, Material
+    from .scenes.plane_strain.setup import PlaneStrainSetup
+    from .scenes.plane_strain.specimen import Specimen
 
-    return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+    sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
                     dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
+    setup = replace(PlaneStrainSetup.from_scene("plane_strain", "rate-dependent", h_mm), material=sand,
+                    weak=replace(sand, mu_l=0.9 * sand.mu_l, mu_u=0.9 * sand.mu_u), disc_radius=0.008,
+                    degree=degree, mesh_algorithm="frontal-delaunay")
+    return Specimen(setup, MPI.COMM_WORLD, petsc_options)
 
 
 @benchmark("material")
@@ -60,15 +73,14 @@ def material(args):
 
 @benchmark("plane-strain")
 def plane_strain(args):
-    from .fem.boundary import compression_problem
     from .fem.snes import options_from_argv
     from .errors import require
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
     require("--steps", args.steps, args.steps >= 1, ">= 1")
     opts = options_from_argv(shlex.split(args.petsc))
-    sample, problem, platens = compression_problem(_sand(), h=args.mesh_size * 1e-3, degree=args.degree,
-                                                   weak=(0.9, 0.008), petsc_options=opts)
+    specimen = _specimen(args.mesh_size, args.degree, opts)
+    sample, problem, platens = specimen.sample, specimen.problem, specimen.platens
     comm = problem.comm
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     ndofs = problem.V.dofmap.index_map.size_global * problem.V.dofmap.index_map_bs

@@ -11,10 +11,10 @@ import sys
 from .errors import ParameterError
 
 SUBCOMMANDS = {
-    "triaxial": "fenics_granular.scenes.triaxial",
-    "plane-strain": "fenics_granular.scenes.plane_strain",
-    "slope": "fenics_granular.scenes.slope",
-    "calibrate": "fenics_granular.scenes.calibrate",
+    "triaxial": "fenics_granular.scenes.triaxial.cli",
+    "plane-strain": "fenics_granular.scenes.plane_strain.cli",
+    "slope": "fenics_granular.scenes.slope.cli",
+    "calibrate": "fenics_granular.scenes.calibration.cli",
     "study": "fenics_granular.studies",
     "bench": "fenics_granular.bench",
 }

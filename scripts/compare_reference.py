@@ -6,8 +6,8 @@ REF_DIR holds one folder per run below (ps8-rate-dependent, ..., slope), written
 commands with an earlier version of the code.  Each run is repeated, one after the other, into
 a temporary folder (or --work DIR); then every CSV of the reference folder (history.csv,
 newton.csv, the triaxial sub-runs, the slope's profiles) is compared column by column, and
-every number of every summary.json leaf by leaf (wall times skipped; strings such as paths are
-not numbers).  CSV differences are relative to each column's largest magnitude, summary
+every number of every summary.json leaf by leaf, in the same key order (wall times skipped;
+strings such as paths are not numbers); the run must also have written the same file names.  CSV differences are relative to each column's largest magnitude, summary
 differences to the larger magnitude of the two values.  Prints one line per file with its
 largest relative difference and exits 1 when any exceeds --rtol (or a column, key, row count
 or NaN pattern differs), 0 otherwise.
@@ -105,8 +105,9 @@ def compare_json(new_path, ref_path):
     if not new_path.exists():
         return 0, math.inf, "missing"
     new, ref = (numbers(json.loads(p.read_text())) for p in (new_path, ref_path))
-    if set(new) != set(ref):
-        return 0, math.inf, f"keys differ: {sorted(set(new) ^ set(ref))[:5]}"
+    if list(new) != list(ref):
+        extra = sorted(set(new) ^ set(ref))[:5]
+        return 0, math.inf, f"keys differ: {extra}" if extra else "keys in another order"
     worst = 0.0
     for key, b in ref.items():
         a = new[key]
@@ -117,9 +118,16 @@ def compare_json(new_path, ref_path):
     return len(ref), worst, None
 
 
+def compare_files(ref_dir, new_dir):
+    """(files, 0, problem or None): the run wrote the same set of files as the reference."""
+    ref, new = ({p.relative_to(d) for p in d.rglob("*") if p.is_file()} for d in (ref_dir, new_dir))
+    problem = None if ref == new else f"files differ: {sorted(map(str, ref ^ new))[:5]}"
+    return len(ref), 0.0, problem
+
+
 def compare_run(name, ref_dir, new_dir):
     """Rows (file, values, largest relative difference, problem) of one run."""
-    rows = []
+    rows = [(f"{name}/ (file names)", *compare_files(ref_dir, new_dir))]
     for ref_path in sorted(ref_dir.rglob("*.csv")) + sorted(ref_dir.rglob("summary.json")):
         rel = ref_path.relative_to(ref_dir)
         check = compare_json if ref_path.suffix == ".json" else compare_csv

@@ -22,7 +22,12 @@ def test_pip_install_into_system_site_venv(tmp_path):
     r = subprocess.run([str(venv / "bin" / "fenics-granular"), "--help"], capture_output=True, text=True,
                        cwd=tmp_path)
     assert r.returncode == 0 and "triaxial" in r.stdout, r.stderr
-    code = ("import fenics_granular, pathlib, sys; p = pathlib.Path(fenics_granular.__file__);"
-            "assert 'venv' in str(p), p; assert (p.parent / 'scenes' / 'triaxial.toml').exists()")
+    # every packaged scene (and the dilation table) ships in the wheel, found by its name
+    code = ("import fenics_granular, pathlib; p = pathlib.Path(fenics_granular.__file__);"
+            "assert 'venv' in str(p), p;"
+            "from fenics_granular.scenes.config import scene_path;"
+            "names = ('plane_strain', 'plane_strain_140x40', 'triaxial', 'slope', 'calibrate_dem');"
+            "assert all(str(scene_path(n)).startswith(str(p.parent)) for n in names), names;"
+            "assert (p.parent / 'scenes' / 'plane_strain' / 'dilation_mooney.csv').exists()")
     r = subprocess.run([str(venv / "bin" / "python"), "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr

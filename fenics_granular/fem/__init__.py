@@ -10,13 +10,13 @@
     output        DG0 Functions, XDMF (one field per file)
     compat        every dolfinx 0.5 ↔ 0.9 difference
 """
-from .boundary import Platens, compression_problem, lateral_pressure, platen_bcs
+from .boundary import Platens, lateral_pressure, platen_bcs
 from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, msh_sample,
                    rectangle_sample)
 from .problem import PlasticityProblem, StepResult, displacement_space, mandel_strain
 from .quadrature import QuadratureRule, default_degree
 
-__all__ = ["Platens", "compression_problem", "lateral_pressure", "platen_bcs",
+__all__ = ["Platens", "lateral_pressure", "platen_bcs",
            "BODY", "BOTTOM", "LEFT", "RIGHT", "TOP", "Box", "Disc", "Sample", "cells_in_disc",
            "msh_sample", "rectangle_sample", "PlasticityProblem", "StepResult",
            "displacement_space", "mandel_strain", "QuadratureRule", "default_degree"]

@@ -76,31 +76,3 @@ def lateral_pressure(sample, pressure):
     n = ufl.FacetNormal(mesh)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=sample.facet_tags)
     return p, [(-p * n, ds(LEFT)), (-p * n, ds(RIGHT))]
-
-
-def compression_problem(material, *, h=2e-3, quads=False, degree=2, sigma_lateral=-105e3,
-                        sigma_axial0=-210e3, weak=None, rough=False, **problem_kw):
-    """The §4.2 set-up in one call → (sample, problem, platens).
-
-    80 × 140 mm sample, smooth (or `rough`) platens, constant lateral stress `sigma_lateral` [Pa] (< 0) as a
-    pressure on the sides, consolidated initial stress [σr, σa, σr, 0].  `weak`: None or
-    (factor, radius [m]): μ̄l and μ̄u times `factor` in a disc at mid-height of the left side.
-    Other keywords go to `PlasticityProblem`."""
-    from dataclasses import replace
-
-    from .mesh import cells_in_disc, rectangle_sample
-    from .problem import PlasticityProblem, displacement_space
-
-    sample = rectangle_sample(h=h, quads=quads)
-    V = displacement_space(sample.mesh, degree)
-    platens = platen_bcs(V, sample, rough=rough)
-    _, tractions = lateral_pressure(sample, -sigma_lateral)
-    zones = []
-    if weak is not None:
-        factor, radius = weak
-        cells = cells_in_disc(sample.mesh, (0.0, sample.height / 2), radius)
-        zones = [(cells, replace(material, mu_l=factor * material.mu_l, mu_u=factor * material.mu_u))]
-    problem = PlasticityProblem(V, material, platens.bcs, tractions, zones=zones,
-                                initial_stress=[sigma_lateral, sigma_axial0, sigma_lateral, 0.0],
-                                **problem_kw)
-    return sample, problem, platens

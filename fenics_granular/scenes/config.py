@@ -1,6 +1,7 @@
 """Scene files: TOML with a [material] table (see `Material.from_dict`) and scene tables.
 
-A scene name without a path (``triaxial``) means the default file shipped in this package."""
+A scene name without a path (``triaxial``) means the default file shipped in this package: each
+scene's sub-package holds its own (``plane_strain/plane_strain_140x40.toml``, ``slope/slope.toml``, ...)."""
 from __future__ import annotations
 
 import tomllib
@@ -12,13 +13,20 @@ from ..material.params import Material
 HERE = Path(__file__).parent
 
 
+def packaged_scenes():
+    """{name: path} of the scene files shipped in the scene sub-packages."""
+    return {f.stem: f for f in sorted(HERE.glob("*/*.toml"))}
+
+
 def scene_path(name_or_path):
+    """The TOML file of a packaged scene name, or `name_or_path` itself when it ends in .toml."""
     p = Path(name_or_path)
+    shipped = packaged_scenes()
     if p.suffix != ".toml":
-        p = HERE / f"{name_or_path}.toml"
+        p = shipped.get(str(name_or_path), HERE / f"{name_or_path}.toml")
     if not p.exists():
         raise ParameterError(f"scene = {str(name_or_path)!r} does not exist; expected a TOML file "
-                             f"or one of {sorted(f.stem for f in HERE.glob('*.toml'))}")
+                             f"or one of {sorted(shipped)}")
     return p
 
 

@@ -3,12 +3,16 @@
 Consolidated state σxx = σzz = −105 kPa, σyy = −210 kPa (paper §4.2), constant lateral pressure,
 smooth platens, the top moved at a constant axial strain rate; pseudo-time, unit total time.
 """
+from dataclasses import replace
+
 import numpy as np
 
-from fenics_granular.fem.boundary import compression_problem
+from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
+                                 platen_bcs, rectangle_sample)
 from fenics_granular.material import Eq29Dilatancy, Material
 
-SIGMA_R, SIGMA_A = -105e3, -210e3
+SIGMA_R, SIGMA_A = -105e3, -210e3     # Pa, lateral (held) and initial axial stress
+WEAK_RADIUS = 0.012                   # m, the weak disc at mid-height of the left side
 
 
 def sand(model="rate-dependent"):
@@ -17,11 +21,22 @@ def sand(model="rate-dependent"):
                     dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
-def build(mat, h=20e-3, weak=None, quads=False, rough=False, **kw):
-    """(sample, problem, platens); weak = factor on mu_l/mu_u in a disc of radius 12 mm at
-    mid-height of the left side (None: homogeneous)."""
-    return compression_problem(mat, h=h, quads=quads, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
-                               weak=None if weak is None else (weak, 0.012), rough=rough, **kw)
+def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, **kw):
+    """(sample, problem, platens) of the 80 × 140 mm sample with element size `h` [m]: smooth (or
+    `rough`) platens, SIGMA_R as a pressure on the sides, the consolidated initial stress
+    [σr, σa, σr, 0]; weak = factor on mu_l/mu_u in a disc of radius 12 mm at mid-height of the
+    left side (None: homogeneous).  Other keywords go to `PlasticityProblem`."""
+    sample = rectangle_sample(h=h, quads=quads)
+    V = displacement_space(sample.mesh, degree)
+    platens = platen_bcs(V, sample, rough=rough)
+    _, tractions = lateral_pressure(sample, -SIGMA_R)
+    zones = []
+    if weak is not None:
+        cells = cells_in_disc(sample.mesh, (0.0, sample.height / 2), WEAK_RADIUS)
+        zones = [(cells, replace(mat, mu_l=weak * mat.mu_l, mu_u=weak * mat.mu_u))]
+    problem = PlasticityProblem(V, mat, platens.bcs, tractions, zones=zones,
+                                initial_stress=[SIGMA_R, SIGMA_A, SIGMA_R, 0.0], **kw)
+    return sample, problem, platens
 
 
 def run(sample, problem, platens, axial_strain, n_steps, on_step=None):

@@ -1,0 +1,84 @@
+"""Plane-strain compression with shear banding (§4.2, Figs 13-17); MPI-parallel (dolfinx).
+
+Writes to DIR: history.csv (one row per converged step, flushed), newton.csv (step,
+iteration, residual_norm of every Newton iteration of the accepted steps), summary.json,
+XDMF + h5 per field (displacement, eps_s, shear_strain_rate, mu_bar, beta, q, p; DG0 cell
+averages), fig14_mu_bar_band.png, fig16_shear_strain.png, fig17_q.png, and checkpoint/ for
+--restart.  --compare adds the three models and a second mesh in sub-folders and
+fig15_stress_ratio.png.  Ratios: sigma1_sigma3 = σa/σr (platen reaction over applied lateral
+stress), stress_ratio = −q/p of the sample-average stress.  PETSc options go after `--`:
+    mpirun -n 2 python3 demos/plane_strain.py --out out/ps -- -pc_type gamg -ksp_type gmres
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ...errors import ParameterError
+from ...material.params import MODELS
+from ...stepping import SteppingError
+from .setup import PlaneStrainSetup
+
+PRINTED = ("model", "band_angle_at_onset_deg", "acoustic_band_angle_deg", "band_angle_deg",
+           "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",
+           "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",
+           "mean_newton_iterations", "dofs", "ranks", "wall_time_s")   # summary keys printed at the end
+
+
+def add_arguments(p):
+    p.add_argument("--out", required=True, type=Path, help="output folder")
+    p.add_argument("--scene", default="plane_strain",
+                   help="scene TOML (default: plane_strain, 80 x 140 mm; also plane_strain_140x40)")
+    p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
+    p.add_argument("--model", choices=MODELS, help="override the scene's model")
+    p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (any rank count)")
+    p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
+    p.add_argument("--regularization-eta", type=float, metavar="ETA",
+                   help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
+                        "(default: the scene's [solver] regularization_eta; 0 = plain model)")
+    p.add_argument("--compare", action="store_true",
+                   help="Fig 15: run all three models, the rate-dependent one also at --fine-mesh, "
+                        "and the rate-independent one at twice its regularization")
+    p.add_argument("--fine-mesh", type=float, metavar="MM", help="second mesh for --compare (default h/2)")
+    p.add_argument("--quiet", action="store_true", help="no per-step progress lines")
+    p.add_argument("petsc", nargs=argparse.REMAINDER, help="PETSc options after `--`")
+
+
+def setup_from_args(args, model, mesh_size_mm):
+    """The scene's setup for `model` and `mesh_size_mm` (None: the scene's), with --steps and
+    --regularization-eta over the scene's values."""
+    from dataclasses import replace
+
+    setup = PlaneStrainSetup.from_scene(args.scene, model, mesh_size_mm)
+    if args.steps:
+        setup = replace(setup, steps=args.steps)
+    if args.regularization_eta is not None:
+        if not args.regularization_eta >= 0:
+            raise ParameterError(f"--regularization-eta = {args.regularization_eta!r} is not allowed; "
+                                 "expected a number >= 0")
+        setup = setup.with_regularization(args.regularization_eta)
+    return setup
+
+
+def run(args):
+    from ...fem.snes import options_from_argv
+    from .compare import compare_runs
+    from .report import json_default
+    from .run import run_scene, world
+
+    petsc = options_from_argv([a for a in args.petsc if a != "--"])
+    comm = world()
+    try:
+        if args.compare:
+            compare_runs(args, comm, petsc, lambda model, mm: setup_from_args(args, model, mm))
+            return 0
+        summary = run_scene(setup_from_args(args, args.model, args.mesh_size), args.out, comm, args.restart,
+                            petsc, args.quiet)
+    except SteppingError as exc:
+        if comm.rank == 0:
+            print(f"fenics_granular plane-strain: error: {exc}", flush=True)
+        return 3
+    if comm.rank == 0:
+        print(json.dumps({k: summary[k] for k in PRINTED}, indent=1, default=json_default))
+    return 0

@@ -1,0 +1,59 @@
+"""`plane-strain --compare` (Fig 15): the three models on the scene's mesh, the rate-dependent
+model also on a finer mesh, the rate-independent one also at twice its regularization; each in
+its own sub-folder of --out, then fig15_stress_ratio.png, fig17_q_models.png and compare.json.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ...material.params import MODELS
+from .report import json_default
+from .run import run_scene
+
+
+def compare_runs(args, comm, petsc, make_setup):
+    """Run (or, with --restart, reuse) every comparison run; returns {folder name: summary}.
+    `make_setup(model, mesh_mm)` gives the setup with the command line's overrides."""
+    from . import figures as figs
+
+    base = make_setup(None, args.mesh_size)
+    h_mm, fine = 1e3 * base.h, args.fine_mesh or 0.5e3 * base.h
+    eta = float(base.solver["regularization_eta"])
+    labels, summaries = [], {}
+    for model, mm, eta_run in planned_runs(h_mm, fine, eta):
+        setup = make_setup(model, mm)
+        if eta_run is not None:
+            setup = setup.with_regularization(eta_run)
+        name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
+        folder = args.out / name
+        if args.restart and (folder / "summary.json").exists():
+            summaries[name] = json.loads((folder / "summary.json").read_text())
+        else:
+            summaries[name] = run_scene(setup, folder, comm, args.restart, petsc, args.quiet)
+        lab = f"{model}, h = {mm:g} mm" + (f", eta = {eta_run:g}" if eta_run else
+                                            (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
+        labels.append((lab, folder / "history.csv"))
+    if comm.rank == 0:
+        figs.fig15(labels, args.out / "fig15_stress_ratio.png")
+        figs.fig17_models(_q_panels(args.out, h_mm), args.out / "fig17_q_models.png")
+        (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=json_default))
+    return summaries
+
+
+def planned_runs(h_mm, fine_mm, eta):
+    """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison."""
+    runs = [(m, h_mm, None) for m in MODELS] + [("rate-dependent", fine_mm, None)]
+    if eta > 0:
+        runs.append(("rate-independent", h_mm, 2 * eta))
+    return runs
+
+
+def _q_panels(out, h_mm):
+    """Fig 17's panels: q at the end of the rate-dependent and rate-independent runs."""
+    panels = []
+    for model in ("rate-dependent", "rate-independent"):
+        with np.load(out / f"{model}_h{h_mm:g}" / "contours.npz") as c:
+            panels.append((f"{model}, h = {h_mm:g} mm", c["polygons"], c["q"]))
+    return panels

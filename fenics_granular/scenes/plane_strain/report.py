@@ -1,0 +1,127 @@
+"""The end of a plane-strain run: XDMF files from the stored frames, summary.json, the figures
+(Figs 14, 16, 17, band evolution) and contours.npz (for `--compare`'s Fig 17).
+
+summary.json: the band (dominant segment at the end, segments, width), the nucleating band at
+the acoustic onset step and the acoustic prediction, the localization strain, peak/residual
+σ1/σ3, final in/out μ̄ and q [Pa], mesh and Newton counts, wall time [s] and the set-up.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ...analysis.band import incipient_angle
+from ...tables import read_csv
+from .frames import load_frames, write_xdmf
+from .tracking import matching_conjugate
+
+
+def finish(run, wall):
+    """Write the run's XDMF, summary and figures; returns the summary (all ranks)."""
+    specimen, measures, comm, out = run.specimen, run.measures, run.comm, run.out
+    frames = load_frames(out)                        # any rank count (restarts)
+    write_xdmf(specimen, out, frames)
+    fields = measures.cell_fields()
+    band = measures.band(fields)
+    polys, gathered = gather_polygons(specimen, fields)
+    q_in, q_out = measures.in_out_means(fields, "q")
+    summary = None
+    if comm.rank == 0:
+        h, n = read_csv(out / "history.csv"), read_csv(out / "newton.csv")
+        summary = {"model": run.setup.model, **band_summary(run.tracker.d, band),
+                   **curve_summary(h),
+                   "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
+                   "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
+                   **run_summary(h, n, specimen.dofs, len(gathered["eps_s"]), comm.size, wall),
+                   "setup": run.setup.describe()}
+        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=json_default))
+        figures(run, h, frames, polys, gathered, summary)
+        np.savez(out / "contours.npz", polygons=polys, **gathered)     # for --compare's Fig 17
+    return comm.bcast(summary, root=0)
+
+
+def band_summary(tracked, band):
+    """The measured band at the end and at localization, the nucleating band at the acoustic
+    onset and the acoustic predictions [deg] (`tracked`: the `Tracker`'s dict)."""
+    loc, onset = tracked["localization"], tracked["onset"]
+    seg = band.dominant
+    measured = {"inclination_deg": seg.inclination_deg} if seg else None
+    return {
+        "localized": loc is not None,
+        # the fitted dominant segment at the end, reported only once a band was detected
+        "band_angle_deg": seg.acute_deg if seg and loc else None,
+        "band_inclination_deg": seg.inclination_deg if seg and loc else None,
+        "band_segments": [s.__dict__ for s in band.segments],
+        "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
+        "localization_axial_strain": loc["axial_strain"] if loc else None,
+        "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
+        # the nucleating band at the acoustic onset step, compare with acoustic_band_angle_deg
+        # (reported once a band was detected: a mesh that never localizes has no band)
+        "band_angle_at_onset_deg": (incipient_angle(onset["incipient_rays"])
+                                    if loc and onset and onset["incipient_rays"] else None),
+        "band_onset_rays": onset["incipient_rays"] if loc and onset else None,
+        "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
+        "acoustic_band_angle_deg": matching_conjugate(tracked.get("onset_band") or onset, loc or measured),
+        "acoustic_band_onset": tracked.get("onset_band"),
+        "acoustic_band_angle_at_localization_deg": matching_conjugate(loc["acoustic"], loc) if loc else None,
+        "acoustic_onset": onset,
+    }
+
+
+def curve_summary(h):
+    """Peak and residual of the σ1/σ3 curve of history `h`."""
+    ipk = int(np.argmax(h["sigma1_sigma3"]))
+    return {"peak_sigma1_sigma3": float(h["sigma1_sigma3"][ipk]),
+            "peak_axial_strain": float(h["axial_strain"][ipk]),
+            "residual_sigma1_sigma3": float(h["sigma1_sigma3"][-1]),
+            "final_stress_ratio": float(h["stress_ratio"][-1])}
+
+
+def run_summary(h, n, dofs, cells, ranks, wall):
+    """Size and cost of the run: dofs, cells, ranks, wall time [s], steps, cut-backs and Newton
+    iterations (history `h`, Newton log `n`)."""
+    its = h["newton_iterations"][1:]
+    return {"dofs": dofs, "cells": int(cells), "ranks": ranks, "wall_time_s": wall, "steps": int(h["step"][-1]),
+            "cut_backs": int(h["cuts"].sum()),
+            "mean_newton_iterations": float(its.mean()), "max_newton_iterations": int(its.max()),
+            "newton_iterations_total": int(len(n["step"]) - len(its))}
+
+
+def figures(run, h, frames, polys, gathered, summary):
+    """Figs 14, 16, 17 and the band evolution into the run's folder (rank 0)."""
+    from . import figures as figs
+
+    setup, out, tracked = run.setup, run.out, run.tracker.d
+    loc, onset = tracked["localization"], tracked["onset"]
+    tag = f"{setup.model}, h = {1e3 * setup.h:g} mm"
+    figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
+               loc["axial_strain"] if loc else None)
+    figs.end_contours(polys, gathered, out, tag)
+    times = np.array([t for t, _ in frames])
+    t_onset = h["time"][h["step"] == onset["step"]][0] if onset else -np.inf
+    figs.band_evolution(frames, np.interp(times, h["time"], h["axial_strain"]),
+                        max(int(np.searchsorted(times, t_onset)) - 1, 0), out / "band_evolution.png",
+                        setup.width, setup.height, setup.disc_center, summary["acoustic_band_angle_deg"], tag)
+
+
+def gather_polygons(specimen, fields):
+    """(polygons (n, nv, 2) [m], {eps_s, q [Pa]}) of all cells on rank 0 (None elsewhere), for
+    the contour figures."""
+    from .figures import cell_polygons
+
+    polys = cell_polygons(specimen.sample.mesh, specimen.rule.n_cells)
+    parts = specimen.comm.gather((polys, fields["eps_s"], fields["q"]), root=0)
+    if specimen.comm.rank != 0:
+        return None, None
+    return (np.concatenate([p[0] for p in parts]),
+            {"eps_s": np.concatenate([p[1] for p in parts]), "q": np.concatenate([p[2] for p in parts])})
+
+
+def json_default(v):
+    """numpy scalars as Python numbers, non-finite floats as null (for `json.dumps`)."""
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    raise TypeError(f"not JSON-able: {type(v).__name__}")

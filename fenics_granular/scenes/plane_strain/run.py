@@ -1,0 +1,197 @@
+"""The step loop of one plane-strain test: `run_scene(setup, out)`.
+
+Each converged step is measured (`Measures`), tracked (`Tracker`), appended to history.csv and
+newton.csv (rank 0, flushed), stored as an XDMF frame when due and checkpointed; a step that
+fails at nominal/2^max_cuts under axial control is a snap-back, handed over to lateral
+control (`Loading`) when [solver] snap_back = "lateral".  `--restart` resumes from the
+checkpoint, dropping the CSV rows and frames written after it.
+"""
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+from ...stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
+from ...tables import write_csv
+from .frames import frame_files, save_frame
+from .tracking import Tracker
+
+LATERAL_CUTS = 8       # halvings below nominal/2^max_cuts allowed under lateral control
+
+
+def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=False):
+    """Run one plane-strain test into folder `out`; returns the summary dict (all ranks)."""
+    from .report import finish
+
+    run = PlaneStrainRun(setup, Path(out), comm or world(), petsc_options, quiet)
+    run.start(restart)
+    while not run.loading.finished(run.t):
+        if run.advance():
+            run.record_step()
+    return finish(run, run.wall())
+
+
+def world():
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD
+
+
+def history_row(step, t, dt, its, cuts, run, band, acoustic):
+    """One history.csv row of the committed step (collective: the global stress)."""
+    seg = band.dominant
+    return {"step": step, "time": t, "axial_strain": run.specimen.axial_strain(), "dt": dt,
+            **run.measures.global_stress(),
+            "mu_bar_in_band": band.mu_bar_in_band, "mu_bar_out_band": band.mu_bar_out_band,
+            "beta_in_band": band.beta_in_band, "beta_out_band": band.beta_out_band,
+            "rate_in_band": band.rate_in_band, "rate_out_band": band.rate_out_band,
+            "band_fraction": band.band_fraction,
+            "band_angle_deg": seg.acute_deg if seg else float("nan"),
+            "det_min": acoustic["det_min"], "newton_iterations": its, "cuts": cuts,
+            "lateral_control": int(run.loading.mode == "lateral")}
+
+
+class PlaneStrainRun:
+    """The specimen, its loading and measures, and the run's files and counters in `out`."""
+
+    def __init__(self, setup, out, comm, petsc_options=None, quiet=False):
+        from .loading import Loading
+        from .measures import Measures
+        from .specimen import Specimen
+
+        self.t_start = time.perf_counter()      # the wall time includes building the specimen
+        self.setup, self.out, self.comm, self.quiet = setup, out, comm, quiet
+        self.specimen = Specimen(setup, comm, petsc_options)
+        self.loading = Loading(self.specimen)
+        self.measures = Measures(self.specimen)
+        self.checkpoint = Checkpoint(out / "checkpoint", comm)
+        self.history, self.newton = out / "history.csv", out / "newton.csv"
+        self.step, self.t, self.wall_before, self.frames_done, self.lateral_steps = 0, 0.0, 0.0, 0, 0
+        self.tracker = Tracker()
+        self.control = self.step_control()
+        self.dt, self.its, self.norms, self.cuts = 0.0, 0, [], 0      # of the last step taken
+
+    def wall(self):
+        """Wall time of the run so far [s], over its restarts."""
+        return self.wall_before + time.perf_counter() - self.t_start
+
+    def say(self, text):
+        """A progress line on rank 0 (none with `quiet`)."""
+        if self.comm.rank == 0 and not self.quiet:
+            print(text, flush=True)
+
+    def step_control(self, **kw):
+        """A `StepControl` for the current loading mode: lateral control may halve LATERAL_CUTS
+        times more (it starts from the step size at which axial control gave up)."""
+        sv = self.setup.solver
+        cuts = int(sv["max_cuts"]) + (LATERAL_CUTS if self.loading.mode == "lateral" else 0)
+        return StepControl(**{"dt_nominal": self.setup.total_time / self.setup.steps, "grow": float(sv["grow"]),
+                              "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
+
+    # -- start ------------------------------------------------------------------------------
+    def start(self, restart):
+        """Resume from the checkpoint (with `restart`, when there is one), else start afresh."""
+        if restart and self.checkpoint.exists():
+            self._resume()
+        else:
+            self._start_fresh()
+
+    def _resume(self):
+        meta, arrays = self.checkpoint.load()
+        self.specimen.problem.restore(arrays)
+        self.loading.load(meta)
+        self.step, self.t, self.wall_before, self.frames_done = (meta["step"], meta["time"], meta["wall_time_s"],
+                                                                 meta["frames"])
+        self.lateral_steps = meta.get("lateral_steps", 0)
+        # the step size comes from the checkpoint, the limits from the scene (so a run stopped
+        # by the cut-back limit can be continued with a larger max_cuts)
+        self.control = self.step_control(dt=meta["control"]["dt"], cuts=meta["control"]["cuts"])
+        self.tracker = Tracker(meta["tracker"])
+        if self.comm.rank == 0:
+            truncate_csv(self.history, "step", self.step)
+            truncate_csv(self.newton, "step", self.step)
+            for index, files in frame_files(self.out).items():   # written after the checkpoint
+                if index >= self.frames_done:
+                    for f in files:
+                        f.unlink()
+        self.comm.barrier()
+
+    def _start_fresh(self):
+        if self.comm.rank == 0:
+            for f in (self.history, self.newton, self.out / "summary.json"):
+                f.unlink(missing_ok=True)
+            shutil.rmtree(self.out / "frames", ignore_errors=True)
+        self.comm.barrier()
+        fields, band, acoustic = self.measures.step()
+        row = history_row(0, 0.0, 0.0, 0, 0, self, band, acoustic)
+        if self.comm.rank == 0:
+            write_csv(self.history, row, mode="a")
+        self.frames_done = save_frame(self.specimen, self.out, 0, 0.0, fields)
+
+    # -- one step ---------------------------------------------------------------------------
+    def advance(self):
+        """Take one converged step (True), or hand a snap-back over to lateral control (False)."""
+        try:
+            self.t, self.dt, self.its, self.norms, self.cuts = advance(
+                self.t, self.loading.end_time(), self.control, self.loading.solve, self.loading.accept,
+                self.loading.reject, self._log_cut)
+        except SteppingError:
+            if not self._hand_over():
+                raise
+            return False
+        self.lateral_steps += self.loading.mode == "lateral"
+        sv = self.setup.solver
+        if self.lateral_steps > int(sv["max_steps_factor"]) * self.setup.steps:
+            raise SteppingError(f"{self.lateral_steps} steps under lateral control by eps_a = "
+                                f"{self.specimen.axial_strain():.4g}: more than [solver] max_steps_factor = "
+                                f"{sv['max_steps_factor']} x the {self.setup.steps} nominal steps (the path "
+                                f"cannot be followed at useful step sizes)")
+        if self.loading.resume_axial(self.t):
+            self.control = self.step_control(dt=self.control.dt)
+            self.say(f"  axial control resumes at eps_a {100 * self.specimen.axial_strain():.3f} %")
+        return True
+
+    def _log_cut(self, t_try, dt, its, reason):
+        self.say(f"  cut back: step to t = {t_try:.5g} (dt = {dt:.3g}) {reason} after {its} its")
+
+    def _hand_over(self):
+        """After a step failed at the cut-back limit: continue under lateral control from the
+        last converged step size (the predictor extrapolates that step's increment); False when
+        the run must stop (snap_back = "stop", already lateral, or no expansion to follow)."""
+        handover = self.setup.solver["snap_back"] == "lateral"
+        if not (handover and self.loading.mode == "axial" and self.loading.switch_to_lateral(self.t)):
+            return False
+        self.control = self.step_control(dt=self.loading.last_dt)
+        self.say(f"  snap-back at eps_a {100 * self.specimen.axial_strain():.3f} %: lateral expansion control "
+                 f"at {self.loading.state['rate']:.3g} m/time")
+        return True
+
+    def record_step(self):
+        """Measure, track and write the step just taken; frame and checkpoint when due."""
+        self.step += 1
+        fields, band, acoustic = self.measures.step()
+        row = history_row(self.step, self.t, self.dt, self.its, self.cuts, self, band, acoustic)
+        self.tracker.update(self.step, row["axial_strain"], acoustic, band, self.setup,
+                            lambda: self.measures.incipient(fields, acoustic))
+        if self.tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
+            row["band_angle_deg"] = float("nan")
+        if self.comm.rank == 0:
+            write_csv(self.history, row, mode="a")
+            write_csv(self.newton, {"step": [self.step] * len(self.norms), "iteration": list(range(len(self.norms))),
+                                    "residual_norm": self.norms}, mode="a")
+        done = self.loading.finished(self.t)
+        frame_dt = self.setup.total_time / max(self.setup.frames, 1)
+        if self.t >= self.frames_done * frame_dt * (1 - 1e-9) or done:
+            self.frames_done = save_frame(self.specimen, self.out, self.frames_done, self.t, fields)
+        wall = self.wall()
+        if self.step % int(self.setup.solver["checkpoint_every"]) == 0 or done:
+            self._save_checkpoint(wall)
+        self.say(f"step {self.step:4d}  eps_a {100 * row['axial_strain']:6.3f} %  s1/s3 {row['sigma1_sigma3']:7.4f}"
+                 f"  -q/p {row['stress_ratio']:.4f}  newton {self.its:2d}  band {row['band_fraction']:.3f}"
+                 f"  elapsed {wall:7.1f} s")
+
+    def _save_checkpoint(self, wall):
+        meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.as_dict(),
+                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.as_dict()}
+        self.checkpoint.save(self.step, meta, self.specimen.problem.checkpoint())

@@ -1,0 +1,9 @@
+"""Step control and checkpoint files of a load-stepped run (numpy and the standard library only).
+
+    step_control  StepControl (step size, cut-back, growth), advance (one accepted step), SteppingError
+    checkpoint    Checkpoint (one .npz per rank + a JSON pointer), load_pieces, truncate_csv
+"""
+from .checkpoint import Checkpoint, load_pieces, truncate_csv
+from .step_control import StepControl, SteppingError, advance
+
+__all__ = ["Checkpoint", "load_pieces", "truncate_csv", "StepControl", "SteppingError", "advance"]

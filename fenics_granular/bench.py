@@ -91,29 +91,7 @@ def plane_strain(args):
         f"{problem.snes.getKSP().getPC().getType()}")
 
     elastic = _elastic_reference(problem, platens, sample, comm)
-    # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
-    # steps 1..N are measured
-    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
-    for k in range(args.steps + 1):
-        platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = problem.solve(1.0 / (args.steps + 1))
-        elapsed, elapsed_cpu = time.perf_counter() - t0, time.process_time() - c0
-        if not res.converged:
-            say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
-                f"return-map failures); stopping")
-            break
-        problem.commit()
-        if k == 0:
-            say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
-            continue
-        wall += elapsed
-        cpu += elapsed_cpu
-        its += res.iterations
-        linear += res.linear_iterations
-        for key in totals:
-            totals[key] += res.times.get(key, 0.0)
-        steps.append(res.iterations)
+    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say)
     if not its:
         say("  no Newton iteration measured")
         return 1
@@ -137,6 +115,36 @@ def plane_strain(args):
         f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
         f"shared machine)")
     return 0
+
+
+def _plastic_steps(problem, platens, sample, args, say):
+    """Load to --strain in --steps + 1 equal steps over unit time; (Newton iterations, linear
+    iterations, {constitutive, assembly, solve} times [s], iterations per step, wall [s], CPU [s])
+    summed over the measured steps of this rank."""
+    # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
+    # steps 1..N are measured
+    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
+    for k in range(args.steps + 1):
+        platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = problem.solve(1.0 / (args.steps + 1))
+        elapsed, elapsed_cpu = time.perf_counter() - t0, time.process_time() - c0
+        if not res.converged:
+            say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
+                f"return-map failures); stopping")
+            break
+        problem.commit()
+        if k == 0:
+            say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
+            continue
+        wall += elapsed
+        cpu += elapsed_cpu
+        its += res.iterations
+        linear += res.linear_iterations
+        for key in totals:
+            totals[key] += res.times.get(key, 0.0)
+        steps.append(res.iterations)
+    return its, linear, totals, steps, wall, cpu
 
 
 def _elastic_reference(problem, platens, sample, comm, repeats=3):

@@ -15,6 +15,10 @@ from pathlib import Path
 from ...stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
 from ...tables import write_csv
 from .frames import frame_files, save_frame
+from .loading import Loading
+from .measures import Measures
+from .report import finish
+from .specimen import Specimen
 from .tracking import Tracker
 
 LATERAL_CUTS = 8       # halvings below nominal/2^max_cuts allowed under lateral control
@@ -22,8 +26,6 @@ LATERAL_CUTS = 8       # halvings below nominal/2^max_cuts allowed under lateral
 
 def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=False):
     """Run one plane-strain test into folder `out`; returns the summary dict (all ranks)."""
-    from .report import finish
-
     run = PlaneStrainRun(setup, Path(out), comm or world(), petsc_options, quiet)
     run.start(restart)
     while not run.loading.finished(run.t):
@@ -33,6 +35,7 @@ def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=Fa
 
 
 def world():
+    """MPI.COMM_WORLD (mpi4py imported only when a run starts)."""
     from mpi4py import MPI
 
     return MPI.COMM_WORLD
@@ -56,10 +59,6 @@ class PlaneStrainRun:
     """The specimen, its loading and measures, and the run's files and counters in `out`."""
 
     def __init__(self, setup, out, comm, petsc_options=None, quiet=False):
-        from .loading import Loading
-        from .measures import Measures
-        from .specimen import Specimen
-
         self.t_start = time.perf_counter()      # the wall time includes building the specimen
         self.setup, self.out, self.comm, self.quiet = setup, out, comm, quiet
         self.specimen = Specimen(setup, comm, petsc_options)

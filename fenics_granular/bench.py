@@ -42,13 +42,26 @@ def run(args):
     return BENCHMARKS[args.name](args)
 
 
-def _sand():
+def _specimen(h_mm, degree, petsc_options):
+    """The bench's sample, built by the plane-strain scene's `Specimen`: the scene's geometry,
+    stresses and platens with the material the bench has always measured — Eq 2.9 sand
+    (β* = tan 15°, εs* = 0.02; the scene's E, ν, μ̄l, μ̄u, ε̇s*), a weak disc of radius 8 mm with
+    μ̄l and μ̄u times 0.9, on gmsh's default (frontal-Delaunay) mesh."""
     import math
+    from dataclasses import replace
+
+    from mpi4py import MPI
 
     from .material import Eq29Dilatancy, Material
+    from .scenes.plane_strain.setup import PlaneStrainSetup
+    from .scenes.plane_strain.specimen import Specimen
 
-    return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+    sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
                     dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
+    setup = replace(PlaneStrainSetup.from_scene("plane_strain", "rate-dependent", h_mm), material=sand,
+                    weak=replace(sand, mu_l=0.9 * sand.mu_l, mu_u=0.9 * sand.mu_u), disc_radius=0.008,
+                    degree=degree, mesh_algorithm="frontal-delaunay")
+    return Specimen(setup, MPI.COMM_WORLD, petsc_options)
 
 
 @benchmark("material")
@@ -60,15 +73,14 @@ def material(args):
 
 @benchmark("plane-strain")
 def plane_strain(args):
-    from .fem.boundary import compression_problem
     from .fem.snes import options_from_argv
     from .errors import require
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
     require("--steps", args.steps, args.steps >= 1, ">= 1")
     opts = options_from_argv(shlex.split(args.petsc))
-    sample, problem, platens = compression_problem(_sand(), h=args.mesh_size * 1e-3, degree=args.degree,
-                                                   weak=(0.9, 0.008), petsc_options=opts)
+    specimen = _specimen(args.mesh_size, args.degree, opts)
+    sample, problem, platens = specimen.sample, specimen.problem, specimen.platens
     comm = problem.comm
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     ndofs = problem.V.dofmap.index_map.size_global * problem.V.dofmap.index_map_bs
@@ -79,29 +91,7 @@ def plane_strain(args):
         f"{problem.snes.getKSP().getPC().getType()}")
 
     elastic = _elastic_reference(problem, platens, sample, comm)
-    # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
-    # steps 1..N are measured
-    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
-    for k in range(args.steps + 1):
-        platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = problem.solve(1.0 / (args.steps + 1))
-        elapsed, elapsed_cpu = time.perf_counter() - t0, time.process_time() - c0
-        if not res.converged:
-            say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
-                f"return-map failures); stopping")
-            break
-        problem.commit()
-        if k == 0:
-            say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
-            continue
-        wall += elapsed
-        cpu += elapsed_cpu
-        its += res.iterations
-        linear += res.linear_iterations
-        for key in totals:
-            totals[key] += res.times.get(key, 0.0)
-        steps.append(res.iterations)
+    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say)
     if not its:
         say("  no Newton iteration measured")
         return 1
@@ -127,6 +117,36 @@ def plane_strain(args):
     return 0
 
 
+def _plastic_steps(problem, platens, sample, args, say):
+    """Load to --strain in --steps + 1 equal steps over unit time; (Newton iterations, linear
+    iterations, {constitutive, assembly, solve} times [s], iterations per step, wall [s], CPU [s])
+    summed over the measured steps of this rank."""
+    # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
+    # steps 1..N are measured
+    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
+    for k in range(args.steps + 1):
+        platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = problem.solve(1.0 / (args.steps + 1))
+        elapsed, elapsed_cpu = time.perf_counter() - t0, time.process_time() - c0
+        if not res.converged:
+            say(f"  step {k}: not converged ({res.reason_name}, {res.return_map_failures} "
+                f"return-map failures); stopping")
+            break
+        problem.commit()
+        if k == 0:
+            say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
+            continue
+        wall += elapsed
+        cpu += elapsed_cpu
+        its += res.iterations
+        linear += res.linear_iterations
+        for key in totals:
+            totals[key] += res.times.get(key, 0.0)
+        steps.append(res.iterations)
+    return its, linear, totals, steps, wall, cpu
+
+
 def _elastic_reference(problem, platens, sample, comm, repeats=3):
     """(wall, CPU) median time and linear iterations of assemble (matrix + lifted rhs) + solve of an elastic step,
     after one warm-up (compilation and symbolic factorisation are paid once, as in Newton)."""
@@ -138,11 +158,9 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
     import dolfinx.fem.petsc
 
     from .fem import compat, snes
-    from .fem.problem import IN_PLANE, mandel_strain
-    from .material.tensors import elastic_matrix
+    from .fem.problem import mandel_strain
 
-    mat = problem.points.groups[0][0]
-    C = elastic_matrix(mat.K, mat.G, 4)[np.ix_(IN_PLANE, IN_PLANE)]
+    C = problem.points.zones[0].C          # the in-plane elastic block of the first zone's law
     V = problem.V
     du, v = ufl.TrialFunction(V), ufl.TestFunction(V)
     a = dolfinx.fem.form(ufl.inner(ufl.dot(ufl.as_matrix(C.tolist()), mandel_strain(du)),

@@ -26,6 +26,7 @@ MATERIALS = {
 CASES = [(f"{m}-{nc}{'-guess' if g else ''}", m, nc, dt, g)
          for m in MATERIALS for nc in (4, 6) for dt, g in ((0.05, False), (2e-3, True))]
 CASES += [(f"all-cone-{nc}", "rate-dependent", nc, 0.01, False) for nc in (4, 6)]
+CASES += [("rate-dependent-6-maxiter-3", "rate-dependent", 6, 0.05, False)]   # some points fail
 
 
 def inputs(ncomp, seed, n=POINTS):
@@ -41,6 +42,11 @@ def inputs(ncomp, seed, n=POINTS):
     tension = np.where(rng.random((n, 1)) < 0.15, 0.02, 0.0) * (np.arange(ncomp) < 3)
     strain = st.strain + rng.normal(0, 1, (n, ncomp)) * scale + tension
     return st, strain, rng.uniform(0.0, 1e-3, n)
+
+
+def maxiter(index):
+    name = CASES[index][0]
+    return int(name.rsplit("-", 1)[1]) if "maxiter" in name else 30
 
 
 def case(index):
@@ -63,7 +69,7 @@ def record(path=FIXTURE):
     data = {}
     for k, (name, *_rest) in enumerate(CASES):
         mat, st, strain, dt, guess = case(k)
-        for f, v in outputs(return_map(mat, st, strain, dt, guess=guess)).items():
+        for f, v in outputs(return_map(mat, st, strain, dt, guess=guess, maxiter=maxiter(k))).items():
             data[f"{name}/{f}"] = v
     np.savez_compressed(path, **data)
 

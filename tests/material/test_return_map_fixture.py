@@ -6,7 +6,7 @@ import pytest
 
 from fenics_granular.material import return_map
 
-from return_map_cases import CASES, FIELDS, FIXTURE, case, outputs  # pytest puts tests/material on sys.path
+from return_map_cases import CASES, FIELDS, FIXTURE, case, maxiter, outputs  # pytest puts tests/material on sys.path
 
 RTOL = 1e-12
 EXACT = ("regime", "iterations", "failed")
@@ -30,7 +30,7 @@ def recorded():
 def test_outputs_match_the_recorded_return_map(index, recorded):
     name = CASES[index][0]
     mat, st, strain, dt, guess = case(index)
-    new = outputs(return_map(mat, st, strain, dt, guess=guess))
+    new = outputs(return_map(mat, st, strain, dt, guess=guess, maxiter=maxiter(index)))
     for field in FIELDS + ("failed",):
         old = recorded[f"{name}/{field}"]
         assert new[field].shape == old.shape, field

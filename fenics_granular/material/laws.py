@@ -32,8 +32,9 @@ class Eq29Dilatancy:
 
     def __call__(self, eps_s):
         x = np.asarray(eps_s, dtype=float) / self.eps_star
-        e = np.exp(1.0 - x)
-        return self.beta_star * x * e, (self.beta_star / self.eps_star) * (1.0 - x) * e
+        rest = 1.0 - x
+        e = np.exp(rest)
+        return self.beta_star * x * e, (self.beta_star / self.eps_star) * rest * e
 
     @property
     def beta_max(self):

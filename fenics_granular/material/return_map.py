@@ -18,10 +18,12 @@ from functools import partial
 import numpy as np
 
 from ..errors import ParameterError, require
-from .tensors import SQRT32, elastic_matrix, identity
+from .tensors import SQRT32, elastic_matrix
 
 ELASTIC, CONE, APEX = 0, 1, 2
 SQRT6 = np.sqrt(6.0)
+EPS8 = 8 * np.finfo(float).eps
+BLOCK = 8192   # points per block
 
 
 @dataclass
@@ -89,17 +91,34 @@ class Update:
         self._tangent = value
 
 
-def _consistency(mat, p_tr, q_tr, eps_s0, dl, dt):
-    """r, dr/dΔλ and the laws' values at Δλ (arrays over the points given)."""
-    K, G = mat.K, mat.G
-    b, db = mat.beta_law(eps_s0 + dl)
-    m, dm = mat.mu_bar_law(dl / dt)
-    dm = dm / dt
-    mu = b + m
-    p = p_tr - K * b * dl
-    r = q_tr - 3.0 * G * dl + mu * p
-    dr = -3.0 * G + (db + dm) * p - mu * K * (b + db * dl)
-    return r, dr, b, db, mu, m, p
+@dataclass(frozen=True)
+class _Step:
+    """What every block of one return map shares: the moduli, the two laws (fetched once:
+    `Material` builds them anew on every access) and the time step."""
+
+    K: float
+    G: float
+    beta: object
+    mu_bar: object
+    dt: float
+    rate_scale: float   # 1/(Δt ε̇s*), the weight that clears Eq 2.10's pole; 0 if rate-independent
+
+    @classmethod
+    def of(cls, mat, dt):
+        scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
+        return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale)
+
+    def consistency(self, p_tr, q_tr, eps_s0, dl):
+        """r, dr/dΔλ and the laws' values at Δλ (arrays over the points given)."""
+        K, G = self.K, self.G
+        b, db = self.beta(eps_s0 + dl)
+        m, dm = self.mu_bar(dl / self.dt)
+        dm = dm / self.dt
+        mu = b + m
+        p = p_tr - K * b * dl
+        r = q_tr - 3.0 * G * dl + mu * p
+        dr = -3.0 * G + (db + dm) * p - mu * K * (b + db * dl)
+        return r, dr, b, db, mu, m, p
 
 
 def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, tol=1e-12, maxiter=30):
@@ -112,135 +131,198 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
     Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
     strain = np.asarray(strain, dtype=float)
     require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
-    bad = ~np.isfinite(strain).all(axis=1)
-    if bad.any():
+    if not np.isfinite(strain).all():   # the per-point test (a slow row reduction) only then
+        bad = ~np.isfinite(strain).all(axis=1)
         raise ParameterError(f"strain is not finite at {int(bad.sum())} point(s), first index "
                              f"{int(np.argmax(bad))}; expected finite numbers")
     n, nc = strain.shape
-    K, G = mat.K, mat.G
-    one = identity(nc)
-    C = elastic_matrix(K, G, nc)
+    step = _Step.of(mat, dt)
+    upd = Update(strain.copy(), np.empty((n, nc)), None, state.eps_s.copy(), state.eps_v.copy(),
+                 np.zeros(n), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int8),
+                 np.zeros(n, dtype=np.int32))
+    keep = np.empty((nc + 5, n)) if tangent else None   # what the lazy tangent needs, per point
+    # blocks of points: their temporaries are small and reused, where temporaries of all N
+    # points would be fresh memory, i.e. page faults, at every call
+    for start in range(0, max(n, 1), BLOCK):
+        sl = slice(start, min(start + BLOCK, n))
+        residuals, failed = _map_block(step, state, upd, sl, guess, keep, tol, maxiter)
+        upd.residuals = _merge_max(upd.residuals, residuals)
+        upd.failed += failed
+    if tangent:
+        upd.tangent = partial(_tangent, _buffer(out, n, nc), elastic_matrix(mat.K, mat.G, nc),
+                              upd.regime, keep, step)
+    return upd
 
-    # σtr = σn + K tr(Δε) 1 + 2G dev(Δε), without a BLAS call (one core, no threads)
-    d_eps = strain - state.strain
-    d_vol = d_eps[:, :3].sum(axis=1)
-    sig = state.stress + 2.0 * G * d_eps
-    sig[:, :3] += ((K - 2.0 * G / 3.0) * d_vol)[:, None]
-    p_tr = sig[:, :3].sum(axis=1) / 3.0
-    s_tr = sig - p_tr[:, None] * one
-    q_tr = SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
 
-    beta, _ = mat.beta_law(state.eps_s)
-    mu_bar = np.full(n, float(mat.mu_bar_law(0.0)[0]))
+def _map_block(step, state, upd, sl, guess, keep, tol, maxiter):
+    """Return-map the points `sl` of `state` into the same rows of `upd` (and of `keep`, the
+    tangent's data).  Returns the block's residual history and its count of failed points."""
+    K, G = step.K, step.G
+    stress, eps_s0 = upd.stress[sl], state.eps_s[sl]
+    s_tr, p_tr, q_tr = _trial(step, state.stress[sl], upd.strain[sl] - state.strain[sl], stress)
+    beta, mu_bar = upd.beta[sl], upd.mu_bar[sl]
+    beta[:] = step.beta(eps_s0)[0]
+    mu_bar[:] = float(step.mu_bar(0.0)[0])
     f_tr = q_tr + (beta + mu_bar) * p_tr
     plastic = f_tr > 1e-14 * (q_tr + np.abs(p_tr))
+    dl_max = q_tr / (3.0 * G)
+    apex = plastic & ((p_tr - K * step.beta(eps_s0 + dl_max)[0] * dl_max >= 0.0) | (q_tr <= 0.0))
+    cone = _select(plastic & ~apex)
 
-    eps_s = state.eps_s.copy()
-    eps_v = state.eps_v.copy()
-    rate = np.zeros(n)
-    regime = np.zeros(n, dtype=np.int8)
-    iterations = np.zeros(n, dtype=np.int32)
-    residuals = []
-
-    pl = np.flatnonzero(plastic)
-    dl_max = q_tr[pl] / (3.0 * G)
-    b_hi, _ = mat.beta_law(state.eps_s[pl] + dl_max)
-    to_apex = (p_tr[pl] - K * b_hi * dl_max >= 0.0) | (q_tr[pl] <= 0.0)
-    cone, apex = pl[~to_apex], pl[to_apex]
-
-    # cone: safeguarded Newton on r(Δλ), shrinking the active set as points converge
-    pc, qc, e0 = p_tr[cone], q_tr[cone], state.eps_s[cone]
-    lo, hi = np.zeros(len(cone)), qc / (3.0 * G)
-    # warm start: the caller's Δλ (e.g. from the previous global iteration), else the last
-    # step's plastic rate, else the linear cone return with the laws frozen
+    # cone: warm start from the caller's Δλ (e.g. the previous global iteration), else the
+    # last step's plastic rate, else the linear cone return with the laws frozen
+    pc, qc, e0 = p_tr[cone], q_tr[cone], eps_s0[cone]
+    hi = qc / (3.0 * G)
     linear = f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone])
-    warm = state.rate[cone] * dt if guess is None else guess[cone]
+    warm = state.rate[sl][cone] * step.dt if guess is None else guess[sl][cone]
     dl = np.clip(np.where(warm > 0, warm, linear), 0.0, hi)
-    act = np.arange(len(cone))
-    rate_scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
+    its, (dr, b, db, mu, m), residuals, failed = _newton(step, pc, qc, e0, dl, hi, tol, maxiter)
+    a = 3.0 * G * dl / qc
+    radial = s_tr[cone] * (1.0 - a)[:, None]
+    radial[:, :3] += (pc - K * b * dl)[:, None]
+    stress[cone] = radial
+    upd.eps_s[sl][cone] = e0 + dl
+    upd.eps_v[sl][cone] += b * dl
+    upd.rate[sl][cone] = dl / step.dt
+    beta[cone], mu_bar[cone] = b, m
+    upd.regime[sl][cone] = CONE
+    upd.iterations[sl][cone] = its
+    if keep is not None:
+        nc = s_tr.shape[1]
+        keep[:nc, sl][:, cone] = s_tr[cone].T
+        for row, value in zip(keep[nc:, sl], (qc, a, b + db * dl, mu, dr)):
+            row[cone] = value
+    _apex(step, upd, sl, np.flatnonzero(apex), p_tr, q_tr)
+    return residuals, failed
+
+
+def _trial(step, stress0, d_eps, sig):
+    """σtr = σn + K tr(Δε) 1 + 2G dev(Δε) into `sig`; returns dev σtr, ptr and qtr.  Column by
+    column: broadcasting one scalar per point over its few components is numpy's slow path."""
+    K, G = step.K, step.G
+    vol = (K - 2.0 * G / 3.0) * (d_eps[:, 0] + d_eps[:, 1] + d_eps[:, 2])
+    np.multiply(d_eps, 2.0 * G, out=sig)
+    sig += stress0
+    for i in range(3):
+        sig[:, i] += vol
+    p_tr = (sig[:, 0] + sig[:, 1] + sig[:, 2]) / 3.0
+    s_tr = sig.copy()
+    for i in range(3):
+        s_tr[:, i] -= p_tr
+    return s_tr, p_tr, SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
+
+
+def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter):
+    """Newton on r(Δλ), safeguarded by bisection inside [0, hi], for the cone points of a block;
+    `dl` (the start) becomes the root in place.  The arrays of the points still iterating are
+    compressed only when some converge.  Returns the iterations per point, the laws at the root
+    (rows r', β, β', μ, μ̄: no evaluation after the loop), the max relative |r| per iteration
+    and the count of points not converged."""
+    n = len(dl)
+    its, root = np.full(n, maxiter, dtype=np.int32), np.empty((5, n))
+    idx, lo, abs_p_tr = np.arange(n), np.zeros(n), np.abs(p_tr)
+    P, Q, E, D, HI = p_tr, q_tr, eps_s0, dl.copy(), hi
+    residuals = []
     for it in range(1, maxiter + 1):
-        r, dr, _, _, mu, _, p = _consistency(mat, pc[act], qc[act], e0[act], dl[act], dt)
+        r, dr, b, db, mu, m, p = step.consistency(P, Q, E, D)
         # relative to the returned stress μ|p|, not to qtr: with stiff elasticity qtr ≫ q and a
         # qtr-relative test leaves stress errors far above the global Newton tolerance; the
         # floor is the round-off of r's cancelling terms
-        rel = np.abs(r) / np.maximum(mu * np.abs(p), 1e-300)
-        residuals.append(float(rel.max()) if len(act) else 0.0)
-        iterations[cone[act]] = it
-        done = np.abs(r) <= tol * mu * np.abs(p) + 8 * np.finfo(float).eps * (qc[act] + mu * np.abs(pc[act]))
-        act, r, dr = act[~done], r[~done], dr[~done]
-        if len(act) == 0:
+        abs_r, mu_p = np.abs(r), mu * np.abs(p)
+        residuals.append(float((abs_r / np.maximum(mu_p, 1e-300)).max()) if len(D) else 0.0)
+        done = abs_r <= tol * mu_p + EPS8 * (Q + mu * abs_p_tr)
+        if done.any():
+            fin, go = np.flatnonzero(done), np.flatnonzero(~done)  # index arrays: takes beat masks
+            its[idx.take(fin)] = it
+            _settle(dl, root, idx.take(fin), D.take(fin), (v.take(fin) for v in (dr, b, db, mu, m)))
+            r, dr, P, Q, E, D, lo, HI, idx, abs_p_tr = (
+                v.take(go) for v in (r, dr, P, Q, E, D, lo, HI, idx, abs_p_tr))
+        if len(D) == 0:
             break
-        lo[act] = np.where(r > 0, dl[act], lo[act])
-        hi[act] = np.where(r < 0, dl[act], hi[act])
+        lo = np.where(r > 0, D, lo)
+        HI = np.where(r < 0, D, HI)
         # Newton on (1 + Δλ/(Δt ε̇s*))·r, same root: it clears the rational pole of Eq 2.10
         # and leaves r nearly quadratic in Δλ (far fewer bisections at the first plastic step)
-        w = 1.0 + dl[act] * rate_scale
-        dr = w * dr + rate_scale * r
-        step = dl[act] - w * r / np.where(dr < 0, dr, -1.0)
-        inside = (dr < 0) & (step > lo[act]) & (step < hi[act])
-        dl[act] = np.where(inside, step, 0.5 * (lo[act] + hi[act]))
-    failed = len(act)
-
-    _, dr, b, db, mu, m, _ = _consistency(mat, pc, qc, e0, dl, dt)
-    a = 3.0 * G * dl / qc
-    stress = sig.copy()
-    stress[cone] = (1.0 - a)[:, None] * s_tr[cone] + (pc - K * b * dl)[:, None] * one
-    eps_s[cone] = e0 + dl
-    eps_v[cone] += b * dl
-    rate[cone] = dl / dt
-    beta[cone], mu_bar[cone] = b, m
-    regime[cone] = CONE
-
-    # apex: all trial elastic strain becomes plastic
-    dl_apex = q_tr[apex] / (3.0 * G)
-    stress[apex] = 0.0
-    eps_s[apex] += dl_apex
-    eps_v[apex] += p_tr[apex] / K
-    rate[apex] = dl_apex / dt
-    beta[apex] = mat.beta_law(eps_s[apex])[0]
-    mu_bar[apex] = mat.mu_bar_law(rate[apex])[0]
-    regime[apex] = APEX
-
-    T = None
-    if tangent:
-        buf = out._tangent if out is not None and not callable(out._tangent) else None
-        T = buf if buf is not None and buf.shape == (n, nc, nc) else None
-        args = (C, regime, cone, s_tr[cone], qc, a, dl, b, db, mu, dr, K, G)
-        T = partial(_tangent, np.empty((n, nc, nc)) if T is None else T, *args)
-    return Update(strain.copy(), stress, T, eps_s, eps_v, rate, mu_bar, beta, regime, iterations,
-                  residuals, failed)
+        w = 1.0 + D * step.rate_scale
+        dr = w * dr + step.rate_scale * r
+        newton = D - w * r / np.where(dr < 0, dr, -1.0)
+        inside = (dr < 0) & (newton > lo) & (newton < HI)
+        D = np.where(inside, newton, 0.5 * (lo + HI))
+    if len(D):   # not converged: the last iterate
+        _settle(dl, root, idx, D, step.consistency(P, Q, E, D)[1:6])
+    return its, root, residuals, len(D)
 
 
-def _tangent(T, C, regime, cone, s_tr, q_tr, a, dl, b, db, mu, dr, K, G):
+def _settle(dl, root, pts, D, laws):
+    """Δλ and the laws' values at it, for the block's cone points `pts`."""
+    dl[pts] = D
+    for row, value in zip(root, laws):
+        row[pts] = value
+
+
+def _apex(step, upd, sl, apex, p_tr, q_tr):
+    """Points with no cone state: all trial elastic strain becomes plastic, σ = 0."""
+    dl = q_tr[apex] / (3.0 * step.G)
+    upd.stress[sl][apex] = 0.0
+    eps_s = upd.eps_s[sl]
+    eps_s[apex] += dl
+    upd.eps_v[sl][apex] += p_tr[apex] / step.K
+    upd.rate[sl][apex] = dl / step.dt
+    upd.beta[sl][apex] = step.beta(eps_s[apex])[0]
+    upd.mu_bar[sl][apex] = step.mu_bar(upd.rate[sl][apex])[0]
+    upd.regime[sl][apex] = APEX
+
+
+def _select(mask):
+    """The points where `mask` holds: a slice when it holds everywhere (views, no gathers)."""
+    return slice(None) if mask.all() else np.flatnonzero(mask)
+
+
+def _merge_max(a, b):
+    """Per-iteration max of two residual histories (a block stops when its points converge)."""
+    return [float(np.maximum(x, y)) for x, y in zip(a, b)] + a[len(b):] + b[len(a):]
+
+
+def _buffer(out, n, nc):
+    """The tangent array of `out` if it was built and has the shape, else a new one."""
+    T = None if out is None or callable(out._tangent) else out._tangent
+    return T if T is not None and T.shape == (n, nc, nc) else np.empty((n, nc, nc))
+
+
+def _tangent(T, C, regime, keep, step):
     """dσ/dε: C at elastic points, 0 at the apex, on the cone
 
         C − 2Ga I_dev + 2Ga n̂⊗n̂ + (√6 G n̂ + K(β + β'Δλ) 1) ⊗ (√6 G n̂ + μK 1) / r'
 
     with a = 3GΔλ/qtr; r' = dr/dΔλ carries the rate and dilatancy evolution terms."""
-    n, nc = len(regime), C.shape[0]
-    on_cone = len(cone) == n
-    if not on_cone:
-        T[:] = C
-        T[regime == APEX] = 0.0
-        if len(cone) == 0:
-            return T
-    # C − 2Ga I_dev = (2G − 2Ga) I + (K − (2G − 2Ga)/3) 1⊗1, so the cone tangent is a diagonal
-    # plus three dyads: one batched matmul writes it, no (N, nc, nc) temporaries
-    nhat = s_tr * (SQRT32 / q_tr)[:, None]
-    diag = 2.0 * G * (1.0 - a)
-    left = np.zeros((len(cone), nc, 3))
-    right = np.zeros((len(cone), 3, nc))
-    left[:, :, 0] = SQRT6 * G * nhat
-    right[:, 0, :] = left[:, :, 0] / dr[:, None]
-    left[:, :3, 0] += (K * (b + db * dl))[:, None]
-    right[:, 0, :3] += (K * mu / dr)[:, None]
-    left[:, :, 1] = nhat
-    right[:, 1, :] = (2.0 * G * a)[:, None] * nhat
-    left[:, :3, 2] = 1.0
-    right[:, 2, :3] = (K - diag / 3.0)[:, None]
-    Tc = T if on_cone else np.empty((len(cone), nc, nc))
-    np.matmul(left, right, out=Tc)
-    Tc.reshape(len(cone), nc * nc)[:, ::nc + 1] += diag[:, None]
-    if not on_cone:
-        T[cone] = Tc
+    for start in range(0, len(regime), BLOCK):
+        sl = slice(start, start + BLOCK)
+        cone = _select(regime[sl] == CONE)
+        if not isinstance(cone, slice):
+            T[sl] = C
+            T[sl][regime[sl] == APEX] = 0.0
+        T[sl][cone] = _cone_tangent(keep[:, sl][:, cone], step).transpose(2, 0, 1)
     return T
+
+
+def _cone_tangent(keep, step):
+    """The cone tangent of the points of `keep` (rows: str, qtr, a, β + β'Δλ, μ, r'), laid out
+    (nc, nc, points) so that every operation runs along the points.  Expanded, it is
+
+        α n̂⊗n̂ + γ n̂⊗1 + δ 1⊗n̂ + ε 1⊗1 + d I = n̂⊗(α n̂ + γ 1) + 1⊗(δ n̂ + ε 1) + d I,
+
+    d = 2G(1 − a), α = 6G²/r' + 2Ga, γ = √6 GKμ/r', δ = √6 GK(β + β'Δλ)/r', ε = K²(β + β'Δλ)μ/r' + K − d/3."""
+    K, G = step.K, step.G
+    nc = len(keep) - 5
+    q, a, slope, mu, dr = keep[nc:]
+    n = keep[:nc] * (SQRT32 / q)
+    d = 2.0 * G * (1.0 - a)
+    km, kb = K * mu / dr, K * slope
+    z = (6.0 * G * G / dr + 2.0 * G * a) * n
+    z[:3] += SQRT6 * G * km
+    y = (SQRT6 * G / dr * kb) * n
+    y[:3] += kb * km + K - d / 3.0
+    S = n[:, None, :] * z[None, :, :]
+    S[:3] += y
+    S.reshape(nc * nc, -1)[::nc + 1] += d
+    return S

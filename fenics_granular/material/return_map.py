@@ -157,43 +157,51 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
 def _map_block(step, state, upd, sl, guess, keep, tol, maxiter):
     """Return-map the points `sl` of `state` into the same rows of `upd` (and of `keep`, the
     tangent's data).  Returns the block's residual history and its count of failed points."""
-    K, G = step.K, step.G
-    stress, eps_s0 = upd.stress[sl], state.eps_s[sl]
-    s_tr, p_tr, q_tr = _trial(step, state.stress[sl], upd.strain[sl] - state.strain[sl], stress)
-    beta, mu_bar = upd.beta[sl], upd.mu_bar[sl]
+    s_tr, p_tr, q_tr = _trial(step, state.stress[sl], upd.strain[sl] - state.strain[sl], upd.stress[sl])
+    eps_s0, beta, mu_bar = state.eps_s[sl], upd.beta[sl], upd.mu_bar[sl]
     beta[:] = step.beta(eps_s0)[0]
     mu_bar[:] = float(step.mu_bar(0.0)[0])
     f_tr = q_tr + (beta + mu_bar) * p_tr
     plastic = f_tr > 1e-14 * (q_tr + np.abs(p_tr))
-    dl_max = q_tr / (3.0 * G)
-    apex = plastic & ((p_tr - K * step.beta(eps_s0 + dl_max)[0] * dl_max >= 0.0) | (q_tr <= 0.0))
+    dl_max = q_tr / (3.0 * step.G)
+    apex = plastic & ((p_tr - step.K * step.beta(eps_s0 + dl_max)[0] * dl_max >= 0.0) | (q_tr <= 0.0))
     cone = _select(plastic & ~apex)
-
-    # cone: warm start from the caller's Δλ (e.g. the previous global iteration), else the
-    # last step's plastic rate, else the linear cone return with the laws frozen
-    pc, qc, e0 = p_tr[cone], q_tr[cone], eps_s0[cone]
-    hi = qc / (3.0 * G)
-    linear = f_tr[cone] / (3.0 * G + K * (beta[cone] + mu_bar[cone]) * beta[cone])
+    pc, qc, e0, hi = p_tr[cone], q_tr[cone], eps_s0[cone], dl_max[cone]
+    # warm start: the caller's Δλ (e.g. from the previous global iteration), else the last
+    # step's plastic rate, else the linear cone return with the laws frozen
+    linear = f_tr[cone] / (3.0 * step.G + step.K * (beta[cone] + mu_bar[cone]) * beta[cone])
     warm = state.rate[sl][cone] * step.dt if guess is None else guess[sl][cone]
     dl = np.clip(np.where(warm > 0, warm, linear), 0.0, hi)
-    its, (dr, b, db, mu, m), residuals, failed = _newton(step, pc, qc, e0, dl, hi, tol, maxiter)
-    a = 3.0 * G * dl / qc
-    radial = s_tr[cone] * (1.0 - a)[:, None]
-    radial[:, :3] += (pc - K * b * dl)[:, None]
-    stress[cone] = radial
-    upd.eps_s[sl][cone] = e0 + dl
+    its, laws, residuals, failed = _newton(step, pc, qc, e0, dl, hi, tol, maxiter)
+    upd.iterations[sl][cone] = its
+    a = _cone_update(step, upd, sl, cone, (s_tr[cone], pc, qc, e0), dl, laws)
+    if keep is not None:   # str, qtr, a, β + β'Δλ, μ and r' (see _cone_tangent)
+        dr, b, db, mu, _ = laws
+        keep[:-5, sl][:, cone] = s_tr[cone].T
+        for row, value in zip(keep[-5:, sl], (qc, a, b + db * dl, mu, dr)):
+            row[cone] = value
+    if apex.any():
+        _apex(step, upd, sl, np.flatnonzero(apex), p_tr, q_tr)
+    return residuals, failed
+
+
+def _cone_update(step, upd, sl, cone, trial, dl, laws):
+    """Radial return of the cone points of block `sl` (trial: their str, ptr, qtr, εs,n) by
+    `dl` = Δλ, with `laws` at Δλ from `_newton`; returns a = 3GΔλ/qtr."""
+    s_tr, p_tr, q_tr, eps_s0 = trial
+    _, b, _, _, m = laws
+    a = 3.0 * step.G * dl / q_tr
+    stress = s_tr * (1.0 - a)[:, None]
+    p = p_tr - step.K * b * dl
+    for i in range(3):
+        stress[:, i] += p
+    upd.stress[sl][cone] = stress
+    upd.eps_s[sl][cone] = eps_s0 + dl
     upd.eps_v[sl][cone] += b * dl
     upd.rate[sl][cone] = dl / step.dt
-    beta[cone], mu_bar[cone] = b, m
+    upd.beta[sl][cone], upd.mu_bar[sl][cone] = b, m
     upd.regime[sl][cone] = CONE
-    upd.iterations[sl][cone] = its
-    if keep is not None:
-        nc = s_tr.shape[1]
-        keep[:nc, sl][:, cone] = s_tr[cone].T
-        for row, value in zip(keep[nc:, sl], (qc, a, b + db * dl, mu, dr)):
-            row[cone] = value
-    _apex(step, upd, sl, np.flatnonzero(apex), p_tr, q_tr)
-    return residuals, failed
+    return a
 
 
 def _trial(step, stress0, d_eps, sig):

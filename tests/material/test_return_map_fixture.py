@@ -1,6 +1,8 @@
 """The optimised return map against the outputs of the straightforward one (commit 2998208),
 recorded in return_map_fixture.npz: elastic, cone and apex points, 4 and 6 components, the
 three models and a dilatancy table, with and without a warm start, and the bench's all-cone set."""
+import importlib
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,7 @@ from fenics_granular.material import return_map
 
 from return_map_cases import CASES, FIELDS, FIXTURE, case, maxiter, outputs  # pytest puts tests/material on sys.path
 
+rm = importlib.import_module("fenics_granular.material.return_map")   # the module, not the function
 RTOL = 1e-12
 EXACT = ("regime", "iterations", "failed")
 
@@ -26,8 +29,13 @@ def recorded():
         return {key: data[key] for key in data.files}
 
 
+@pytest.mark.parametrize("block", [None, 97], ids=["one-block", "blocks-of-97"])
 @pytest.mark.parametrize("index", range(len(CASES)), ids=[c[0] for c in CASES])
-def test_outputs_match_the_recorded_return_map(index, recorded):
+def test_outputs_match_the_recorded_return_map(index, block, recorded, monkeypatch):
+    """Blocks of 97 points: partial blocks, blocks with no cone point, residual histories of
+    different lengths merged."""
+    if block:
+        monkeypatch.setattr(rm, "BLOCK", block)
     name = CASES[index][0]
     mat, st, strain, dt, guess = case(index)
     new = outputs(return_map(mat, st, strain, dt, guess=guess, maxiter=maxiter(index)))
@@ -38,7 +46,8 @@ def test_outputs_match_the_recorded_return_map(index, recorded):
             np.testing.assert_array_equal(new[field], old, err_msg=field)
         else:
             assert relative_error(new[field], old) <= RTOL, (field, relative_error(new[field], old))
-    np.testing.assert_allclose(new["residuals"], recorded[f"{name}/residuals"], rtol=0, atol=RTOL)
+    # relative residuals per iteration: large at the start, at round-off level at the end
+    np.testing.assert_allclose(new["residuals"], recorded[f"{name}/residuals"], rtol=RTOL, atol=RTOL)
 
 
 @pytest.mark.parametrize("index", [0, len(CASES) - 1], ids=[CASES[0][0], CASES[-1][0]])

@@ -26,19 +26,23 @@ def material_throughput(sizes=(10**4, 10**5, 10**6), ncomps=(6, 4), repeats=3):
     for ncomp in ncomps:
         for n in sizes:
             state, strain = cone_points(n, ncomp)
-            best, upd = np.inf, None
+            best, cpu, upd = np.inf, np.inf, None
             for _ in range(repeats):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 upd = return_map(mat, state, strain, 0.01, out=upd)
                 upd.tangent  # built lazily: force it inside the timing
                 best = min(best, time.perf_counter() - t0)
+                cpu = min(cpu, time.process_time() - c0)
             assert (upd.regime == CONE).all() and upd.ok
             rows.append({"ncomp": ncomp, "points": n, "seconds": best, "points_per_s": n / best,
-                         "local_iterations_max": int(upd.iterations.max())})
+                         "cpu_seconds": cpu, "local_iterations_max": int(upd.iterations.max())})
     return rows
 
 
 def run(args):
     from .tables import markdown
-    print("return map + consistent tangent, all points on the cone, one core, best of 3")
-    print(markdown(material_throughput(), ["ncomp", "points", "seconds", "points_per_s", "local_iterations_max"]))
+    print("return map + consistent tangent, all points on the cone, one core, best of 3 "
+          "(seconds: wall clock; cpu_seconds: this process's CPU time, which other jobs on "
+          "shared cores inflate less)")
+    print(markdown(material_throughput(), ["ncomp", "points", "seconds", "points_per_s", "cpu_seconds",
+                                           "local_iterations_max"]))

@@ -1,5 +1,5 @@
 """Backward-Euler return map of the non-associative cone and its consistent tangent,
-vectorised over all points at once.
+vectorised over the points (no Python loop over points), in blocks of BLOCK points.
 
 Trial σtr = σn + C:(ε − εn).  Plastic flow Δεp = Δλ (β/3 1 + √(3/2) n̂) gives Δεs = Δλ,
 Δεv = β Δλ, q = qtr − 3GΔλ, p = ptr − KβΔλ.  Consistency with β and μ̄ both implicit,
@@ -9,6 +9,11 @@ Trial σtr = σn + C:(ε − εn).  Plastic flow Δεp = Δλ (β/3 1 + √(3/2)
 is one scalar equation per point, solved by Newton safeguarded by bisection inside the bracket
 [0, qtr/3G] (the right end is where q reaches 0).  If p is still >= 0 there, no cone state
 exists and the point returns to the apex σ = 0 (cohesionless), whose tangent is zero.
+
+Speed (issue 12): a block's temporaries are small and malloc reuses them, where arrays of all
+N points would be fresh memory at every call (page faults cost more than the arithmetic); a
+block whose points are all on the cone works on slices, not gathers; the local Newton
+compresses its arrays only when points converge and keeps the laws' values at the root.
 """
 from __future__ import annotations
 
@@ -23,7 +28,7 @@ from .tensors import SQRT32, elastic_matrix
 ELASTIC, CONE, APEX = 0, 1, 2
 SQRT6 = np.sqrt(6.0)
 EPS8 = 8 * np.finfo(float).eps
-BLOCK = 8192   # points per block
+BLOCK = 8192   # points per block (64 KiB a temporary): 4096 to 32768 measured within noise
 
 
 @dataclass
@@ -141,8 +146,6 @@ def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, to
                  np.zeros(n), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int8),
                  np.zeros(n, dtype=np.int32))
     keep = np.empty((nc + 5, n)) if tangent else None   # what the lazy tangent needs, per point
-    # blocks of points: their temporaries are small and reused, where temporaries of all N
-    # points would be fresh memory, i.e. page faults, at every call
     for start in range(0, max(n, 1), BLOCK):
         sl = slice(start, min(start + BLOCK, n))
         residuals, failed = _map_block(step, state, upd, sl, guess, keep, tol, maxiter)

@@ -1,8 +1,9 @@
 """Inputs of the return-map regression fixture and the script that records its outputs.
 
-`PYTHONPATH=. python3 tests/material/return_map_cases.py` writes return_map_fixture.npz from the return
-map importable at the time.  The committed file was written by the straightforward
-(unblocked, gather/scatter) return map of commit 2998208, before the speed work of issue 12.
+`PYTHONPATH=. python3 tests/material/return_map_cases.py` writes return_map_fixture.npz with
+the return map importable at the time.  The committed file was written by the straightforward
+(unblocked, gather/scatter) return map of commit 2998208, before the speed work of issue 12,
+with Debian 12's numpy 1.24.
 """
 from pathlib import Path
 
@@ -22,11 +23,12 @@ MATERIALS = {
     "no-dilatancy": BASE.with_model("no-dilatancy"),
     "table": Material(E=20e6, nu=0.3, mu_l=0.9, mu_u=1.6, rate_star=0.0085, dilatancy=TABLE),
 }
-# (name, material, ncomp, dt, warm start from a perturbed Δλ); the bench's all-cone points last
-CASES = [(f"{m}-{nc}{'-guess' if g else ''}", m, nc, dt, g)
+# (name, material, ncomp, dt, warm start from a random Δλ, maxiter); then the bench's all-cone
+# points and a maxiter at which some points do not converge
+CASES = [(f"{m}-{nc}{'-guess' if g else ''}", m, nc, dt, g, 30)
          for m in MATERIALS for nc in (4, 6) for dt, g in ((0.05, False), (2e-3, True))]
-CASES += [(f"all-cone-{nc}", "rate-dependent", nc, 0.01, False) for nc in (4, 6)]
-CASES += [("rate-dependent-6-maxiter-3", "rate-dependent", 6, 0.05, False)]   # some points fail
+CASES += [(f"all-cone-{nc}", "rate-dependent", nc, 0.01, False, 30) for nc in (4, 6)]
+CASES += [("rate-dependent-6-maxiter-3", "rate-dependent", 6, 0.05, False, 3)]
 
 
 def inputs(ncomp, seed, n=POINTS):
@@ -44,18 +46,14 @@ def inputs(ncomp, seed, n=POINTS):
     return st, strain, rng.uniform(0.0, 1e-3, n)
 
 
-def maxiter(index):
-    name = CASES[index][0]
-    return int(name.rsplit("-", 1)[1]) if "maxiter" in name else 30
-
-
 def case(index):
-    """(material, state, strain, dt, guess or None) of CASES[index]."""
-    name, model, ncomp, dt, guess = CASES[index]
+    """(material, state, strain, dt, keywords of return_map) of CASES[index]."""
+    name, model, ncomp, dt, guess, maxiter = CASES[index]
     if name.startswith("all-cone"):
-        return (MATERIALS[model], *cone_points(POINTS, ncomp, seed=index), dt, None)
+        st, strain = cone_points(POINTS, ncomp, seed=index)
+        return MATERIALS[model], st, strain, dt, {"maxiter": maxiter}
     st, strain, warm = inputs(ncomp, seed=100 + index)
-    return MATERIALS[model], st, strain, dt, warm if guess else None
+    return MATERIALS[model], st, strain, dt, {"guess": warm if guess else None, "maxiter": maxiter}
 
 
 def outputs(upd):
@@ -68,8 +66,8 @@ def outputs(upd):
 def record(path=FIXTURE):
     data = {}
     for k, (name, *_rest) in enumerate(CASES):
-        mat, st, strain, dt, guess = case(k)
-        for f, v in outputs(return_map(mat, st, strain, dt, guess=guess, maxiter=maxiter(k))).items():
+        mat, st, strain, dt, keywords = case(k)
+        for f, v in outputs(return_map(mat, st, strain, dt, **keywords)).items():
             data[f"{name}/{f}"] = v
     np.savez_compressed(path, **data)
 

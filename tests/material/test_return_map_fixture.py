@@ -1,6 +1,7 @@
-"""The optimised return map against the outputs of the straightforward one (commit 2998208),
+"""The blocked return map against the outputs of the straightforward one (commit 2998208),
 recorded in return_map_fixture.npz: elastic, cone and apex points, 4 and 6 components, the
-three models and a dilatancy table, with and without a warm start, and the bench's all-cone set."""
+three models and a dilatancy table, with and without a warm start, the bench's all-cone set
+and points that do not converge."""
 import importlib
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 
 from fenics_granular.material import return_map
 
-from return_map_cases import CASES, FIELDS, FIXTURE, case, maxiter, outputs  # pytest puts tests/material on sys.path
+from return_map_cases import CASES, FIELDS, FIXTURE, case, outputs  # tests/material is on sys.path
 
 rm = importlib.import_module("fenics_granular.material.return_map")   # the module, not the function
 RTOL = 1e-12
@@ -37,8 +38,8 @@ def test_outputs_match_the_recorded_return_map(index, block, recorded, monkeypat
     if block:
         monkeypatch.setattr(rm, "BLOCK", block)
     name = CASES[index][0]
-    mat, st, strain, dt, guess = case(index)
-    new = outputs(return_map(mat, st, strain, dt, guess=guess, maxiter=maxiter(index)))
+    mat, st, strain, dt, keywords = case(index)
+    new = outputs(return_map(mat, st, strain, dt, **keywords))
     for field in FIELDS + ("failed",):
         old = recorded[f"{name}/{field}"]
         assert new[field].shape == old.shape, field
@@ -52,13 +53,13 @@ def test_outputs_match_the_recorded_return_map(index, block, recorded, monkeypat
 
 @pytest.mark.parametrize("index", [0, len(CASES) - 1], ids=[CASES[0][0], CASES[-1][0]])
 def test_reused_buffer_and_no_tangent_give_the_same_update(index):
-    mat, st, strain, dt, guess = case(index)
-    ref = return_map(mat, st, strain, dt, guess=guess)
+    mat, st, strain, dt, keywords = case(index)
+    ref = return_map(mat, st, strain, dt, **keywords)
     ref.tangent
     earlier = return_map(mat, st, strain, 2 * dt)
     earlier.tangent
-    again = return_map(mat, st, strain, dt, guess=guess, out=earlier)
-    lean = return_map(mat, st, strain, dt, guess=guess, tangent=False)
+    again = return_map(mat, st, strain, dt, out=earlier, **keywords)
+    lean = return_map(mat, st, strain, dt, tangent=False, **keywords)
     np.testing.assert_array_equal(again.tangent, ref.tangent)
     for field in FIELDS[:1] + FIELDS[2:]:
         np.testing.assert_array_equal(getattr(lean, field), getattr(ref, field), err_msg=field)

@@ -37,10 +37,11 @@ class GranularLaw(IsotropicElastic, Law):
         return ResidualFriction(material.mu_l, material.mu_u, material.rate_star)
 
     def evaluate(self, strain, state, dt, guess=None):
-        """`return_map` from `state`; `guess` (a previous response) warm-starts the local Newton
-        with its plastic multiplier Δλ = Δεs."""
+        """`return_map` from `state`; `guess` (the previous response of the same points, e.g. the
+        last Newton iterate) warm-starts the local Newton with its Δλ = Δεs and lends its
+        tangent buffer (so do not keep using `guess.tangent` after this call)."""
         warm = None if guess is None else guess.eps_s - state.eps_s
-        return return_map(self, state, strain, dt, guess=warm)
+        return return_map(self, state, strain, dt, guess=warm, out=guess)
 
     def fields(self, response) -> dict:
         """eps_s, eps_v, rate [1/s], mu_bar, beta and regime (0 elastic, 1 cone, 2 apex) per point."""

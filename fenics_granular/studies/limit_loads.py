@@ -36,9 +36,11 @@ PATTERN = (1.0, 1.0, 0.5, 0.5, 2.0, 1.0, 0.25, 2.0, 1.5, 0.5)   # "varying": inc
 
 
 def cone(E, mu=1.0, beta=0.0, nu=0.3):
-    """Perfectly plastic cone: constant μ̄ = mu, constant β = beta (a two-row table)."""
+    """Perfectly plastic cone: friction μ = β + μ̄ = `mu` and dilatancy β = `beta`, both constant
+    (μ̄ = mu − beta; β from a two-row table)."""
     table = TableDilatancy(eps_s=(0.0, 1.0), beta=(beta, beta), source="constant")
-    return Material(E=E, nu=nu, mu_l=mu, mu_u=mu, rate_star=1.0, dilatancy=table, model="rate-independent")
+    return Material(E=E, nu=nu, mu_l=mu - beta, mu_u=mu - beta, rate_star=1.0, dilatancy=table,
+                    model="rate-independent")
 
 
 def passive_coefficient(mu, beta):
@@ -183,7 +185,8 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.0, H=2.0, L=4.0, gamma=18e3
 
     def geostatic(xy):
         sv = -(q + gamma * (H - xy[:, 1]))
-        return np.column_stack([k0 * sv, sv, k0 * sv, np.zeros(len(sv))])
+        # σzz: the in-plane mean, where plane-strain plastic flow (β = 0) keeps it
+        return np.column_stack([k0 * sv, sv, 0.5 * (1 + k0) * sv, np.zeros(len(sv))])
 
     problem = PlasticityProblem(V, mat, bcs, [(ufl.as_vector((0.0, -q)), ds(SURFACE))],
                                 body_force=ufl.as_vector((0.0, -gamma)), initial_stress=geostatic,

@@ -11,6 +11,8 @@ upgrade touches this file alone:
 - the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
 - ``gmshio`` and ``XDMFFile`` imports.
 """
+import logging
+
 import numpy as np
 
 import dolfinx
@@ -25,6 +27,18 @@ if NEW:
     import basix.ufl
 
 from dolfinx.io import XDMFFile, gmshio  # noqa: E402,F401  (same path in both)
+
+
+class _QuietJit(logging.Filter):
+    """Drops the compiler's INFO lines: on a cold JIT cache setuptools logs every gcc command
+    line of ffcx's form compilation on the root logger (which ffcx configured at import)."""
+
+    def filter(self, record):
+        return record.levelno >= logging.WARNING
+
+
+if not any(isinstance(f, _QuietJit) for f in logging.getLogger().filters):
+    logging.getLogger().addFilter(_QuietJit())
 
 
 def basix_cell(mesh):

@@ -92,7 +92,7 @@ class IndirectControl:
         self.constant.value = self._lam_committed
 
     # -- the bordered Newton loop ------------------------------------------------------------
-    def iterate(self, problem, x, tol):
+    def iterate(self, problem, x):
         """Newton on [r(u, λ); l·u − target] from x (updated in place) → (reason, iterations,
         residual norms)."""
         a, w, db = x.duplicate(), x.duplicate(), x.duplicate()
@@ -104,7 +104,7 @@ class IndirectControl:
                 norms.append(float(norm))
                 if not np.isfinite(norm):
                     return DIVERGED_NAN, it, norms
-                if norm <= tol and it > 0:
+                if norm <= problem.tolerance and it > 0:
                     return CONVERGED, it, norms
                 if it == self.max_it:
                     return DIVERGED_MAX_IT, it, norms

@@ -30,9 +30,11 @@ Choices, and why:
 - Degenerate points (the law's `degenerate` mask, e.g. the apex σ = 0 of a cohesionless cone,
   whose tangent is zero) get `apex_stiffness`·C in the Jacobian only, so MUMPS never sees a
   singular matrix; the residual is exact, so the converged answer does not depend on it.
-- Stopping: ‖r‖ <= max(snes_atol, snes_rtol·max(‖r0‖, ‖f_int‖)) with f_int the internal
-  force vector at the start of the step (with a good predictor ‖r0‖ alone can fall below the
-  round-off of the local solves).  Success: SNES reason > 0 *and* no local failure at the final
+- Stopping: ‖r‖ <= max(snes_atol, snes_rtol·f_ref) with f_ref the larger norm of the internal
+  force vector (reactions included) at the committed and at the predicted state — not ‖r0‖,
+  which a good predictor makes so small that snes_rtol·‖r0‖ falls below the round-off of the
+  local solves; and not the committed state alone, which has no forces after a stress-free
+  start.  Success: SNES reason > 0 *and* no local failure at the final
   iterate.  A local failure (or a non-finite strain) makes the residual NaN, so SNES stops at
   once with DIVERGED_FNORM_NAN and the caller can cut the step.
 """
@@ -131,6 +133,7 @@ class PlasticityProblem:
         self._u_committed = self.u.x.array.copy()
         self._du_last, self._dt_last = None, 1.0
         self._norms, self._times, self._x_seen, self._failures = [], {}, None, 0
+        self._scale_pending, self.force_scale, self.tolerance = False, 0.0, self.atol
         # the committed step's response; the first is an elastic zero-increment evaluation
         self.trial = self._tangent_pending = self._data = None
         self.committed_trial = self.points.evaluate(self.points.state_arrays()["strain"], 1.0)
@@ -240,7 +243,12 @@ class PlasticityProblem:
         self._times[key] = self._times.get(key, 0.0) + time.perf_counter() - t
 
     def _snes_function(self, _snes, x, b):
+        # SNES updates only the owned entries of x; the lifting reads its ghosts too
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         self._timed("constitutive", self._constitutive, x)
+        if self._scale_pending and self._failures == 0:
+            self._scale_pending = False
+            self._set_force_scale(max(self.force_scale, self._internal_force_norm()))
         self._timed("assembly", self._assemble_residual, x, b)
 
     def _assemble_residual(self, x, b):
@@ -316,14 +324,13 @@ class PlasticityProblem:
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
         self._tangent_pending = None
         t0 = time.perf_counter()
-        f_ref = self._start_step()
+        self._set_force_scale(self._start_step())
         kind = self._predict(mode, control)
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
-        tol = max(self.atol, self.rtol * f_ref)
-        self.snes.setTolerances(atol=tol)
-        reason, its, lin = self._iterate(control, tol)
+        self._scale_pending = True                # widened once more at the predicted state
+        reason, its, lin = self._iterate(control)
         total = time.perf_counter() - t0
         if not self._seen(self._x):
             self._constitutive(self._x)
@@ -331,19 +338,31 @@ class PlasticityProblem:
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
         self.last_result = StepResult(bool(ok), int(its), list(self._norms), int(reason),
-                                      snes_setup.reason_name(reason), int(self._failures), int(lin), f_ref,
-                                      kind, times)
+                                      snes_setup.reason_name(reason), int(self._failures), int(lin),
+                                      self.force_scale, kind, times)
         return self.last_result
 
     def _start_step(self):
-        """u ← committed, its stress into σ; returns ‖f_int‖ (the force scale of the test)."""
+        """u ← committed, its stress into σ; returns ‖f_int‖ there."""
         self.u.x.array[:] = self._u_committed
         self.points.write_stress(self.committed_trial, self.sigma)
+        return self._internal_force_norm()
+
+    def _internal_force_norm(self):
+        """‖∫ σ:ε(v) dx‖ at the stress now in σ, Dirichlet rows included (the reactions)."""
         b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         norm = b.norm()
         b.destroy()
         return norm
+
+    def _set_force_scale(self, f_ref):
+        """The convergence test: ‖r‖ <= tolerance = max(snes_atol, snes_rtol·f_ref), f_ref the
+        larger internal force norm of the committed and the predicted state (a stress-free
+        start has none at the committed one)."""
+        self.force_scale = f_ref
+        self.tolerance = max(self.atol, self.rtol * f_ref)
+        self.snes.setTolerances(atol=self.tolerance)
 
     def _predict(self, mode, control):
         """Initial guess of u (and of the control's parameter); returns what was done."""
@@ -380,11 +399,11 @@ class PlasticityProblem:
         b.destroy()
         d.destroy()
 
-    def _iterate(self, control, tol):
+    def _iterate(self, control):
         """Newton from self._x → (reason, iterations, linear iterations)."""
         try:
             if control is not None:
-                reason, its, norms = control.iterate(self, self._x, tol)
+                reason, its, norms = control.iterate(self, self._x)
                 self._norms.extend(norms)
                 return reason, its, its
             self.snes.solve(None, self._x)

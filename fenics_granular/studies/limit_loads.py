@@ -75,10 +75,11 @@ def _annulus(a, b, h):
     return build
 
 
-def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.0, a=0.05, b=0.1, p_b=100e3, steps=30,
-           kind="proportional", stretch=8.0, petsc_options=None, comm=None):
+def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, steps=30,
+           kind="proportional", stretch=8.0, law=None, closed=None, petsc_options=None, comm=None):
     """Expand the cavity of a thick cylinder to `stretch` × the elastic radial displacement at
-    collapse; returns a dict (see `_summary`).  Lengths [m], pressures [Pa]."""
+    collapse; returns a dict (see `_summary`).  Lengths [m], pressures [Pa].  `law`: another
+    law than the cone (with isotropic K, G, e.g. `MisesLaw`) and its collapse `closed` = p_a/p_b."""
     import dolfinx.fem
     import ufl
     from mpi4py import MPI
@@ -99,11 +100,12 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.0, a=0.05, b=0.1, p_b=100e3, ste
            dolfinx.fem.dirichletbc(zero, dolfinx.fem.locate_dofs_topological(V.sub(0), fdim, facets.find(LEFT_SYM)), V.sub(0))]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
-    mat = cone(E_over_p * p_b, mu, beta)
+    mat = law or cone(E_over_p * p_b, mu, beta)
     problem = PlasticityProblem(V, mat, bcs, [(-p_b * n, ds(OUTER))], initial_stress=[-p_b, -p_b, -p_b, 0.0],
                                 petsc_options=petsc_options)
-    kp = passive_coefficient(mu, beta)
-    closed = (b / a) ** ((kp - 1.0) / kp)
+    if law is None:
+        kp = passive_coefficient(mu, beta)
+        closed = (b / a) ** ((kp - 1.0) / kp)
     # the elastic thick-cylinder (plane strain) radial displacement at r = a for Δp = (closed − 1) p_b
     G, lam = mat.G, mat.K - 2.0 * mat.G / 3.0
     u_el = (closed - 1.0) * p_b * a * b * b / (b * b - a * a) * (1.0 / (2 * G) + a * a / (b * b * 2 * (lam + G)))
@@ -153,8 +155,8 @@ def _block(L, H, h):
     return build
 
 
-def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.0, H=2.0, L=4.0, gamma=18e3, q=20e3, steps=30,
-                kind="proportional", stretch=8.0, petsc_options=None, comm=None):
+def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3, q=20e3, steps=30,
+                kind="proportional", stretch=30.0, petsc_options=None, comm=None):
     """Move a smooth wall (x = 0) away from the soil; returns a dict (see `_summary`) with the
     thrust over Rankine's.  E = E_over_p × the mean vertical stress; lengths [m], γ [N/m³]."""
     import dolfinx.fem

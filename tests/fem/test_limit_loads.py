@@ -1,0 +1,46 @@
+"""Collapse loads through the plugin API alone (own gmsh mesh, own boundary conditions, own
+load loop): the thick cylinder's p_a/p_b = (b/a)^((Kp − 1)/Kp) and Rankine's active thrust,
+within 3 % of the closed form, <= 6 Newton iterations per step and no failed step, for stiff
+and soft materials and for a load loop that changes its increment at fixed dt."""
+import pytest
+
+from fenics_granular.studies import limit_loads as ll
+
+pytestmark = pytest.mark.dolfinx
+COARSE = {"cavity": dict(h=10e-3), "active_wall": dict(h=0.25)}
+
+
+def _run(problem, **kw):
+    fn = ll.cavity if problem == "cavity" else ll.active_wall
+    out = fn(steps=20, **COARSE[problem], **kw)
+    return out, [load for _, load in out.pop("history")]
+
+
+@pytest.mark.parametrize("E_over_p", [1e3, 1e4, 1e5])
+@pytest.mark.parametrize("problem", ["cavity", "active_wall"])
+def test_collapse_plateau_matches_the_closed_form(problem, E_over_p):
+    out, load = _run(problem, E_over_p=E_over_p)
+    assert abs(out["error"]) <= 0.03, out
+    assert out["last_change"] <= 1e-3, out                  # on the plateau, not on the way up
+    assert out["failed_steps"] == 0 and out["mean_iterations"] <= 6, out
+    # it starts well away from the collapse load: the plateau is reached, not assumed
+    assert abs(load[0] / out["closed_form"] - 1.0) > 0.3
+
+
+@pytest.mark.parametrize("problem", ["cavity", "active_wall"])
+def test_varying_increments_at_fixed_dt_cost_what_equal_ones_cost(problem):
+    """The predictor follows the boundary data: halving and doubling the increment at dt = 1
+    needs no more Newton iterations (within 10 %) than equal increments."""
+    equal, _ = _run(problem, kind="proportional")
+    varying, _ = _run(problem, kind="varying")
+    assert varying["failed_steps"] == 0
+    assert varying["mean_iterations"] <= 1.1 * equal["mean_iterations"], (equal, varying)
+    assert abs(varying["plateau"] / equal["plateau"] - 1.0) < 1e-3
+
+
+def test_near_associative_cone_reaches_its_own_closed_form():
+    """μ = 1, β = 0.8: a different Kp (sin φ from `plane_strain_sin_phi`), still within 3 %."""
+    out, _ = _run("cavity", beta=0.8)
+    base, _ = _run("cavity", beta=0.5)
+    assert abs(out["error"]) <= 0.03 and out["failed_steps"] == 0
+    assert out["closed_form"] > base["closed_form"] * 1.002            # the closed forms differ

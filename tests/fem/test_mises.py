@@ -1,0 +1,58 @@
+"""A second law plugged into `PlasticityProblem` (von Mises, linear hardening), checked against
+closed forms on one and two ranks (`mises_cases.py`), and its consistent tangent by finite
+differences."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fenics_granular.material.mises import MisesLaw
+
+HERE = Path(__file__).resolve().parent
+
+
+def test_tangent_is_the_derivative_of_the_stress():
+    law = MisesLaw(E=200e9, nu=0.3, sigma_y=250e6, H=2e9)
+    rng = np.random.default_rng(1)
+    n = 400
+    st = law.initial_state(n, 4, stress=rng.normal(0, 80e6, (n, 4)))
+    st.eps_p[:] = rng.uniform(0, 0.01, n)
+    eps = rng.normal(0, 2e-3, (n, 4))
+    r = law.evaluate(eps, st, 1.0)
+    assert 0.3 < r.extra["plastic"].mean() < 1.0            # both regimes present
+    for j in range(4):
+        hi, lo = eps.copy(), eps.copy()
+        hi[:, j] += 1e-8
+        lo[:, j] -= 1e-8
+        fd = (law.evaluate(hi, st, 1.0).stress - law.evaluate(lo, st, 1.0).stress) / 2e-8
+        assert np.abs(fd - r.tangent[:, :, j]).max() <= 1e-7 * law.E
+    # on the yield surface after the step: q = σy + H εp at the plastic points
+    q = r.extra["q"][r.extra["plastic"] > 0]
+    assert np.allclose(q, law.sigma_y + law.H * r.eps_p[r.extra["plastic"] > 0], rtol=1e-12)
+
+
+def _cases(n, out):
+    cmd = ["timeout", "300", "mpirun", "-n", str(n), sys.executable, str(HERE / "mises_cases.py"), str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return json.loads(Path(out).read_text())
+
+
+@pytest.mark.mpi
+@pytest.mark.dolfinx
+def test_closed_forms_on_one_and_two_ranks(tmp_path):
+    runs = [_cases(n, tmp_path / f"{n}.json") for n in (1, 2)]
+    for run in runs:
+        tau, closed = np.array(run["shear"]["tau"]), np.array(run["shear"]["closed"])
+        assert np.abs(tau - closed).max() <= 1e-8 * np.abs(closed).max()     # homogeneous: exact
+        assert run["shear"]["plastic"] == 1.0 and closed[-1] > 1.2 * closed[0] * 12 / 12
+        cav = run["cavity"]
+        assert abs(cav["error"]) <= 0.01 and cav["failed_steps"] == 0, cav
+        assert cav["mean_iterations"] <= 6 and cav["last_change"] <= 1e-3, cav
+    one, two = runs
+    assert np.allclose(one["shear"]["tau"], two["shear"]["tau"], rtol=1e-10)
+    assert two["cavity"]["plateau"] == pytest.approx(one["cavity"]["plateau"], rel=1e-8)

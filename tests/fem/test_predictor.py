@@ -1,0 +1,80 @@
+"""The initial guess follows the boundary data, not dt: relaxation steps stay put, new kinds of
+loading take a tangent solve, bad dt and unconstrained bodies are refused by name."""
+import numpy as np
+import pytest
+
+from fenics_granular.errors import ParameterError
+
+from compression import build, run, sand
+
+pytestmark = pytest.mark.dolfinx
+
+
+@pytest.fixture
+def loaded():
+    sample, problem, platens = build(sand(), h=20e-3, weak=0.8)
+    run(sample, problem, platens, 0.012, 6)            # into the plastic range (rate-dependent)
+    return sample, problem, platens
+
+
+def test_relaxation_step_keeps_the_displacement(loaded):
+    """Boundary data unchanged, dt > 0: the rate-dependent stress relaxes, u barely moves, and
+    Newton starts from the committed state (the dt-scaled extrapolation would have added a
+    whole increment and had to take it back)."""
+    sample, problem, platens = loaded
+    before, rate_before = problem.reaction(platens.top_facets, 1), problem.committed.rate.mean()
+    du_last = np.abs(problem.last_increment).max()
+    u0 = problem.committed_displacement
+    res = problem.solve(1.0 / 6)
+    assert res.converged and res.predictor == "relax" and res.iterations <= 3
+    assert np.abs(problem.u.x.array - u0).max() <= 0.05 * du_last
+    problem.commit()
+    after = problem.reaction(platens.top_facets, 1)
+    assert 0.0 < after / before < 1.0            # compression relaxes: |σa| decreases
+    assert 0.0 < problem.committed.rate.mean() < 0.5 * rate_before      # the flow slows down
+
+
+def test_predictor_kinds(loaded):
+    sample, problem, platens = loaded
+    top = float(platens.top.value)
+    platens.top.value = top * 1.1                           # same kind of loading, larger step
+    res = problem.solve(0.05)
+    assert res.converged and res.predictor == "extrapolate"
+    problem.reject()
+    res = problem.solve(0.05, predictor="tangent")
+    assert res.converged and res.predictor == "tangent"
+    problem.reject()
+    res = problem.solve(0.05, predictor=False)
+    assert res.converged and res.predictor == "none"
+    problem.reject()
+
+
+def test_first_step_uses_the_tangent():
+    sample, problem, platens = build(sand(), h=40e-3)
+    platens.top.value = -1e-4
+    res = problem.solve(0.1)
+    assert res.converged and res.predictor == "tangent"
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, float("nan"), float("inf")])
+def test_bad_dt_is_named_and_changes_nothing(loaded, dt):
+    sample, problem, platens = loaded
+    u0, s0 = problem.committed_displacement, problem.state.stress.copy()
+    with pytest.raises(ParameterError, match=r"^dt = .* is not allowed; expected a finite number > 0"):
+        problem.solve(dt)
+    assert np.array_equal(problem.committed_displacement, u0)
+    assert np.array_equal(problem.state.stress, s0)
+
+
+def test_unconstrained_body_is_refused():
+    """Without the corner pin, smooth platens leave the sample free to slide sideways."""
+    from fenics_granular.fem import PlasticityProblem, displacement_space, lateral_pressure, platen_bcs
+    from fenics_granular.fem.mesh import rectangle_sample
+
+    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    V = displacement_space(sample.mesh)
+    platens = platen_bcs(V, sample)
+    _, tractions = lateral_pressure(sample, 105e3)
+    with pytest.raises(ParameterError, match=r"^bcs = 2 Dirichlet condition\(s\) is not allowed: they leave a "
+                                             r"rigid-body motion free \(.*translation in x"):
+        PlasticityProblem(V, sand(), platens.bcs[:2], tractions, initial_stress=[-105e3, -210e3, -105e3, 0])

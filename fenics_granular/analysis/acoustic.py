@@ -100,15 +100,36 @@ def acute(inclination_deg):
     return np.minimum(a, 180.0 - a)
 
 
-def _parabola_vertex(f0, f1, f2, h):
-    """Offset of the vertex of the parabola through (−h, f0), (0, f1), (h, f2)."""
-    den = f0 - 2.0 * f1 + f2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        off = np.where(den > 0, 0.5 * h * (f0 - f2) / den, 0.0)
-    return np.clip(off, -h, h)
+def _fourier_map():
+    """5×5 matrix taking the monomial coefficients of `det_coefficients` to the Fourier ones
+    [A0, A2, B2, A4, B4] of det A(φ) = A0 + A2 cos 2φ + B2 sin 2φ + A4 cos 4φ + B4 sin 4φ
+    (exact: both span the same space; fitted at nine angles)."""
+    phi = np.radians(np.arange(9) * 20.0)
+    c, s = np.cos(phi), np.sin(phi)
+    mono = np.stack([c**4, c**3 * s, c**2 * s**2, c * s**3, s**4], axis=-1)
+    four = np.stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi), np.cos(4 * phi), np.sin(4 * phi)], axis=-1)
+    return np.linalg.lstsq(four, mono, rcond=None)[0]
 
 
-def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
+_FOURIER = _fourier_map()
+
+
+def _newton_minimum(four, phi_deg, h_deg, iterations=6):
+    """Refine local minima of det A at `phi_deg` (P, k) by Newton on dD/dφ from the Fourier
+    coefficients `four` (P, 5); steps limited to the bracketing grid spacing `h_deg`."""
+    phi = np.radians(phi_deg)
+    A2, B2, A4, B4 = (four[:, i, None] for i in range(1, 5))
+    for _ in range(iterations):
+        c2, s2, c4, s4 = np.cos(2 * phi), np.sin(2 * phi), np.cos(4 * phi), np.sin(4 * phi)
+        d1 = -2 * A2 * s2 + 2 * B2 * c2 - 4 * A4 * s4 + 4 * B4 * c4
+        d2 = -4 * A2 * c2 - 4 * B2 * s2 - 16 * A4 * c4 - 16 * B4 * s4
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(d2 > 0, -d1 / d2, 0.0)
+        phi = phi + np.clip(step, -np.radians(h_deg), np.radians(h_deg))
+    return np.degrees(phi)
+
+
+def localization(tangent, scale=None, resolution_deg=2.0):
     """Minimise det A(φ) over band normals, for every point.
 
     Returns a dict of arrays over the leading point axes:
@@ -119,8 +140,9 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
                         NaN where det has a single minimum;
       ``inclination_deg`` (..., 2) the corresponding band inclinations from the horizontal;
       ``det_at``        (..., 2) normalised det A at those two minima.
-    The minima are located on a `resolution_deg` grid, then refined `refine` times by
-    successive parabolic fits on a grid shrunk tenfold each time (error well below 0.01°)."""
+    det A(φ) is a trigonometric polynomial with harmonics 0, 2φ and 4φ, so it has at most two
+    minima per 180°: they are bracketed on a `resolution_deg` grid, then refined by Newton on
+    its derivative (from its Fourier coefficients) to round-off."""
     T = np.asarray(tangent, dtype=float)
     lead = T.shape[:-2]
     T = T.reshape((-1,) + T.shape[-2:])
@@ -133,18 +155,13 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     left, right = np.roll(det, 1, axis=1), np.roll(det, -1, axis=1)
     is_min = (det <= left) & (det < right)
     masked = np.where(is_min, det, np.inf)
-    order = np.argsort(masked, axis=1)[:, :2]               # two lowest local minima
+    order = np.argpartition(masked, 1, axis=1)[:, :2]       # the two lowest local minima
     P = T.shape[0]
     rows = np.arange(P)[:, None]
     # a det constant over φ (isotropic elastic points) has no band direction, only round-off minima
     varies = (det.max(axis=1) - det.min(axis=1)) > 1e-9 * np.abs(det).max(axis=1)
     found = np.isfinite(masked[rows, order]) & varies[:, None]
-    best = phi[order]
-    h = resolution_deg
-    for _ in range(refine + 1):
-        trio = np.stack([_quartic(coef, best + d) for d in (-h, 0.0, h)], axis=-1)
-        best = best + _parabola_vertex(trio[..., 0], trio[..., 1], trio[..., 2], h)
-        h /= 10.0
+    best = _newton_minimum(coef @ _FOURIER.T, phi[order], resolution_deg)
     det_best = _quartic(coef, best) / norm[:, None]
     best = np.mod(best, 180.0)
     # sort the pair by det so column 0 is the global minimum
@@ -154,7 +171,8 @@ def localization(tangent, scale=None, resolution_deg=0.5, refine=3):
     best = np.where(found, best, np.nan)
     det_best = np.where(found, det_best, np.nan)
     out = {
-        "det_min": np.minimum(det.min(axis=1) / norm, np.where(found, det_best, np.inf).min(axis=1)),
+        # the refined minima where there are any (a grid value would depend on the resolution)
+        "det_min": np.where(found.any(axis=1), np.where(found, det_best, np.inf).min(axis=1), det.min(axis=1) / norm),
         "phi_deg": best,
         "inclination_deg": inclination_from_normal(best),
         "det_at": det_best,

@@ -86,7 +86,7 @@ class Measures:
         best = (np.inf, (np.nan, np.nan), (np.nan, np.nan))
         sel = np.zeros((0, 2))
         if len(cone):
-            loc = localization(upd.tangent[cone], scale=self.specimen.elastic_det, resolution_deg=1.0)
+            loc = localization(upd.tangent[cone], scale=self.specimen.elastic_det)
             i = int(np.argmin(loc["det_min"]))
             best = (float(loc["det_min"][i]), tuple(float(a) for a in loc["inclination_deg"][i]),
                     tuple(float(c) for c in rule.coordinates[cone[i]]))

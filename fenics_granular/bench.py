@@ -9,8 +9,17 @@ linear solve.  Ratio = time per Newton iteration / elastic assemble + solve; the
 floor, so the goal is <= 1.1.  Under mpirun the rank count is printed and times are the
 maximum over ranks.
 
+The process's BLAS/LAPACK is printed first (MUMPS runs its dense kernels on it; the reference
+netlib one costs 2.5×).  Forms are compiled and the factorisation's symbolic phase is paid
+before anything is timed, so a cold JIT cache gives the ratio of a warm one.
+
+limit-loads: the two collapse problems of `studies.limit_loads` (thick cylinder, Rankine's
+active wall) on refined meshes: the error of the plateau against the closed form next to the
+run time, Newton iterations and failed steps.
+
 Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
        mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"
+       python3 -m fenics_granular bench limit-loads
 """
 import shlex
 import time
@@ -89,6 +98,7 @@ def plane_strain(args):
         f"{cells} cells, {ndofs} dofs, {comm.allreduce(problem.rule.size)} Gauss points")
     say(f"  solver: {problem.snes.getType()} + {problem.snes.getKSP().getType()}/"
         f"{problem.snes.getKSP().getPC().getType()}")
+    _say_blas(say)
 
     elastic = _elastic_reference(problem, platens, sample, comm)
     its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say)
@@ -115,6 +125,23 @@ def plane_strain(args):
         f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
         f"shared machine)")
     return 0
+
+
+def _say_blas(say):
+    from .blas import loaded_blas
+
+    libs, reference = loaded_blas()
+    say(f"  BLAS/LAPACK loaded: {', '.join(libs) or 'unknown (no /proc/self/maps)'}")
+    if reference:
+        say("  WARNING: this is the reference (netlib) BLAS/LAPACK: MUMPS runs about 2.5x slower; "
+            "install libopenblas0-serial (scripts/setup.sh does)")
+
+
+@benchmark("limit-loads")
+def limit_loads(args):
+    from .studies.limit_loads import bench
+
+    return bench(print)
 
 
 def _plastic_steps(problem, platens, sample, args, say):

@@ -1,22 +1,27 @@
-"""dolfinx/PETSc glue: the material law as a FEniCSx plugin (imports dolfinx).
+"""dolfinx/PETSc glue: any `material.law.Law` as a FEniCSx plugin (imports dolfinx).
 
-    mesh          gmsh samples, physical groups, weak-zone cells
+    problem       PlasticityProblem: forms, SNES, solve/commit/reject, reaction, step arrays
+    constitutive  laws bound to cells (zones), stress/tangent into quadrature functions
+    predictor     the boundary data, so that a step's initial guess follows the loading
+    control       IndirectControl: a load parameter solved for (snap-backs)
+    checkpoint    position-matched checkpoint/restore of a committed step, any partition
+    mesh          gmsh samples (rectangle, your own geometry), physical groups, zone cells
     quadrature    Gauss-point rule, Expression evaluation, exact cell averages
-    constitutive  the return map per material zone, stress/tangent into quadrature functions
-    problem       PlasticityProblem: forms, SNES, commit/reject, reaction
-    checkpoint    exact checkpoint/restore of a committed step
-    boundary      platens and lateral pressure of a compression sample
-    snes          PETSc options and near-nullspace
+    boundary      platens, lateral pressure, boundary indicator functions
+    snes          PETSc options, near-nullspace, the rigid-body check of the Dirichlet data
     output        DG0 Functions, XDMF (one field per file)
     compat        every dolfinx 0.5 ↔ 0.9 difference
+
+Friends (control, checkpoint, the scenes) use only the public surface of `PlasticityProblem`.
+The narrated demos in demos/ show the API at work.
 """
 from .boundary import Platens, lateral_pressure, platen_bcs
-from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, msh_sample,
+from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, from_gmsh, msh_sample,
                    rectangle_sample)
 from .problem import PlasticityProblem, StepResult, displacement_space, mandel_strain
 from .quadrature import QuadratureRule, default_degree
 
 __all__ = ["Platens", "lateral_pressure", "platen_bcs",
            "BODY", "BOTTOM", "LEFT", "RIGHT", "TOP", "Box", "Disc", "Sample", "cells_in_disc",
-           "msh_sample", "rectangle_sample", "PlasticityProblem", "StepResult",
+           "from_gmsh", "msh_sample", "rectangle_sample", "PlasticityProblem", "StepResult",
            "displacement_space", "mandel_strain", "QuadratureRule", "default_degree"]

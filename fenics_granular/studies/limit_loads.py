@@ -243,3 +243,28 @@ def _summary(history, its, failed, closed, wall, info):
             "failed_steps": failed, "mean_iterations": float(np.mean(its)) if its else math.nan,
             "max_iterations": int(max(its)) if its else 0, "wall_time_s": wall,
             "history": [(float(a), float(b)) for a, b in zip(d, load)]}
+
+
+BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3, 1.25e-3)] + \
+        [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)]
+
+
+def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
+    """Error of the plateau against the closed form next to the run time, per mesh (rank 0
+    prints through `say`)."""
+    from mpi4py import MPI
+
+    rank0 = MPI.COMM_WORLD.rank == 0
+    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':12s} {'error %':>8s} {'steps':>5s} " \
+             f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s}"
+    if rank0:
+        say(header)
+    for name, kw in BENCH:
+        for E in E_over_p:
+            for kind in kinds:
+                fn = cavity if name == "cavity" else active_wall
+                r = fn(E_over_p=E, kind=kind, steps=30, **kw)
+                if rank0:
+                    say(f"{name:12s} {kw['h']:9.4g} {E:7.0e} {kind:12s} {100 * r['error']:+8.3f} {r['steps']:5d} "
+                        f"{r['mean_iterations']:5.2f} {r['max_iterations']:3d} {r['failed_steps']:6d} {r['wall_time_s']:7.2f}")
+    return 0

@@ -1,0 +1,133 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Following a snap-back with `IndirectControl`
+#
+# When a shear band softens faster than the rest of the sample can unload elastically, the
+# load–displacement path turns back: past that point there is no equilibrium for a deeper
+# platen, and Newton fails at every step size.  A servo-controlled test keeps going by
+# controlling something that still grows — here the lateral expansion of the sample — and
+# lets the platen displacement follow.  `fenics_granular.fem.control.IndirectControl` does the
+# same: the platen's Dirichlet value λ becomes an unknown, fixed by one linear constraint
+# l·u = c, and each Newton iteration is a bordered solve (two back-substitutions, one
+# factorisation).
+#
+# `python3 demos/snap_back.py` or `mpirun -n 2 python3 demos/snap_back.py` (≈ 20 s).
+
+# %%
+import sys
+from pathlib import Path
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from fenics_granular.fem import (LEFT, RIGHT, PlasticityProblem, cells_in_disc,  # noqa: E402
+                                 displacement_space, lateral_pressure, platen_bcs, rectangle_sample)
+from fenics_granular.fem.control import IndirectControl  # noqa: E402
+from dataclasses import replace  # noqa: E402
+
+from fenics_granular.material import Eq29Dilatancy, Material  # noqa: E402
+
+comm = MPI.COMM_WORLD
+
+
+def say(*args):
+    if comm.rank == 0:
+        print(*args, flush=True)
+
+
+# %% [markdown]
+# ## A sample that snaps back
+# Dense sand without the rate term (μ̄ = μ̄l, classic plasticity), dilatancy from Eq 2.9, and
+# a weaker disc at mid-height of the left side where the band nucleates.  A vanishing
+# viscosity, μ̄ = μ̄l + η ε̇s (Eq 2.10 with ε̇s* = R large and μ̄u − μ̄l = ηR, linear at every rate
+# met), turns the jump of the equilibrium path where the band forms into a fast but continuous
+# event; the snap-back itself is a property of the static path and stays.
+
+# %%
+eta, R = 0.0025, 1e6
+sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.15 + eta * R, rate_star=R,
+                dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02))
+sample = rectangle_sample(h=8e-3, algorithm="delaunay")
+V = displacement_space(sample.mesh)
+platens = platen_bcs(V, sample)
+_, tractions = lateral_pressure(sample, 105e3)
+weak = replace(sand, mu_l=1.05, mu_u=1.05 + eta * R)
+zones = [(cells_in_disc(sample.mesh, (0.0, 0.07), 0.012), weak)]
+problem = PlasticityProblem(V, sand, platens.bcs, tractions, zones=zones,
+                            initial_stress=[-105e3, -210e3, -105e3, 0.0])
+
+# %% [markdown]
+# ## The control: mean lateral expansion
+# l·u = mean of u_x on the right face minus the mean on the left face (a linear functional
+# of the test function).  The control is told about every committed step, also those taken
+# under displacement control, so its predictor knows the last increments when it takes over.
+
+# %%
+v = ufl.TestFunction(V)
+ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
+H, W = sample.height, sample.width
+control = IndirectControl(problem, platens.top, v[0] / H * ds(RIGHT) - v[0] / H * ds(LEFT))
+
+
+def measure():
+    """(axial strain, σ1/σ3) of the committed step."""
+    sigma_a = problem.reaction(platens.top_facets, 1) / W
+    return -float(platens.top.value) / H, sigma_a / -105e3
+
+
+# %% [markdown]
+# ## Displacement control until Newton gives up
+# Steps of 0.1 % axial strain over unit pseudo-time (dt = strain increment / 0.085 per unit);
+# a failed step is halved; two halvings in a row mark the turning point.
+
+# %%
+d_eps, eps, path, fails = 1e-3, 0.0, [], 0
+while fails < 2 and eps < 0.06:
+    platens.top.value = -(eps + d_eps) * H
+    result = problem.solve(dt=d_eps / 0.085)
+    if not result.converged:
+        problem.reject()
+        control.reject()
+        d_eps, fails = 0.5 * d_eps, fails + 1
+        continue
+    problem.commit()
+    control.commit()
+    eps, fails = eps + d_eps, 0
+    path.append(("axial", *measure()))
+say(f"displacement control: {len(path)} steps to eps_a = {100 * eps:.3f} %, "
+    f"peak sigma1/sigma3 {max(p[2] for p in path):.3f}; then no step converges")
+
+# %% [markdown]
+# ## Lateral control past the turning point
+# The expansion grows by an increment per step, started at a quarter of the last converged
+# step's and halved after a failure; the platen position is solved for.
+# We follow the path until the platen is deeper than where axial control gave up: in between,
+# the axial strain first runs *back* while the stress ratio drops — the snap-back.
+
+# %%
+dc = 0.25 * (control.value() - control.value(problem.committed_displacement - problem.last_increment))
+lateral = []
+while len(lateral) < 80 and (not lateral or lateral[-1][1] <= eps + 2 * d_eps):
+    control.target = control.value(problem.committed_displacement) + dc
+    result = problem.solve(dt=d_eps / 0.085, control=control)
+    if not result.converged:
+        problem.reject()
+        control.reject()
+        dc *= 0.5
+        continue
+    problem.commit()
+    control.commit()
+    lateral.append(("lateral", *measure()))
+low = min(p[1] for p in lateral)
+say(f"lateral control: {len(lateral)} steps; eps_a ran back from {100 * eps:.3f} % to {100 * low:.3f} % "
+    f"while sigma1/sigma3 fell to {lateral[-1][2]:.3f}; Newton {result.iterations} its in the last step")
+assert low < eps - 1e-5, "no snap-back followed"

@@ -6,9 +6,33 @@ loads dolfinx or gmsh.
 """
 import argparse
 import importlib
+import shlex
 import sys
 
 from .errors import ParameterError
+from .scenes.schema import Key, Rule, between, check_option, ge, gt
+
+_ANGLE = Key("number", rule=between(0, 90), unit="degrees")
+_POSITIVE = Key("number", rule=gt(0))
+# the context-free ranges of the command-line options: subcommand -> {dest: (flag, Key)}; scene
+# keys that a flag overrides are checked again by the scene's schema (e.g. --mesh-size against
+# the sample's size)
+OPTIONS = {
+    "triaxial": {"rate": ("--rate", Key("number", rule=gt(0), unit="1/s")),
+                 "rates": ("--rates", Key("numbers", rule=gt(0), unit="1/s")),
+                 "steps": ("--steps", Key("integer", rule=ge(1)))},
+    "slope": {"angle": ("--angle", _ANGLE), "angles": ("--angles", Key("numbers", rule=between(0, 90), unit="degrees")),
+              "fig12_angle": ("--fig12-angle", _ANGLE), "mu_l": ("--mu-l", _POSITIVE), "mu_u": ("--mu-u", _POSITIVE),
+              "rate_star": ("--rate-star", _POSITIVE), "beta_star": ("--beta-star", Key("number", rule=ge(0))),
+              "eps_star": ("--eps-star", _POSITIVE)},
+    "study": {"ranks": ("--np", Key("integer", rule=between(1, 64, (True, True))))},
+    "bench": {"mesh_size": ("--mesh-size", Key("number", rule=between(0, 40, (False, True)),
+                                                unit="mm, at most half the bench sample's 80 mm width")),
+              "steps": ("--steps", Key("integer", rule=ge(1))),
+              "strain": ("--strain", Key("number", rule=between(0, 50), unit="percent")),
+              "degree": ("--degree", Key("integer", choices=(1, 2))),
+              "petsc": ("--petsc", Key("string", rule=Rule(lambda v: shlex.split(v) is not None, "options in shell quoting (balanced quotes)")))},
+}
 
 SUBCOMMANDS = {
     "triaxial": "fenics_granular.scenes.triaxial.cli",
@@ -36,11 +60,25 @@ def build_parser():
     return parser
 
 
+def check_options(args):
+    """Refuse, by flag, a command-line value outside its range (`OPTIONS`)."""
+    for dest, (flag, spec) in OPTIONS.get(args.command, {}).items():
+        check_option(flag, getattr(args, dest, None), spec)
+
+
+def _rank():
+    """This process's MPI rank if mpi4py is loaded, else 0 (errors print once under mpirun)."""
+    mpi = sys.modules.get("mpi4py.MPI")
+    return mpi.COMM_WORLD.rank if mpi is not None else 0
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        check_options(args)
         return args.func(args) or 0
     except ParameterError as exc:
-        print(f"fenics_granular {args.command}: error: {exc}", file=sys.stderr)
+        if _rank() == 0:
+            print(f"fenics_granular {args.command}: error: {exc}", file=sys.stderr, flush=True)
         return 2

@@ -2,25 +2,39 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 import numpy as np
 
+from . import files
+
 
 def write_csv(path, columns, mode="w"):
     """Write equal-length 1D `columns` (name -> sequence) to `path`; `mode="a"` appends rows
-    without the header when the file exists (for per-step flushing)."""
+    without the header when the file exists (for per-step logs: one write(2) of whole rows, so a
+    kill leaves at most a partial last row, which `stepping.truncate_csv` drops on restart).
+    `mode="w"` replaces the file atomically."""
     path = Path(path)
+    header = mode == "w" or not path.exists() or path.stat().st_size == 0
+    text = csv_text(columns, header)
+    if mode == "a":
+        files.append(path, text)
+    else:
+        files.write_atomic(path, text)
+
+
+def csv_text(columns, header=True):
+    """The CSV text of equal-length 1D `columns` (name -> sequence), with its header row."""
     names = list(columns)
     rows = zip(*(np.atleast_1d(np.asarray(columns[n])) for n in names))
-    header = mode == "w" or not path.exists() or path.stat().st_size == 0
-    with path.open(mode, newline="") as f:
-        w = csv.writer(f)
-        if header:
-            w.writerow(names)
-        for row in rows:
-            w.writerow([_fmt(v) for v in row])
-        f.flush()
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    if header:
+        w.writerow(names)
+    for row in rows:
+        w.writerow([_fmt(v) for v in row])
+    return buf.getvalue()
 
 
 def _fmt(v):

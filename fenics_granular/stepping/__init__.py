@@ -3,7 +3,7 @@
     step_control  StepControl (step size, cut-back, growth), advance (one accepted step), SteppingError
     checkpoint    Checkpoint (one .npz per rank + a JSON pointer), load_pieces, truncate_csv
 """
-from .checkpoint import Checkpoint, load_pieces, truncate_csv
+from .checkpoint import Checkpoint, load_pieces, read_meta, truncate_csv
 from .step_control import StepControl, SteppingError, advance
 
-__all__ = ["Checkpoint", "load_pieces", "truncate_csv", "StepControl", "SteppingError", "advance"]
+__all__ = ["Checkpoint", "load_pieces", "read_meta", "truncate_csv", "StepControl", "SteppingError", "advance"]

@@ -1,18 +1,21 @@
 """Checkpoint files of a run and the restart of its CSV logs: `Checkpoint`, `load_pieces`,
 `truncate_csv`.
 
-`Checkpoint` writes one ``.npz`` per rank plus a JSON pointer (written last, atomically):
-a run killed at any moment restarts from the last complete checkpoint, on any rank count
-(`load` returns all ranks' rows; `fem.checkpoint.restore` matches them by position).
+`Checkpoint` writes one ``.npz`` per rank plus a JSON pointer (written last; every file
+atomically, see `files.write_atomic`): a run killed at any moment restarts from the last
+complete checkpoint, on any rank count (`load` returns all ranks' rows;
+`fem.checkpoint.restore` matches them by position).  `meta()` reads the pointer alone, so a
+restart can check what it restarts before it builds anything.
 """
 from __future__ import annotations
 
+import io
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
+from .. import files
 from .step_control import SteppingError
 
 
@@ -44,14 +47,12 @@ class Checkpoint:
         return self.folder / "checkpoint.json"
 
     def save(self, step, meta, arrays):
-        tmp = self._npz(step).with_suffix(".tmp.npz")
-        np.savez(tmp, **arrays)
-        os.replace(tmp, self._npz(step))
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        files.write_atomic(self._npz(step), buf.getvalue())
         self._barrier()
         if self.rank == 0:
-            tmp = self.pointer.with_suffix(".tmp")
-            tmp.write_text(json.dumps({"step": step, "ranks": self.size, **meta}, indent=1))
-            os.replace(tmp, self.pointer)
+            files.write_atomic(self.pointer, json.dumps({"step": step, "ranks": self.size, **meta}, indent=1))
         self._barrier()
         stale = [p for p in self.folder.glob(f"rank{self.rank}of{self.size}_step*.npz")
                  if p.name != self._npz(step).name]
@@ -63,15 +64,36 @@ class Checkpoint:
     def exists(self):
         return self.pointer.exists()
 
+    def clear(self):
+        """Remove the checkpoint (pointer first: a kill midway leaves no checkpoint) and the
+        temp files of interrupted writes (rank 0 only, before a fresh start)."""
+        self.pointer.unlink(missing_ok=True)
+        for f in self.folder.glob("rank*_step*.npz"):
+            f.unlink(missing_ok=True)
+        files.remove_temporaries(self.folder)
+
+    def meta(self):
+        """The pointer's dict (step, ranks and the run's meta) of the last complete checkpoint."""
+        return read_meta(self.folder)
+
     def load(self):
         """(meta dict, arrays dict) of the last complete checkpoint: the arrays of all the ranks
         that wrote it concatenated along their first axis, in rank order (scalars of rank 0)."""
-        meta = json.loads(self.pointer.read_text())
+        meta = self.meta()
         paths = [self._npz(meta["step"], r, meta["ranks"]) for r in range(meta["ranks"])]
         for path in paths:
             if not path.exists():
                 raise SteppingError(f"checkpoint in {self.folder} is incomplete: {path.name} is missing")
         return meta, load_pieces(paths)
+
+
+def read_meta(folder):
+    """The pointer's dict of the checkpoint in `folder` (no collective, no writes)."""
+    pointer = Path(folder) / "checkpoint.json"
+    try:
+        return json.loads(pointer.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise SteppingError(f"checkpoint {pointer} cannot be read: {exc}") from None
 
 
 def load_pieces(paths):
@@ -90,12 +112,13 @@ def truncate_csv(path, column, last):
     path = Path(path)
     if not path.exists():
         return
-    lines = path.read_text().splitlines(keepends=True)
+    with path.open(newline="", encoding="utf-8") as f:       # keep the writer's \r\n
+        lines = f.read().splitlines(keepends=True)
     if not lines:
         return
-    names = lines[0].rstrip("\n").split(",")
+    names = lines[0].rstrip("\r\n").split(",")
     k = names.index(column)
     # a row cut short by the kill has fewer fields (or no newline): drop it
     keep = [lines[0]] + [ln for ln in lines[1:] if ln.endswith("\n") and len(ln.split(",")) == len(names)
                          and int(float(ln.split(",")[k])) <= last]
-    path.write_text("".join(keep))
+    files.write_atomic(path, "".join(keep))

@@ -6,7 +6,7 @@ import numpy as np
 
 import dolfinx  # noqa: F401  (ImportError here means: no FE sweeps on this machine)
 
-from ..scenes.config import load_scene
+from ..scenes.plane_strain.setup import PlaneStrainSetup
 from .convergence import curve_errors
 from .runs import run_plane_strain
 
@@ -20,7 +20,7 @@ def fem_sweeps(args, model="rate-dependent"):
     by_h = {h: run_plane_strain(runs / f"{model}_h{h:g}", mesh_size=h, model=model, ranks=args.ranks)
             for h in levels}
     h_step = levels[0] if args.quick else 4.0
-    default = load_scene("plane_strain")[0]["loading"]["steps"]   # that run is the h sweep's
+    default = PlaneStrainSetup.from_scene("plane_strain").steps   # that run is the h sweep's
     by_steps = {n: run_plane_strain(runs / (f"{model}_h{h_step:g}" + ("" if n == default else f"_steps{n}")),
                                     mesh_size=h_step, model=model, steps=None if n == default else n,
                                     ranks=args.ranks) for n in steps}

@@ -11,7 +11,7 @@ import numpy as np
 import dolfinx  # noqa: F401  (ImportError here means: no FE cases on this machine)
 
 from ..material.laws import plane_strain_sin_phi
-from ..scenes.config import load_scene
+from ..scenes.plane_strain.setup import PlaneStrainSetup
 from .cases import Outcome
 from .runs import run_plane_strain, scene_variant
 
@@ -36,7 +36,7 @@ def _case(tag, *, mesh_size=H_MM, steps=17, ranks=1, material=None, loading=None
         try:
             if not res["ok"]:
                 raise RunFailed(res["reason"])
-            return _outcome(res, load_scene(scene, model)[1])
+            return _outcome(res, PlaneStrainSetup.from_scene(scene, model).material)
         finally:
             shutil.rmtree(folder, ignore_errors=True)
     return case

@@ -45,36 +45,38 @@ def add_arguments(p):
     p.add_argument("petsc", nargs=argparse.REMAINDER, help="PETSc options after `--`")
 
 
-def setup_from_args(args, model, mesh_size_mm):
-    """The scene's setup for `model` and `mesh_size_mm` (None: the scene's), with --steps and
-    --regularization-eta over the scene's values."""
-    from dataclasses import replace
+def setup_from_args(args, model, mesh_size_mm, mesh_flag="--mesh-size"):
+    """The scene's setup for `model` and `mesh_size_mm` (None: the scene's; refused by the name
+    `mesh_flag`), with --steps and --regularization-eta over the scene's values."""
+    flags = {mesh_flag: mesh_size_mm, "--steps": args.steps, "--regularization-eta": args.regularization_eta}
+    return PlaneStrainSetup.from_scene(args.scene, model, flags=flags)
 
-    setup = PlaneStrainSetup.from_scene(args.scene, model, mesh_size_mm)
-    if args.steps:
-        setup = replace(setup, steps=args.steps)
-    if args.regularization_eta is not None:
-        if not args.regularization_eta >= 0:
-            raise ParameterError(f"--regularization-eta = {args.regularization_eta!r} is not allowed; "
-                                 "expected a number >= 0")
-        setup = setup.with_regularization(args.regularization_eta)
-    return setup
+
+def petsc_tokens(argv):
+    """The PETSc options after `--`, refused when a value follows no -option."""
+    tokens = [a for a in argv if a != "--"]
+    if tokens and not tokens[0].startswith("-"):
+        raise ParameterError(f"PETSc option value {tokens[0]!r} is not allowed; expected -option [value] "
+                             "pairs after `--`, e.g. -- -ksp_type gmres")
+    return tokens
 
 
 def run(args):
+    tokens = petsc_tokens(args.petsc)
+    make = (lambda model, mm, flag: setup_from_args(args, model, mm, flag))
+    plan = None if args.compare else setup_from_args(args, args.model, args.mesh_size)
     from ...fem.snes import options_from_argv
     from .compare import compare_runs
     from .report import json_default
     from .run import run_scene, world
 
-    petsc = options_from_argv([a for a in args.petsc if a != "--"])
+    petsc = options_from_argv(tokens)
     comm = world()
     try:
         if args.compare:
-            compare_runs(args, comm, petsc, lambda model, mm: setup_from_args(args, model, mm))
+            compare_runs(args, comm, petsc, make)
             return 0
-        summary = run_scene(setup_from_args(args, args.model, args.mesh_size), args.out, comm, args.restart,
-                            petsc, args.quiet)
+        summary = run_scene(plan, args.out, comm, args.restart, petsc, args.quiet)
     except SteppingError as exc:
         if comm.rank == 0:
             print(f"fenics_granular plane-strain: error: {exc}", flush=True)

@@ -15,31 +15,43 @@ from .run import run_scene
 
 def compare_runs(args, comm, petsc, make_setup):
     """Run (or, with --restart, reuse) every comparison run; returns {folder name: summary}.
-    `make_setup(model, mesh_mm)` gives the setup with the command line's overrides."""
+    `make_setup(model, mesh_mm, flag)` gives the setup with the command line's overrides; every
+    run's setup is built (and so checked) before the first one starts."""
     from . import figures as figs
 
-    base = make_setup(None, args.mesh_size)
-    h_mm, fine = 1e3 * base.h, args.fine_mesh or 0.5e3 * base.h
-    eta = float(base.solver["regularization_eta"])
-    labels, summaries = [], {}
-    for model, mm, eta_run in planned_runs(h_mm, fine, eta):
-        setup = make_setup(model, mm)
-        if eta_run is not None:
-            setup = setup.with_regularization(eta_run)
-        name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
+    plan = comparison_setups(args, make_setup)
+    summaries = {}
+    for name, (_, setup) in plan.items():
         folder = args.out / name
         if args.restart and (folder / "summary.json").exists():
             summaries[name] = json.loads((folder / "summary.json").read_text())
         else:
             summaries[name] = run_scene(setup, folder, comm, args.restart, petsc, args.quiet)
-        lab = f"{model}, h = {mm:g} mm" + (f", eta = {eta_run:g}" if eta_run else
-                                            (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
-        labels.append((lab, folder / "history.csv"))
     if comm.rank == 0:
-        figs.fig15(labels, args.out / "fig15_stress_ratio.png")
-        figs.fig17_models(_q_panels(args.out, h_mm), args.out / "fig17_q_models.png")
+        base = next(iter(plan.values()))[1]
+        figs.fig15([(label, args.out / name / "history.csv") for name, (label, _) in plan.items()],
+                   args.out / "fig15_stress_ratio.png")
+        figs.fig17_models(_q_panels(args.out, 1e3 * base.h), args.out / "fig17_q_models.png")
         (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=json_default))
     return summaries
+
+
+def comparison_setups(args, make_setup):
+    """{folder name: (label, setup)} of every comparison run, in order."""
+    base = make_setup(None, args.mesh_size, "--mesh-size")
+    h_mm = 1e3 * base.h
+    fine = args.fine_mesh if args.fine_mesh is not None else 0.5 * h_mm
+    eta = float(base.solver["regularization_eta"])
+    plan = {}
+    for model, mm, eta_run in planned_runs(h_mm, fine, eta):
+        setup = make_setup(model, mm, "--fine-mesh" if mm != h_mm else "--mesh-size")
+        if eta_run is not None:
+            setup = setup.with_regularization(eta_run)
+        name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
+        label = f"{model}, h = {mm:g} mm" + (f", eta = {eta_run:g}" if eta_run else
+                                              (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
+        plan[name] = (label, setup)
+    return plan
 
 
 def planned_runs(h_mm, fine_mm, eta):

@@ -1,5 +1,5 @@
-"""The end of a plane-strain run: XDMF files from the stored frames, summary.json, the figures
-(Figs 14, 16, 17, band evolution) and contours.npz (for `--compare`'s Fig 17).
+"""The end of a plane-strain run: summary.json, the figures (Figs 14, 16, 17, band evolution,
+from the XDMF frames written while it ran) and contours.npz (for `--compare`'s Fig 17).
 
 summary.json: the band (dominant segment at the end, segments, width), the nucleating band at
 the acoustic onset step and the acoustic prediction, the localization strain, peak/residual
@@ -7,21 +7,21 @@ the acoustic onset step and the acoustic prediction, the localization strain, pe
 """
 from __future__ import annotations
 
+import io
 import json
 
 import numpy as np
 
+from ... import files
 from ...analysis.band import incipient_angle
 from ...tables import read_csv
-from .frames import load_frames, write_xdmf
+from .frames import read_frames
 from .tracking import matching_conjugate
 
 
 def finish(run, wall):
-    """Write the run's XDMF, summary and figures; returns the summary (all ranks)."""
+    """Write the run's summary and figures; returns the summary (all ranks)."""
     specimen, measures, comm, out = run.specimen, run.measures, run.comm, run.out
-    frames = load_frames(out)                        # any rank count (restarts)
-    write_xdmf(specimen, out, frames)
     fields = measures.cell_fields()
     band = measures.band(fields)
     polys, gathered = gather_polygons(specimen, fields)
@@ -35,9 +35,11 @@ def finish(run, wall):
                    "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
                    **run_summary(h, n, specimen.dofs, len(gathered["eps_s"]), comm.size, wall),
                    "setup": run.setup.describe()}
-        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=json_default))
-        figures(run, h, frames, polys, gathered, summary)
-        np.savez(out / "contours.npz", polygons=polys, **gathered)     # for --compare's Fig 17
+        figures(run, h, read_frames(out, ("rate",)), polys, gathered, summary)
+        buf = io.BytesIO()
+        np.savez(buf, polygons=polys, **gathered)
+        files.write_atomic(out / "contours.npz", buf.getvalue())      # for --compare's Fig 17
+        files.write_atomic(out / "summary.json", json.dumps(summary, indent=1, default=json_default))
     return comm.bcast(summary, root=0)
 
 

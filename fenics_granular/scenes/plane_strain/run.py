@@ -1,20 +1,22 @@
 """The step loop of one plane-strain test: `run_scene(setup, out)`.
 
 Each converged step is measured (`Measures`), tracked (`Tracker`), appended to history.csv and
-newton.csv (rank 0, flushed), stored as an XDMF frame when due and checkpointed; a step that
-fails at nominal/2^max_cuts under axial control is a snap-back, handed over to lateral
-control (`Loading`) when [solver] snap_back = "lateral".  `--restart` resumes from the
-checkpoint, dropping the CSV rows and frames written after it.
+newton.csv (rank 0, one write each), stored as an XDMF frame when due (`FrameStore`) and
+checkpointed; a step that fails at nominal/2^max_cuts under axial control is a snap-back,
+handed over to lateral control (`Loading`) when [solver] snap_back = "lateral".  `--restart`
+resumes from the checkpoint — after `restart.check` found it was written by the same run —
+dropping the CSV rows and frames written after it.  One run at a time per folder (`restart.lock`).
 """
 from __future__ import annotations
 
-import shutil
 import time
 from pathlib import Path
 
+from ...files import remove_temporaries
 from ...stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
 from ...tables import write_csv
-from .frames import frame_files, save_frame
+from . import restart as restarts
+from .frames import FrameStore, remove_outputs
 from .loading import Loading
 from .measures import Measures
 from .report import finish
@@ -25,13 +27,21 @@ LATERAL_CUTS = 8       # halvings below nominal/2^max_cuts allowed under lateral
 
 
 def run_scene(setup, out, comm=None, restart=False, petsc_options=None, quiet=False):
-    """Run one plane-strain test into folder `out`; returns the summary dict (all ranks)."""
-    run = PlaneStrainRun(setup, Path(out), comm or world(), petsc_options, quiet)
-    run.start(restart)
-    while not run.loading.finished(run.t):
-        if run.advance():
-            run.record_step()
-    return finish(run, run.wall())
+    """Run one plane-strain test into folder `out`; returns the summary dict (all ranks).
+    Nothing is written before the set-up, the restart's checkpoint (`restart.check`) and the mesh
+    have been checked."""
+    out, comm = Path(out), comm or world()
+    resume = restart and restarts.check(setup, out)
+    run = PlaneStrainRun(setup, out, comm, petsc_options, quiet)
+    try:
+        run.start(resume)
+        while not run.loading.finished(run.t):
+            if run.advance():
+                run.record_step()
+        return finish(run, run.wall())
+    finally:
+        if run.lock is not None:
+            run.lock.release()
 
 
 def world():
@@ -64,7 +74,7 @@ class PlaneStrainRun:
         self.specimen = Specimen(setup, comm, petsc_options)
         self.loading = Loading(self.specimen)
         self.measures = Measures(self.specimen)
-        self.checkpoint = Checkpoint(out / "checkpoint", comm)
+        self.checkpoint, self.frames, self.lock = None, None, None       # `start` opens the folder
         self.history, self.newton = out / "history.csv", out / "newton.csv"
         self.step, self.t, self.wall_before, self.frames_done, self.lateral_steps = 0, 0.0, 0.0, 0, 0
         self.tracker = Tracker()
@@ -89,9 +99,11 @@ class PlaneStrainRun:
                               "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
 
     # -- start ------------------------------------------------------------------------------
-    def start(self, restart):
-        """Resume from the checkpoint (with `restart`, when there is one), else start afresh."""
-        if restart and self.checkpoint.exists():
+    def start(self, resume):
+        """Take the folder (`restart.lock`), then resume from its checkpoint or start afresh."""
+        self.lock = restarts.lock(self.out, self.comm)
+        self.checkpoint = Checkpoint(self.out / "checkpoint", self.comm)
+        if resume:
             self._resume()
         else:
             self._start_fresh()
@@ -110,23 +122,23 @@ class PlaneStrainRun:
         if self.comm.rank == 0:
             truncate_csv(self.history, "step", self.step)
             truncate_csv(self.newton, "step", self.step)
-            for index, files in frame_files(self.out).items():   # written after the checkpoint
-                if index >= self.frames_done:
-                    for f in files:
-                        f.unlink()
-        self.comm.barrier()
+            remove_temporaries(self.checkpoint.folder)
+        self.frames = FrameStore(self.specimen, self.out)
+        self.frames.truncate(self.frames_done)          # frames written after the checkpoint
 
     def _start_fresh(self):
         if self.comm.rank == 0:
+            self.checkpoint.clear()               # a stale checkpoint must not be restarted later
             for f in (self.history, self.newton, self.out / "summary.json"):
                 f.unlink(missing_ok=True)
-            shutil.rmtree(self.out / "frames", ignore_errors=True)
+            remove_outputs(self.out)
         self.comm.barrier()
+        self.frames = FrameStore(self.specimen, self.out)
         fields, band, acoustic = self.measures.step()
         row = history_row(0, 0.0, 0.0, 0, 0, self, band, acoustic)
         if self.comm.rank == 0:
             write_csv(self.history, row, mode="a")
-        self.frames_done = save_frame(self.specimen, self.out, 0, 0.0, fields)
+        self.frames_done = self.frames.save(0, 0.0, fields)
 
     # -- one step ---------------------------------------------------------------------------
     def advance(self):
@@ -182,7 +194,7 @@ class PlaneStrainRun:
         done = self.loading.finished(self.t)
         frame_dt = self.setup.total_time / max(self.setup.frames, 1)
         if self.t >= self.frames_done * frame_dt * (1 - 1e-9) or done:
-            self.frames_done = save_frame(self.specimen, self.out, self.frames_done, self.t, fields)
+            self.frames_done = self.frames.save(self.frames_done, self.t, fields)
         wall = self.wall()
         if self.step % int(self.setup.solver["checkpoint_every"]) == 0 or done:
             self._save_checkpoint(wall)
@@ -192,5 +204,6 @@ class PlaneStrainRun:
 
     def _save_checkpoint(self, wall):
         meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.as_dict(),
-                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.as_dict()}
+                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.as_dict(),
+                "run": restarts.record(self.setup)}
         self.checkpoint.save(self.step, meta, self.specimen.problem.checkpoint())

@@ -7,25 +7,18 @@ at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global ax
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import hashlib
+import json
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 
 import numpy as np
 
-from ...errors import ParameterError, require
-from ...gmsh_algorithms import ALGORITHMS
+from ...errors import ParameterError
 from ...material.params import Material
-from ..config import load_scene, section
+from ..config import load_scene
+from .schema import FLAGS, RESTART_FREE, SCHEMA
 
-SAMPLE = {"width_mm": 80.0, "height_mm": 140.0, "mesh_size_mm": 4.0, "degree": 2, "platens": "smooth",
-          "mesh_algorithm": "delaunay"}
-LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", "axial_strain": 0.085,
-           "steps": 170, "time_scale": "pseudo", "physical_rate_per_hour": 0.014}
-IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
-                "refine_mm": 0.0}
-BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5, "onset_radius_mm": 40.0}
-SOLVER = {"max_cuts": 8, "snap_back": "lateral", "max_steps_factor": 10, "grow": 1.5, "easy_iterations": 6, "checkpoint_every": 1,
-          "regularization_eta": 0.0025, "petsc_options": {}}
-OUTPUT = {"frames": 17}
 # rate (1/time) up to which the regularizing viscosity stays linear (see `regularized`)
 _LINEAR_UP_TO = 1e6
 
@@ -56,33 +49,29 @@ class PlaneStrainSetup:
     solver: dict
     frames: int
     scene_path: str
+    mesh_file: str = ""         # a committed .msh (absolute path), "" = meshed in memory
 
     @classmethod
-    def from_scene(cls, name_or_path="plane_strain", model=None, mesh_size_mm=None):
-        """Read and validate a scene (a packaged name or a TOML path); `model` and `mesh_size_mm`
-        override the file's material model and [sample] mesh_size_mm."""
-        scene, mat = load_scene(name_or_path, model)
-        s = section(scene, "sample", SAMPLE)
-        ld = section(scene, "loading", LOADING)
-        imp = section(scene, "imperfection", IMPERFECTION)
-        band = section(scene, "band", BAND)
-        solver = section(scene, "solver", SOLVER)
-        out = section(scene, "output", OUTPUT)
+    def from_scene(cls, name_or_path="plane_strain", model=None, mesh_size_mm=None, flags=None):
+        """Read and check a scene (a packaged name or a TOML path) against `schema.SCHEMA`; `model`
+        and `mesh_size_mm` override the file's material model and [sample] mesh_size_mm, `flags`
+        ({flag: value}, see `schema.FLAGS`) other keys, each named by its flag when refused."""
+        flags = dict(flags or {})
         if mesh_size_mm is not None:
-            s["mesh_size_mm"] = mesh_size_mm
-        _validate(s, ld, imp, band, solver)
+            flags.setdefault("--mesh-size", mesh_size_mm)
+        overrides = {FLAGS[f]: (f, v) for f, v in flags.items() if v is not None}
+        t, mat = load_scene(name_or_path, SCHEMA, model, overrides)
+        s, ld, imp, out = t["sample"], t["loading"], t["imperfection"], t["output"]
         sa, sr = 1e3 * ld["sigma_a_kPa"], 1e3 * ld["sigma_r_kPa"]
         szz = sr if ld["sigma_zz"] == "sigma_r" else mat.nu * (sa + sr)
-        total = _total_time(ld)
-        weak = None
-        if imp["kind"] == "weak-disc":
-            weak = replace(mat, mu_l=float(imp["mu_l"]))
+        weak = _weak_material(mat, imp, t["_path"])
         mat.check_plane_strain()          # warns when mu_u + beta can leave the plane-strain cone
         return cls(mat, weak, 1e-3 * s["width_mm"], 1e-3 * s["height_mm"], 1e-3 * s["mesh_size_mm"],
-                   int(s["degree"]), s["platens"] == "rough", s["mesh_algorithm"], sa, sr, szz, float(ld["axial_strain"]),
-                   int(ld["steps"]), ld["time_scale"], float(total),
+                   s["degree"], s["platens"] == "rough", s["mesh_algorithm"], sa, sr, szz, float(ld["axial_strain"]),
+                   ld["steps"], ld["time_scale"], float(_total_time(ld)),
                    tuple(1e-3 * float(c) for c in imp["center_mm"]), 1e-3 * float(imp["radius_mm"]),
-                   1e-3 * float(imp["refine_mm"]), band, solver, int(out["frames"]), scene["_path"])
+                   1e-3 * float(imp["refine_mm"]), t["band"], t["solver"], out["frames"], t["_path"],
+                   _mesh_file(s["mesh_file"], t["_path"]))
 
     def with_regularization(self, eta):
         """This setup with [solver] regularization_eta = `eta` (unchecked: see `regularized`)."""
@@ -121,44 +110,77 @@ class PlaneStrainSetup:
                 "mesh_algorithm": self.mesh_algorithm,
                 "time_scale": self.time_scale, "total_time": self.total_time, "axial_rate": self.axial_rate,
                 "initial_stress_Pa": self.initial_stress.tolist(),
-                "regularization_eta": float(self.solver["regularization_eta"]) if self.model == "rate-independent" else 0.0}
+                "regularization_eta": float(self.solver["regularization_eta"]) if self.model == "rate-independent" else 0.0,
+                **({"mesh_file": self.mesh_file} if self.mesh_file else {})}
+
+    def identity(self):
+        """What defines this run, JSON-able: every field but the scene's path, the materials
+        in full (a dilatancy table by its values), the mesh file by its SHA-256, and [solver]
+        without the keys a restart may change (`schema.RESTART_FREE`)."""
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("material", "weak"):
+                value = material_identity(value)
+            elif f.name == "solver":
+                value = {k: v for k, v in value.items() if k not in RESTART_FREE}
+            elif f.name == "mesh_file":
+                value = file_sha256(value) if value else ""
+            if f.name != "scene_path":
+                out[f.name] = value
+        return json.loads(json.dumps(out))          # tuples -> lists, as read back from a file
 
 
-def _validate(s, ld, imp, band, solver):
-    """Refuse, by name, the first value of the scene's tables outside its allowed range."""
-    require("sample.platens", s["platens"], s["platens"] in ("smooth", "rough"), "'smooth' or 'rough'")
-    require("sample.degree", s["degree"], s["degree"] in (1, 2), "1 or 2")
-    require("sample.mesh_algorithm", s["mesh_algorithm"], s["mesh_algorithm"] in ALGORITHMS,
-            " or ".join(map(repr, ALGORITHMS)))
-    for key in ("width_mm", "height_mm", "mesh_size_mm"):
-        require(f"sample.{key}", s[key], isinstance(s[key], (int, float)) and s[key] > 0, "> 0 (mm)")
-    for key in ("sigma_a_kPa", "sigma_r_kPa"):
-        require(f"loading.{key}", ld[key], ld[key] < 0, "< 0 (compression, kPa)")
-    require("loading.axial_strain", ld["axial_strain"], 0 < ld["axial_strain"] < 0.5, "in (0, 0.5)")
-    require("loading.steps", ld["steps"], isinstance(ld["steps"], int) and ld["steps"] >= 1, "an integer >= 1")
-    require("loading.time_scale", ld["time_scale"], ld["time_scale"] in ("pseudo", "physical"),
-            "'pseudo' or 'physical'")
-    require("loading.sigma_zz", ld["sigma_zz"], ld["sigma_zz"] in ("sigma_r", "elastic"),
-            "'sigma_r' or 'elastic'")
-    require("imperfection.kind", imp["kind"], imp["kind"] in ("weak-disc", "none"), "'weak-disc' or 'none'")
-    require("solver.max_cuts", solver["max_cuts"], int(solver["max_cuts"]) >= 0, ">= 0")
-    require("solver.snap_back", solver["snap_back"], solver["snap_back"] in ("lateral", "stop"),
-            "'lateral' (hand over to lateral-expansion control) or 'stop'")
-    require("solver.max_steps_factor", solver["max_steps_factor"],
-            isinstance(solver["max_steps_factor"], int) and solver["max_steps_factor"] >= 1, "an integer >= 1")
-    require("solver.regularization_eta", solver["regularization_eta"], solver["regularization_eta"] >= 0,
-            ">= 0 (mu_bar per unit shear rate)")
-    require("band.k", band["k"], band["k"] > 1, "> 1")
-    require("band.onset_radius_mm", band["onset_radius_mm"], band["onset_radius_mm"] > 0, "> 0 (mm)")
+def material_identity(mat):
+    """A `Material` as a JSON-able dict (None stays None): its fields, the dilatancy law's
+    type and parameters (a table's rows, not the file it came from)."""
+    if mat is None:
+        return None
+    out = {f.name: getattr(mat, f.name) for f in fields(mat) if f.name != "dilatancy"}
+    dil = {k: v for k, v in asdict(mat.dilatancy).items() if k != "source"}
+    return {**out, "dilatancy": {"law": type(mat.dilatancy).__name__, **dil}}
+
+
+def file_sha256(path):
+    """SHA-256 hex digest of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def _total_time(ld):
     """Duration of the test: one unit of pseudo-time, or seconds at the physical rate."""
     if ld["time_scale"] == "pseudo":
         return 1.0
-    require("loading.physical_rate_per_hour", ld["physical_rate_per_hour"],
-            ld["physical_rate_per_hour"] > 0, "> 0 (axial strain per hour)")
     return ld["axial_strain"] / (ld["physical_rate_per_hour"] / 3600.0)
+
+
+def _weak_material(mat, imp, path):
+    """The weak disc's material (None without a disc); its mu_l refused by name."""
+    if imp["kind"] != "weak-disc":
+        return None
+    try:
+        return replace(mat, mu_l=float(imp["mu_l"]))
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: [imperfection] mu_l = {imp['mu_l']!r} is not allowed with the "
+                             f"[material] friction ({exc})") from None
+
+
+def _mesh_file(name, scene_path):
+    """Absolute path of [sample] mesh_file (relative to the scene file), "" for none."""
+    if not name:
+        return ""
+    path = Path(name) if Path(name).is_absolute() else Path(scene_path).parent / name
+    if not path.is_file():
+        raise ParameterError(f"{scene_path}: [sample] mesh_file = {name!r} is not allowed; expected a .msh "
+                             f"file written by meshes/rectangle.py ({path} does not exist)")
+    return str(path.resolve())
+
+
+def check_mesh_extent(setup, width, height):
+    """Refuse a [sample] mesh_file whose extent [m] is not the scene's width x height."""
+    if abs(width - setup.width) > 1e-9 * setup.width or abs(height - setup.height) > 1e-9 * setup.height:
+        raise ParameterError(f"{setup.scene_path}: [sample] mesh_file = {setup.mesh_file!r} is not allowed; "
+                             f"expected a mesh of the scene's {1e3 * setup.width:g} x {1e3 * setup.height:g} mm "
+                             f"(it is {1e3 * width:g} x {1e3 * height:g} mm)")
 
 
 def regularized(mat, eta):

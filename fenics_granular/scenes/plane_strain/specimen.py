@@ -21,8 +21,15 @@ class Specimen:
 
         self.setup, self.comm = setup, comm
         refine = Disc(setup.disc_center, setup.disc_radius, setup.refine_h) if setup.refine_h > 0 else None
-        self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm,
-                                       algorithm=setup.mesh_algorithm)
+        if setup.mesh_file:                       # a committed mesh ([sample] mesh_file)
+            from ...fem import msh_sample
+            from .setup import check_mesh_extent
+
+            self.sample = msh_sample(setup.mesh_file, comm)
+            check_mesh_extent(setup, self.sample.width, self.sample.height)
+        else:
+            self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm,
+                                           algorithm=setup.mesh_algorithm)
         mesh = self.sample.mesh
         self.V = displacement_space(mesh, setup.degree)
         self.platens = platen_bcs(self.V, self.sample, rough=setup.rough)

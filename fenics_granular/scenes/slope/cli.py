@@ -24,7 +24,7 @@ from pathlib import Path
 from ...errors import ParameterError
 from ...material.params import MODELS
 from .run import run_case
-from .setup import FLAGS, configure
+from .setup import FLAGS, choose_dt, configure, make_scheme
 from .solver import SCHEMES
 
 
@@ -46,12 +46,16 @@ def run(args):
     from . import figures as figs
 
     mat, layer_table, run_table, figures = configure(args)
+    angles = args.angles or (figures["angles"] if args.figures else None)
+    if angles is None and args.angle is None:
+        raise ParameterError("angle = None is not allowed; expected --angle DEG, --angles DEG... or --figures")
+    cases = [(mat, a) for a in angles or [args.angle]]
+    cases += [(mat.with_model(m), figures["fig12_angle"]) for m in MODELS] if args.figures else []
+    for m, a in cases:                            # the step bound of every case, before any output
+        choose_dt(make_scheme(m, layer_table, a, run_table["scheme"]), run_table)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    angles = args.angles or (figures["angles"] if args.figures else None)
     if angles is None:
-        if args.angle is None:
-            raise ParameterError("angle = None is not allowed; expected --angle DEG, --angles DEG... or --figures")
         res, summary = run_case(mat, layer_table, run_table, args.angle, out)
         figs.single(res, summary, out / "slope.png")
         print(f"wrote {out}/profiles.csv, surface.csv, summary.json, slope.png")

@@ -6,13 +6,11 @@ from dataclasses import replace
 
 from ...errors import require
 from ...material.laws import Eq29Dilatancy
-from ..config import load_scene, section
+from ..config import load_scene
+from .schema import SCHEMA
 from .solver import SCHEMES, Layer
 
-LAYER = {"rho": 2500.0, "g": 9.81, "H": 0.024, "particle_radius": 1.2e-3, "n_z": 20}
-RUN = {"scheme": "implicit", "dt": 0.0, "dt_safety": 0.5, "dt_max": 2e-3, "t_end": 40.0,
-       "steady_tol": 1e-9, "profile_times": [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]}
-FIGURES = {"angles": [22.0, 23.0, 23.5, 24.0], "fig12_angle": 22.0, "fig12_t_end": 12.0}
+LAYER, RUN = SCHEMA.defaults("layer"), SCHEMA.defaults("run")
 PATIENCE = 20         # consecutive quiet steps before a run is called steady (or at rest)
 REST = 1e-12          # m/s: velocities below this are rest
 MAX_CSV_ROWS = 5000   # surface.csv is thinned to about this many rows
@@ -34,26 +32,28 @@ FLAGS = {  # CLI flag -> (table, key, help)
 
 
 def configure(args):
-    """Scene file merged with the CLI flags -> (Material, layer dict, run dict, figures dict)."""
-    scene, mat = load_scene(args.scene, args.model)
-    tables = {"layer": section(scene, "layer", LAYER), "run": section(scene, "run", RUN),
-              "figures": section(scene, "figures", FIGURES), "material": {}, "dilatancy": {}}
-    for flag, (table, key, _) in FLAGS.items():
-        value = getattr(args, flag, None)
-        if value is not None:
-            tables[table][key] = value
-    if args.scheme:
-        tables["run"]["scheme"] = args.scheme
-    if args.fig12_angle is not None:
-        tables["figures"]["fig12_angle"] = args.fig12_angle
-    if tables["dilatancy"]:
-        require("dilatancy law", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, Eq29Dilatancy),
-                "Eq29Dilatancy (from the scene) when --beta-star/--eps-star are given")
-        d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star, **tables["dilatancy"]}
-        tables["material"]["dilatancy"] = Eq29Dilatancy(**d)
-    mat = replace(mat, **tables["material"])
-    require("scheme", tables["run"]["scheme"], tables["run"]["scheme"] in SCHEMES, f"one of {sorted(SCHEMES)}")
-    return mat, tables["layer"], tables["run"], tables["figures"]
+    """Scene file merged with the CLI flags -> (Material, layer dict, run dict, figures dict);
+    every value is checked by `schema.SCHEMA` (a flag's by its name) before anything runs."""
+    given = {flag: getattr(args, flag, None) for flag in FLAGS}
+    given.update(scheme=args.scheme, fig12_angle=args.fig12_angle)
+    overrides, material = {}, {"material": {}, "dilatancy": {}}
+    for flag, value in given.items():
+        table, key = FLAGS[flag][:2] if flag in FLAGS else (("run", "scheme") if flag == "scheme"
+                                                            else ("figures", "fig12_angle"))
+        if value is None:
+            continue
+        if table in material:
+            material[table][key] = value
+        else:
+            overrides[table, key] = ("--" + flag.replace("_", "-"), value)
+    scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
+    if material["dilatancy"]:
+        require("--beta-star/--eps-star", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, Eq29Dilatancy),
+                "an Eq29Dilatancy (law = \"eq29\") in the scene's [material]")
+        d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star, **material["dilatancy"]}
+        material["material"]["dilatancy"] = Eq29Dilatancy(**d)
+    mat = replace(mat, **material["material"])
+    return mat, scene["layer"], scene["run"], scene["figures"]
 
 
 def make_scheme(mat, layer_table, angle_deg, scheme_name):

@@ -10,10 +10,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ...errors import require
 from ...material.params import MODELS
-from ..config import load_scene, section
+from ..config import load_scene
 from . import figures
-from .run import LOADING, progress, run_one, summarize, write_history
+from .run import progress, run_one, summarize, write_history
+from .schema import FLAGS, SCHEMA
 
 
 def add_arguments(p):
@@ -29,17 +31,16 @@ def add_arguments(p):
 
 
 def run(args):
-    scene, mat = load_scene(args.scene, args.model)
-    loading = section(scene, "loading", LOADING)
-    if args.rate is not None:
-        loading["axial_rate"] = args.rate
-    if args.steps is not None:
-        loading["steps"] = args.steps
+    overrides = {FLAGS[f]: (f, v) for f, v in (("--rate", args.rate), ("--steps", args.steps)) if v is not None}
+    scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
+    loading = scene["loading"]
+    rates = None if args.rates is None else (args.rates or scene["figures"]["rates"])
+    require("--rates", args.rates, rates is None or len(rates) > 0,
+            f"rates [1/s] (none given, and {scene['_path']} has no [figures] rates)")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     summary = {}
-    if args.rates is not None:
-        rates = args.rates or section(scene, "figures", {"rates": []})["rates"]
+    if rates is not None:
         runs = {}
         for r in rates:
             runs[r] = run_one(mat, {**loading, "axial_rate": r})

@@ -9,7 +9,6 @@ import numpy as np
 from ...material.driver import triaxial
 from ...tables import write_csv
 
-LOADING = {"confining": 25e3, "axial_rate": 0.002, "axial_strain": 0.5, "steps": 1000}
 COLUMNS = ("time", "axial_strain", "shear_strain", "volumetric_strain", "p", "q", "stress_ratio",
            "sigma1_sigma3", "mu_bar", "beta", "eps_s", "eps_v", "rate", "local_iterations",
            "global_iterations")

@@ -15,13 +15,14 @@ from fenics_granular.errors import ParameterError
 from fenics_granular.material.laws import TableDilatancy
 from fenics_granular.scenes.config import load_scene
 from fenics_granular.scenes.slope.report import summarize
+from fenics_granular.scenes.slope.schema import SCHEMA
 from fenics_granular.scenes.slope.run import simulate as simulate_layer
 from fenics_granular.scenes.slope.setup import LAYER, RUN, choose_dt, make_scheme
 from fenics_granular.scenes.slope.solver import LayerState
 from fenics_granular.tables import read_csv
 
 ROOT = Path(__file__).resolve().parents[3]
-SCENE, MAT = load_scene("slope")
+SCENE, MAT = load_scene("slope", SCHEMA)
 COARSE = dict(LAYER, n_z=10)
 DT = {"implicit": 4e-3, "paper": 2e-3}
 

@@ -1,0 +1,61 @@
+"""Crash-safe file writes (standard library only): every output a run rewrites goes through
+`write_atomic`, every log row through `append`, so a run killed at any moment leaves each file
+either as it was or complete (a log may end in a partial row, which `truncate_csv` drops).
+
+    write_atomic(path, data)  temp file in the same folder, write, flush, fsync, os.replace
+    append(path, data)        one write(2) on an O_APPEND descriptor, then fsync
+    remove_temporaries(dir)   leftovers of writes that a kill interrupted
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+TEMP_TAG = ".part-"          # temp files are named .<name>.part-<pid>
+
+
+def _fsync_dir(folder):
+    """Make a rename in `folder` durable (no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_atomic(path, data):
+    """Replace `path` by the bytes (or text, UTF-8) `data`: readers see the old or the new file."""
+    path = Path(path)
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    tmp = path.with_name(f".{path.name}{TEMP_TAG}{os.getpid()}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+    return path
+
+
+def append(path, data):
+    """Append the bytes (or text) `data` to `path` in one write(2), then fsync."""
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def remove_temporaries(folder):
+    """Delete the temp files that interrupted `write_atomic` calls left in `folder`."""
+    for f in Path(folder).glob(f".*{TEMP_TAG}*"):
+        f.unlink(missing_ok=True)

@@ -31,7 +31,7 @@ OPTIONS = {
               "steps": ("--steps", Key("integer", rule=ge(1))),
               "strain": ("--strain", Key("number", rule=between(0, 50), unit="percent")),
               "degree": ("--degree", Key("integer", choices=(1, 2))),
-              "petsc": ("--petsc", Key("string", rule=Rule(lambda v: shlex.split(v) is not None, "options in shell quoting (balanced quotes)")))},
+              "petsc": ("--petsc", Key("string", rule=Rule(lambda v: shlex.split(v) is not None, "of PETSc options in shell quoting (balanced quotes)")))},
 }
 
 SUBCOMMANDS = {

@@ -155,7 +155,7 @@ class Schema:
             items = scene.get(name, [])
             if not (isinstance(items, list) and all(isinstance(x, dict) for x in items)):
                 raise ParameterError(f"{source}: {name} = {items!r} is not allowed; expected [[{name}]] tables")
-            out[name] = [self._table(x, f"[{name}] #{i + 1}", keys, source, {}) for i, x in enumerate(items)]
+            out[name] = [self._table(x, f"[[{name}]] #{i + 1}", keys, source, {}) for i, x in enumerate(items)]
         out.update({k: scene.get(k, spec.default) for k, spec in self.top.items() if spec.default is not OPTIONAL})
         for rule in self.cross:
             if not rule.test(out):

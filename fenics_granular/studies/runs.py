@@ -25,6 +25,9 @@ def scene_variant(path, base="plane_strain", **tables):
     dil = scene.get("material", {}).get("dilatancy", {})
     if "file" in dil and not Path(dil["file"]).is_absolute():
         dil["file"] = str(src.parent / dil["file"])
+    sample = scene.get("sample", {})
+    if sample.get("mesh_file") and not Path(sample["mesh_file"]).is_absolute():
+        sample["mesh_file"] = str((src.parent / sample["mesh_file"]).resolve())
     for name, values in tables.items():
         scene.setdefault(name, {}).update(values)
     Path(path).write_text(dump_toml(scene))

@@ -34,7 +34,9 @@ def load_data(path):
     data = SCHEMA.resolve(read_toml(path, "data file"), path)
     points = data["residual"]
     curves = [_curve(c, i, path) for i, c in enumerate(data["curve"])]
-    require(f"{path}: data", "no data", bool(points or curves), "[[residual]] points and/or [[curve]] tables")
+    if not (points or curves):
+        raise ParameterError(f"{path}: no [[residual]] points and no [[curve]] tables; expected [[residual]] "
+                             "points and/or [[curve]] tables")
     return {"residual": (np.array([p["rate"] for p in points], float), np.array([p["mu_bar"] for p in points], float)),
             "curves": curves, "fix": {k: float(v) for k, v in data["fix"].items()},
             "reference": dict(data["reference"]), "description": data["description"]}

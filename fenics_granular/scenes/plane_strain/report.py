@@ -15,7 +15,7 @@ import numpy as np
 from ... import files
 from ...analysis.band import incipient_angle
 from ...tables import read_csv
-from .frames import read_frames
+from .frames import CELL_FIELDS, read_frames
 from .tracking import matching_conjugate
 
 
@@ -108,16 +108,16 @@ def figures(run, h, frames, polys, gathered, summary):
 
 
 def gather_polygons(specimen, fields):
-    """(polygons (n, nv, 2) [m], {eps_s, q [Pa]}) of all cells on rank 0 (None elsewhere), for
-    the contour figures."""
+    """(polygons (n, nv, 2) [m], {cell field: (n,) values}) of all cells on rank 0 (None
+    elsewhere), for the contour figures and contours.npz (the final cell fields)."""
     from .figures import cell_polygons
 
     polys = cell_polygons(specimen.sample.mesh, specimen.rule.n_cells)
-    parts = specimen.comm.gather((polys, fields["eps_s"], fields["q"]), root=0)
+    parts = specimen.comm.gather((polys, {k: fields[k] for k in CELL_FIELDS}), root=0)
     if specimen.comm.rank != 0:
         return None, None
     return (np.concatenate([p[0] for p in parts]),
-            {"eps_s": np.concatenate([p[1] for p in parts]), "q": np.concatenate([p[2] for p in parts])})
+            {k: np.concatenate([p[1][k] for p in parts]) for k in CELL_FIELDS})
 
 
 def json_default(v):

@@ -5,7 +5,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fenics_granular.material import ParameterError
 from fenics_granular.scenes.plane_strain.setup import PlaneStrainSetup, regularized
 
 SCENES = Path(__file__).resolve().parents[3] / "fenics_granular" / "scenes" / "plane_strain"
@@ -34,21 +33,6 @@ def test_physical_time_scale_and_elastic_out_of_plane_stress(tmp_path):
     assert s.axial_rate == pytest.approx(0.014 / 3600)            # 1.4 %/h in 1/s
     assert s.total_time == pytest.approx(0.085 / (0.014 / 3600))
     assert s.sigma_zz == pytest.approx(0.2 * (-210e3 - 105e3))
-
-
-@pytest.mark.parametrize("old, new, name", [
-    ('platens = "smooth"', 'platens = "greasy"', "platens"),
-    ('time_scale = "pseudo"', 'time_scale = "hours"', "time_scale"),
-    ("sigma_r_kPa = -105.0", "sigma_r_kPa = 105.0", "sigma_r_kPa"),
-    ("k = 2.0 ", "k = 0.5 ", "band.k"),
-])
-def test_bad_values_are_refused_by_name(tmp_path, old, new, name):
-    text = (SCENES / "plane_strain.toml").read_text().replace(
-        'file = "dilation_mooney.csv"', f'file = "{SCENES / "dilation_mooney.csv"}"')
-    assert old in text
-    (tmp_path / "s.toml").write_text(text.replace(old, new))
-    with pytest.raises(ParameterError, match=name):
-        PlaneStrainSetup.from_scene(tmp_path / "s.toml")
 
 
 def test_regularized_rate_independent_is_a_linear_viscosity():

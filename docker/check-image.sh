@@ -22,14 +22,17 @@ timed "tests: docker run --rm $IMAGE make test" \
 timed "demo: docker run --rm -v $OUTDIR:/out $IMAGE" \
   docker run --rm -v "$OUTDIR:/out" "$IMAGE"
 
-# The demo must have written something, no empty file, and every XDMF its HDF5 data.
+# The demo must have written something, no empty file, and every XDMF the HDF5 files it references.
 mapfile -t files < <(find "$OUTDIR" -type f | sort)
 [ ${#files[@]} -gt 0 ] || { echo "check-image: FAIL: the demo wrote nothing into $OUTDIR" >&2; exit 1; }
 status=0
 for f in "${files[@]}"; do
   [ -s "$f" ] || { echo "check-image: FAIL: empty $f" >&2; status=1; }
   case $f in
-    *.xdmf) [ -s "${f%.xdmf}.h5" ] || { echo "check-image: FAIL: $f without ${f%.xdmf}.h5" >&2; status=1; } ;;
+    *.xdmf)   # every HDF5 file it references (mesh.h5, frames/frame_*.h5) must be there
+      for h5 in $(grep -o '>[^<>:]*\.h5:' "$f" | tr -d '>:' | sort -u); do
+        [ -s "$(dirname "$f")/$h5" ] || { echo "check-image: FAIL: $f without its $h5" >&2; status=1; }
+      done ;;
   esac
 done
 echo "check-image: the demo wrote ${#files[@]} files into $OUTDIR:"

@@ -5,10 +5,13 @@ either as it was or complete (a log may end in a partial row, which `truncate_cs
     write_atomic(path, data)  temp file in the same folder, write, flush, fsync, os.replace
     append(path, data)        one write(2) on an O_APPEND descriptor, then fsync
     remove_temporaries(dir)   leftovers of writes that a kill interrupted
+    try_lock(path), locked(path)  exclusive flock of a lock file (non-blocking / blocking)
 """
 from __future__ import annotations
 
+import fcntl
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 TEMP_TAG = ".part-"          # temp files are named .<name>.part-<pid>
@@ -59,3 +62,35 @@ def remove_temporaries(folder):
     """Delete the temp files that interrupted `write_atomic` calls left in `folder`."""
     for f in Path(folder).glob(f".*{TEMP_TAG}*"):
         f.unlink(missing_ok=True)
+
+
+def _holder(fd):
+    """Write this process's id into a lock file it holds."""
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+
+
+def try_lock(path):
+    """An open descriptor holding an exclusive flock on `path` (created; it then holds this
+    process's id), or None when another process (or descriptor) holds it.  The kernel releases
+    it when the process ends, even by SIGKILL; `os.close` releases it earlier."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    _holder(fd)
+    return fd
+
+
+@contextmanager
+def locked(path):
+    """Hold an exclusive flock on `path` (created) for the `with` block, waiting for it."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        _holder(fd)
+        yield
+    finally:
+        os.close(fd)

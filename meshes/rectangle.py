@@ -3,8 +3,12 @@
     /usr/bin/python3 meshes/rectangle.py OUT.msh [--h MM] [--width MM] [--height MM] [--quads]
                                                 [--refine-disc X Y R H  (all mm)]
 
-The simulations never read these files: `fenics_granular.fem.rectangle_sample` meshes the same
-geometry in memory (rank 0) and distributes it, so regenerate rather than commit meshes.
+The scenes mesh the same geometry in memory (`fenics_granular.fem.rectangle_sample`) unless
+their [sample] mesh_file names a .msh.  The tests' meshes are committed here, written by this
+script with gmsh 4.8 (Debian 12), so that another gmsh cannot move the numbers they pin:
+    rect80x140_h8_delaunay.msh    --h 8                (482 triangles)
+    rect80x140_h16_delaunay.msh   --h 16               (120 triangles)
+    rect40x140_h4_delaunay.msh    --width 40 --h 4     (916 triangles)
 Physical groups: curves bottom = 1, top = 2, left = 3, right = 4; surface body = 1.
 """
 import argparse

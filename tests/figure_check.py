@@ -38,7 +38,18 @@ def assert_curves(png, n_curves, per_curve=3 * LEGEND_SAMPLE):
     assert min(counts) >= per_curve, f"{png}: pixels of colours C0..C{n_curves - 1}: {counts}"
 
 
-def assert_field(png, fraction=0.2):
-    """At least `fraction` of the picture is coloured (a drawn field, not a colour bar alone)."""
+def assert_coloured(png, fraction):
+    """At least `fraction` of the picture is coloured."""
     got = coloured_fraction(png)
-    assert got >= fraction, f"{png}: {got:.3f} of the pixels coloured, expected >= {fraction}"
+    assert got >= fraction, f"{png}: {got:.4f} of the pixels coloured, expected >= {fraction}"
+
+
+def assert_field(png):
+    """A drawn field: a fifth of the picture coloured (a colour bar alone: ~6 %)."""
+    assert_coloured(png, 0.2)
+
+
+def assert_colour_mapped_lines(png):
+    """Lines in colours of a colour map (e.g. profiles at time stations): 0.5 % of the picture
+    coloured (a blank figure's legend samples: < 0.1 %)."""
+    assert_coloured(png, 0.005)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fenics_granular import plots
-from figure_check import assert_curves, assert_field
+from figure_check import assert_colour_mapped_lines, assert_curves, assert_field
 
 
 def _two_panels(path, curves):
@@ -42,7 +42,11 @@ def test_blank_line_figure_fails_and_drawn_one_passes(tmp_path):
     assert blank.stat().st_size > 10_000                  # what the old size check accepted
     with pytest.raises(AssertionError, match="pixels of colours"):
         assert_curves(blank, 2)
-    assert_curves(_two_panels(tmp_path / "drawn.png", curves=True), 2)
+    with pytest.raises(AssertionError, match="of the pixels coloured"):
+        assert_colour_mapped_lines(blank)
+    drawn = _two_panels(tmp_path / "drawn.png", curves=True)
+    assert_curves(drawn, 2)
+    assert_colour_mapped_lines(drawn)
 
 
 def test_blank_field_figure_fails_and_drawn_one_passes(tmp_path):

@@ -8,7 +8,7 @@ import dolfinx  # noqa: F401  (ImportError here means: no FE sweeps on this mach
 
 from ..scenes.plane_strain.setup import PlaneStrainSetup
 from .convergence import curve_errors
-from .runs import run_plane_strain
+from .runs import run_folder, run_plane_strain
 
 H_LEVELS, H_QUICK = (16.0, 8.0, 4.0, 2.0, 1.0), (16.0, 8.0)
 STEPS, STEPS_QUICK = (43, 85, 170, 340), (20, 40, 80)
@@ -17,13 +17,13 @@ STEPS, STEPS_QUICK = (43, 85, 170, 340), (20, 40, 80)
 def fem_sweeps(args, model="rate-dependent"):
     runs = args.out / "runs"
     levels, steps = (H_QUICK, STEPS_QUICK) if args.quick else (H_LEVELS, STEPS)
-    by_h = {h: run_plane_strain(runs / f"{model}_h{h:g}", mesh_size=h, model=model, ranks=args.ranks)
-            for h in levels}
+    by_h = {h: run_plane_strain(run_folder(runs, mesh_size=h, model=model), mesh_size=h, model=model,
+                                ranks=args.ranks) for h in levels}
     h_step = levels[0] if args.quick else 4.0
     default = PlaneStrainSetup.from_scene("plane_strain").steps   # that run is the h sweep's
-    by_steps = {n: run_plane_strain(runs / (f"{model}_h{h_step:g}" + ("" if n == default else f"_steps{n}")),
-                                    mesh_size=h_step, model=model, steps=None if n == default else n,
-                                    ranks=args.ranks) for n in steps}
+    own = {n: None if n == default else n for n in steps}     # the default is the h sweep's run
+    by_steps = {n: run_plane_strain(run_folder(runs, mesh_size=h_step, model=model, steps=own[n]),
+                                    mesh_size=h_step, model=model, steps=own[n], ranks=args.ranks) for n in steps}
     # references: the finest mesh / most steps that ran to the end
     ok_h = [h for h in levels if by_h[h]["ok"]]
     rows = _rows("plane strain: mesh size h [mm]", by_h, min(ok_h, default=min(levels)), lambda h: f"h = {h:g} mm",

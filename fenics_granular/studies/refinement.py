@@ -12,7 +12,7 @@ from .. import plots
 from ..material.params import MODELS
 from ..tables import markdown, write_csv
 from .convergence import curve_errors, observed_order
-from .runs import run_plane_strain
+from .runs import run_folder, run_plane_strain
 
 COLUMNS = ("model", "h_mm", "ok", "dofs", "cells", "wall_time_s", "mean_newton_iterations", "cut_backs",
            "peak_sigma1_sigma3", "residual_sigma1_sigma3", "l2_vs_finest", "band_angle_at_onset_deg",
@@ -25,7 +25,8 @@ QUICK = (16.0, 8.0)
 def run(args, models=MODELS):
     levels = {m: (QUICK if args.quick else LEVELS if m == "rate-dependent" or args.all_fine else LEVELS[:-1])
               for m in models}
-    runs = {(m, h): run_plane_strain(args.out / "runs" / f"{m}_h{h:g}", mesh_size=h, model=m, ranks=args.ranks)
+    runs = {(m, h): run_plane_strain(run_folder(args.out / "runs", mesh_size=h, model=m), mesh_size=h, model=m,
+                                     ranks=args.ranks)
             for m in models for h in levels[m]}
     rows = [row(m, h, runs[m, h], runs) for m in models for h in levels[m]]
     for r in rows:

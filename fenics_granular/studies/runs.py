@@ -11,7 +11,11 @@ import time
 import tomllib
 from pathlib import Path
 
+from .. import files
+from ..errors import ParameterError
 from ..scenes.config import scene_path
+from ..scenes.plane_strain.restart import differences
+from ..scenes.plane_strain.setup import PlaneStrainSetup
 from ..tables import read_csv
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -56,17 +60,50 @@ def _value(v):
     return repr(v)
 
 
+def run_folder(root, *, mesh_size, model, steps=None):
+    """The folder of a study run under `root`: one per set-up (model, mesh size [mm], steps;
+    None = the scene's) — the studies name their runs only through this."""
+    return Path(root) / (f"{model}_h{mesh_size:g}" + ("" if steps is None else f"_steps{steps}"))
+
+
 def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, steps=None, ranks=1,
                      timeout=7200, reuse=True):
     """Run (or reuse) one plane-strain test in `out`; returns a dict with `ok`, `summary`,
-    `history`, `wall_time_s` and, on failure, `reason` (the run's last error line)."""
+    `history`, `wall_time_s` and, on failure, `reason` (the run's last error line).
+
+    One runner at a time per folder (a lock on out/.study.lock: another runner of the same folder,
+    in this process or another, waits and then reuses the result), and a folder holds one run:
+    out/request.json records the resolved set-up (`PlaneStrainSetup.identity`), and a folder
+    holding another set-up is refused by name."""
     out = Path(out)
+    identity = PlaneStrainSetup.from_scene(scene, model, flags={"--mesh-size": mesh_size, "--steps": steps}).identity()
+    out.mkdir(parents=True, exist_ok=True)
+    with files.locked(out / ".study.lock"):
+        _claim(out, identity, reuse)
+        return _run_or_reuse(out, scene, mesh_size, model, steps, ranks, timeout, reuse)
+
+
+def _claim(out, identity, reuse):
+    """Record this folder's set-up, or refuse one that holds another set-up's run."""
+    request = out / "request.json"
+    if reuse and request.exists():
+        diff = differences(json.loads(request.read_text()), identity)
+        if diff:
+            shown = "; ".join(f"{k}: {a!r} there, {b!r} here" for k, a, b in diff[:4])
+            raise ParameterError(f"study run folder {out} holds another run ({shown}); expected a folder of "
+                                 "its own: delete it or choose another --out")
+        return
+    for stale in ("summary.json", "run.log"):      # results of whatever ran here before
+        (out / stale).unlink(missing_ok=True)
+    files.write_atomic(request, json.dumps(identity, indent=1))
+
+
+def _run_or_reuse(out, scene, mesh_size, model, steps, ranks, timeout, reuse):
     done, log = out / "summary.json", out / "run.log"
     if reuse and done.exists():
         return _result(out, True, json.loads(done.read_text()).get("wall_time_s", float("nan")), "")
     if reuse and log.exists():   # a finished failure is a result too; delete the folder to retry
-        return _result(out, False, float("nan"), _error_line(log.read_text()))
-    out.mkdir(parents=True, exist_ok=True)
+        return _result(out, False, float("nan"), (log.read_text().splitlines() or [""])[0])
     cmd = [sys.executable, "-m", "fenics_granular", "plane-strain", "--out", str(out), "--scene", str(scene),
            "--quiet"]
     for flag, v in (("--mesh-size", mesh_size), ("--model", model), ("--steps", steps)):
@@ -81,15 +118,24 @@ def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, s
     except subprocess.TimeoutExpired:
         return _result(out, False, time.perf_counter() - t0, f"timeout after {timeout} s")
     wall = time.perf_counter() - t0
-    (out / "run.log").write_text(p.stdout + p.stderr)
     if p.returncode != 0 or not done.exists():
-        return _result(out, False, wall, _error_line(p.stdout + p.stderr) or f"exit code {p.returncode}")
+        reason = f"exit {p.returncode}: " + (_error_line(p.stdout + p.stderr) or "no error line")
+        files.write_atomic(log, reason + "\n" + p.stdout + p.stderr)
+        return _result(out, False, wall, reason)
+    files.write_atomic(log, "ok\n" + p.stdout + p.stderr)
     return _result(out, True, wall, "")
 
 
 def _error_line(text):
-    lines = [line for line in text.splitlines() if "error" in line.lower()]
-    return lines[-1].strip() if lines else ""
+    """What ended a failed run: its named error line, else the last line of a traceback."""
+    lines = text.splitlines()
+    named = [ln.strip() for ln in lines if ln.startswith("fenics_granular plane-strain: error:")]
+    if named:
+        return named[-1]
+    if "Traceback (most recent call last)" in text:
+        return "traceback: " + next((ln.strip() for ln in reversed(lines) if ln.strip()), "")
+    errors = [ln.strip() for ln in lines if "error" in ln.lower()]
+    return errors[-1] if errors else ""
 
 
 def _result(out, ok, wall, reason):

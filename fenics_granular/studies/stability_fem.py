@@ -16,6 +16,8 @@ from .cases import Outcome
 from .runs import run_plane_strain, scene_variant
 
 H_MM = 16.0
+# how a run that ends in a named stepping error reports (studies.runs: exit status 3, its error line)
+STEPPING = r"^exit 3: fenics_granular plane-strain: error: "
 
 
 class RunFailed(RuntimeError):
@@ -86,9 +88,11 @@ def fem_cases(quick=False):
     # lateral control then only crawls until the lateral step budget stops it
     out.append(("FE: rate-independent (regularized), E = 40 GPa (max_cuts 14)", "finite element",
                 _case("ri", material={"E": 40e9}, model="rate-independent", solver=deep),
-                (RunFailed, "named stepping error after the snap-back at localization: lateral control "
-                            "crawls (E/p ~ 4e5) until max_steps_factor stops it")))
+                (RunFailed, STEPPING + r"\d+ steps under lateral control by eps_a = .* max_steps_factor",
+                 "named stepping error after the snap-back at localization: lateral control crawls "
+                 "(E/p ~ 4e5) until max_steps_factor stops it")))
     out.append(("FE: unconfined (lateral stress 0)", "finite element",
                 _case("free", loading={"sigma_r_kPa": -1e-9, "sigma_a_kPa": -2e-9}),
-                (RunFailed, "named stepping error: a cohesionless sample has no strength unconfined")))
+                (RunFailed, STEPPING + r"load step at t = 0 did not converge",
+                 "named stepping error at t = 0: a cohesionless sample has no strength unconfined")))
     return out

@@ -73,9 +73,9 @@ def test_msh_script_round_trip(tmp_path):
 
 
 def test_bad_size_is_refused():
-    with pytest.raises(ParameterError, match="h"):
+    with pytest.raises(ParameterError, match=r"^h = 0\.05 is not allowed; expected <= half the smaller side \(0\.04 m\)$"):
         rectangle_sample(h=0.05)
-    with pytest.raises(ParameterError, match="width"):
+    with pytest.raises(ParameterError, match=r"^width = -1\.0 is not allowed; expected > 0$"):
         rectangle_sample(width=-1.0)
 
 

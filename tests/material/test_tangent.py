@@ -50,6 +50,10 @@ MATERIALS = {
 @pytest.mark.parametrize("name", MATERIALS)
 @pytest.mark.parametrize("ncomp", [4, 6])
 def test_tangent_matches_central_differences(name, ncomp):
+    """Elastic and cone points, and among the cone points those near the apex (returned |p| below
+    a fifth of the 100 kPa confinement: a -> 1, the hardest part of the cone tangent).  Apex points
+    are not checked here: their stress is exactly zero on the whole stencil, so central
+    differences would compare zero with zero (the apex return is tested in test_return_map)."""
     mat = MATERIALS[name]
     rng = np.random.default_rng(7 + ncomp)
     st, strain = random_states(mat, 3000, ncomp, rng)
@@ -57,10 +61,14 @@ def test_tangent_matches_central_differences(name, ncomp):
     if name == "table":  # the piecewise-linear table has kinks at its rows
         e = np.asarray(TABLE.eps_s)
         same &= np.abs(upd.eps_s[:, None] - e[None]).min(axis=1) > 1e-5
-    for regime in (ELASTIC, CONE, APEX):
-        pts = same & (upd.regime == regime)
-        assert pts.sum() > 30, f"too few {regime} points to test"
-        assert err[pts].max() < 1e-6, (regime, err[pts].max())
+    p = upd.stress[:, :3].mean(axis=1)
+    groups = {"elastic": upd.regime == ELASTIC, "cone": upd.regime == CONE,
+              "cone near the apex": (upd.regime == CONE) & (np.abs(p) < 2e4)}
+    for group, where in groups.items():
+        pts = same & where
+        assert pts.sum() > 30, f"too few {group} points to test"
+        assert err[pts].max() < 1e-6, (group, err[pts].max())
+    assert (same & (upd.regime == APEX)).sum() > 30      # the states do reach the apex
 
 
 def test_cone_tangent_is_not_symmetric_and_rate_term_matters():

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 
-from ... import __version__
+from ... import __version__, files
 from ...errors import ParameterError
 from ...stepping import SteppingError, read_meta
 from .setup import file_sha256
@@ -84,18 +84,13 @@ class FolderLock:
 
 def lock(out, comm):
     """Create `out` and take its lock, or refuse (all ranks) when another run holds it."""
-    import fcntl
-    import os
-
     err, fd = None, None
     if comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
-        fd = os.open(out / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            err = f"--out {out} is in use by another run (its .lock is held); expected a folder of its own"
+        fd = files.try_lock(out / ".lock")
+        if fd is None:
+            holder = (out / ".lock").read_text().strip() or "?"
+            err = f"--out {out} is in use by another run (process {holder} holds its .lock); expected a folder of its own"
     err = comm.bcast(err, root=0)
     if err:
         raise ParameterError(err)

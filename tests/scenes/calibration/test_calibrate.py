@@ -16,6 +16,7 @@ from fenics_granular.material.params import triaxial_calibration
 from fenics_granular.scenes.calibration.data import load_data
 from fenics_granular.scenes.calibration.fit import fit_dilatancy, fit_residual_friction
 from fenics_granular.scenes.calibration.run import calibrate
+from figure_check import assert_curves
 
 ROOT = Path(__file__).resolve().parents[3]
 DEM = ROOT / "fenics_granular" / "scenes" / "calibration" / "calibrate_dem.toml"
@@ -160,7 +161,7 @@ def test_cli_tables_json_plot_and_flags(tmp_path):
     assert "rate_star" in proc.stdout and "reference residual" in proc.stdout
     report = json.loads((tmp_path / "calibration.json").read_text())
     assert report["residual_friction"]["free"] == ["rate_star"]
-    assert (tmp_path / "calibration.png").stat().st_size > 10_000
+    assert_curves(tmp_path / "calibration.png", 2)        # the fit and the reference curve
     # releasing mu_u leaves two free parameters for two points: an exact fit
     proc = subprocess.run(cmd + ["--free", "mu_u"], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr

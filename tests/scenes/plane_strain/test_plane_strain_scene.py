@@ -131,28 +131,34 @@ def test_two_ranks_killed_past_localization_give_the_one_rank_history(runs, tmp_
         assert s2[key] == pytest.approx(s1[key], abs=1e-6), key
 
 
+def prefix(csv, rows):
+    """The first `rows` rows of a history file (name -> column)."""
+    return {k: v[:rows] for k, v in read_csv(csv).items()}
+
+
 @pytest.mark.mpi
 def test_snap_back_is_traced_under_lateral_control_on_one_and_two_ranks(runs, tmp_path):
     """With max_cuts = 1 the rate-independent band's nucleation cannot be passed under axial
     control: snap_back = "stop" ends the run with the named stepping error (exit 3); --restart
     with snap_back = "lateral" (a [solver] limit a restart may change) hands over to lateral-
     expansion control, follows the snap-back (the platen rises: εa 2.713 % -> 2.648 % while
-    σ1/σ3 falls 6.41 -> 5.21), resumes axial control and ends on the reference curve (which got
-    through by halving the step).  Two ranks, uninterrupted, give the same history to 1e-8."""
+    σ1/σ3 falls 6.41 -> 5.21), resumes axial control at step 66 and ends on the reference curve
+    (which got through by halving the step).  That is done on two ranks up to step 80 (stopped
+    there by a kill); the uninterrupted one-rank run has the same history to 1e-8 and is pinned."""
     ref, _ = runs["rate-independent"]
     lateral = scene_variant(tmp_path / "lateral.toml", base=H8, solver={"max_cuts": 1})
     stop = scene_variant(tmp_path / "stop.toml", base=H8, solver={"max_cuts": 1, "snap_back": "stop"})
     args = ("--model", "rate-independent", "--scene")
-    proc = run(tmp_path / "one", *args, stop, expect=3)
+    run(tmp_path / "one", *args, lateral)
+    proc = run(tmp_path / "two", *args, stop, ranks=2, expect=3)
     assert re.search(r"error: load step at t = \S+ did not converge .* nominal/2\^1", proc.stdout)
-    run(tmp_path / "one", *args, lateral, "--restart")
-    run(tmp_path / "two", *args, lateral, ranks=2)
-    same_history(tmp_path / "one" / "history.csv", tmp_path / "two" / "history.csv", 1e-8)
+    run(tmp_path / "two", *args, lateral, "--restart", ranks=2, kill=("checkpoint.json", 80 - 54, 0), expect=None)
+    h = read_csv(tmp_path / "one" / "history.csv")
+    same_history(prefix(tmp_path / "one" / "history.csv", 81), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
     s = summary(tmp_path / "one")
     assert_pinned(s, PINS["snap-back"])
-    h = read_csv(tmp_path / "one" / "history.csv")
     on = h["lateral_control"] == 1
-    assert on.any() and h["lateral_control"][-1] == 0            # handed over, and back
+    assert on[:81].any() and not on[70:].any()                  # handed over, and back before step 70
     ea = h["axial_strain"][on]
     assert ea.max() - ea[np.argmax(ea):].min() > 5e-4            # the platen goes back up
     assert h["sigma1_sigma3"][on][-1] < h["sigma1_sigma3"][on].max() - 1.0
@@ -166,13 +172,15 @@ def test_snap_back_is_traced_under_lateral_control_on_one_and_two_ranks(runs, tm
 def test_section_140x40_pinned_on_one_and_two_ranks(tmp_path):
     """On the 140 × 40 mm section the band runs from the weak disc to the opposite side without
     touching a platen, so only the material sets its angle: nucleation and the fitted band at the
-    end within 1° of the acoustic angle (0.03° and 1.2° measured); two ranks give the one-rank
-    history to 1e-8."""
+    end within 1° of the acoustic angle (0.03° and 1.2° measured).  Two ranks, up to step 125
+    (past the acoustic onset and the localization at step ~109; stopped there by a kill), give
+    the one-rank history to 1e-8."""
     run(tmp_path / "one", "--scene", SECTION)
-    run(tmp_path / "two", "--scene", SECTION, ranks=2)
-    same_history(tmp_path / "one" / "history.csv", tmp_path / "two" / "history.csv", 1e-8)
+    run(tmp_path / "two", "--scene", SECTION, ranks=2, kill=("checkpoint.json", 125, 0), expect=None)
+    same_history(prefix(tmp_path / "one" / "history.csv", 126), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
     s = summary(tmp_path / "one")
     assert s["localized"] and s["setup"]["width_m"] == pytest.approx(0.04)
+    assert s["acoustic_onset_axial_strain"] < s["localization_axial_strain"] < 125 * 0.085 / 170
     assert_pinned(s, PINS["section"])
     assert abs(s["band_angle_at_onset_deg"] - s["acoustic_band_angle_deg"]) < 1.0
     assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < 1.5

@@ -20,6 +20,7 @@ from fenics_granular.scenes.slope.run import simulate as simulate_layer
 from fenics_granular.scenes.slope.setup import LAYER, RUN, choose_dt, make_scheme
 from fenics_granular.scenes.slope.solver import LayerState
 from fenics_granular.tables import read_csv
+from figure_check import assert_colour_mapped_lines, assert_curves
 
 ROOT = Path(__file__).resolve().parents[3]
 SCENE, MAT = load_scene("slope", SCHEMA)
@@ -218,8 +219,9 @@ def test_cli_writes_outputs_and_figures(tmp_path):
            "--n-z", "6", "--t-end", "2", "--dt", "0.01", "--rate-star", "2.0", "--out", str(tmp_path)]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    for png in ("fig10_profiles.png", "fig11_surface_velocity.png", "fig12_models.png"):
-        assert (tmp_path / png).stat().st_size > 10_000
+    assert_colour_mapped_lines(tmp_path / "fig10_profiles.png")     # profiles coloured by time
+    assert_curves(tmp_path / "fig11_surface_velocity.png", 2)      # the two angles
+    assert_curves(tmp_path / "fig12_models.png", 2)                # the full model and the other one, per panel
     s = json.loads((tmp_path / "theta_22" / "summary.json").read_text())
     for key in ("steady", "surface_velocity_steady", "shear_rate_steady", "mu_at_steady", "tan_theta",
                 "time_to_steady", "layer_height"):

@@ -4,6 +4,7 @@ import sys
 from pathlib import Path
 
 from fenics_granular.tables import read_csv
+from figure_check import assert_curves
 
 ROOT = Path(__file__).resolve().parents[3]
 REQUIRED = ["time", "axial_strain", "shear_strain", "volumetric_strain", "p", "q", "stress_ratio",
@@ -29,8 +30,8 @@ def test_triaxial_run_writes_history_and_plots(tmp_path):
     h = read_csv(tmp_path / "history.csv")
     assert set(REQUIRED) <= set(h)
     assert h["volumetric_strain"][-1] > 0 and (h["stress_ratio"] > 0).all() and (h["p"] < 0).all()
-    for png in ("triaxial.png", "fig8b_local_convergence.png"):
-        assert (tmp_path / png).stat().st_size > 10_000
+    assert_curves(tmp_path / "triaxial.png", 2)                  # the curves of its panels, mu_bar and beta
+    assert_curves(tmp_path / "fig8b_local_convergence.png", 5)   # five strain levels
 
 
 def test_bad_parameter_is_a_named_error(tmp_path):

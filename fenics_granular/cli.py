@@ -61,9 +61,13 @@ def build_parser():
 
 
 def check_options(args):
-    """Refuse, by flag, a command-line value outside its range (`OPTIONS`)."""
+    """Refuse, by flag, a command-line value outside its range (`OPTIONS`), and an --out that
+    is not a folder."""
     for dest, (flag, spec) in OPTIONS.get(args.command, {}).items():
         check_option(flag, getattr(args, dest, None), spec)
+    out = getattr(args, "out", None)
+    if out is not None and out.exists() and not out.is_dir():
+        raise ParameterError(f"--out = '{out}' is not allowed; expected a folder (it is a file)")
 
 
 def _rank():

@@ -240,3 +240,16 @@ def test_refusal_is_exit_status_2_of_the_process(command, row, tmp_path):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1 and row[3] in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", ["plane-strain", "triaxial", "slope", "calibrate", "study"])
+def test_an_out_that_is_a_file_is_refused(command, tmp_path, capsys):
+    out = tmp_path / "out"
+    out.write_text("mine")
+    argv = {"plane-strain": ["--scene", str(write_scene(tmp_path, None))], "slope": ["--angle", "23"],
+            "calibrate": ["--data", str(SCENES / "calibration" / "calibrate_dem.toml")], "study": ["cost"]}
+    args = [command, *argv.get(command, [])[:1]] if command == "study" else [command]
+    args += ["--out", str(out)] + ([] if command == "study" else argv.get(command, []))
+    assert main(args) == 2
+    assert f"--out = '{out}' is not allowed; expected a folder (it is a file)" in capsys.readouterr().err
+    assert out.read_text() == "mine"

@@ -139,6 +139,7 @@ def remove_outputs(out):
     import shutil
 
     shutil.rmtree(out / FRAMES, ignore_errors=True)
+    files.remove_temporaries(out)
     for name in FIELD_FILES:
         for suffix in (".xdmf", ".h5"):
             (out / f"{name}{suffix}").unlink(missing_ok=True)

@@ -8,13 +8,16 @@ import json
 
 import numpy as np
 
+from ...errors import ParameterError
 from ...material.params import MODELS
+from . import restart
 from .report import json_default
 from .run import run_scene
 
 
 def compare_runs(args, comm, petsc, make_setup):
-    """Run (or, with --restart, reuse) every comparison run; returns {folder name: summary}.
+    """Run (or, with --restart, reuse: its checkpoint must be of the same run) every comparison
+    run; returns {folder name: summary}.
     `make_setup(model, mesh_mm, flag)` gives the setup with the command line's overrides; every
     run's setup is built (and so checked) before the first one starts."""
     from . import figures as figs
@@ -23,7 +26,7 @@ def compare_runs(args, comm, petsc, make_setup):
     summaries = {}
     for name, (_, setup) in plan.items():
         folder = args.out / name
-        if args.restart and (folder / "summary.json").exists():
+        if args.restart and (folder / "summary.json").exists() and restart.check(setup, folder):
             summaries[name] = json.loads((folder / "summary.json").read_text())
         else:
             summaries[name] = run_scene(setup, folder, comm, args.restart, petsc, args.quiet)
@@ -39,6 +42,9 @@ def compare_runs(args, comm, petsc, make_setup):
 def comparison_setups(args, make_setup):
     """{folder name: (label, setup)} of every comparison run, in order."""
     base = make_setup(None, args.mesh_size, "--mesh-size")
+    if base.mesh_file:
+        raise ParameterError(f"--compare is not allowed with a [sample] mesh_file ({base.scene_path}); expected "
+                             "a scene meshed in memory (the comparison adds a mesh of half the size)")
     h_mm = 1e3 * base.h
     fine = args.fine_mesh if args.fine_mesh is not None else 0.5 * h_mm
     eta = float(base.solver["regularization_eta"])

@@ -62,6 +62,10 @@ class PlaneStrainSetup:
         overrides = {FLAGS[f]: (f, v) for f, v in flags.items() if v is not None}
         t, mat = load_scene(name_or_path, SCHEMA, model, overrides)
         s, ld, imp, out = t["sample"], t["loading"], t["imperfection"], t["output"]
+        flag, h = overrides.get(("sample", "mesh_size_mm"), (None, None))
+        if flag and s["mesh_file"]:
+            raise ParameterError(f"{flag} = {h!r} is not allowed with a [sample] mesh_file ({t['_path']}: "
+                                 f"{s['mesh_file']!r}); expected no {flag} (the file is the mesh)")
         sa, sr = 1e3 * ld["sigma_a_kPa"], 1e3 * ld["sigma_r_kPa"]
         szz = sr if ld["sigma_zz"] == "sigma_r" else mat.nu * (sa + sr)
         weak = _weak_material(mat, imp, t["_path"])

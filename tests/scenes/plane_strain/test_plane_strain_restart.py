@@ -16,7 +16,7 @@ import pytest
 
 from fenics_granular.files import TEMP_TAG
 from fenics_granular.scenes.plane_strain.frames import CELL_FIELDS, FIELD_FILES
-from plane_strain_runs import SHORT, run, same_history
+from plane_strain_runs import ROOT, SHORT, run, same_history
 
 pytestmark = [pytest.mark.dolfinx]
 STEPS = 6
@@ -132,9 +132,12 @@ def test_restart_of_another_run_is_refused(reference, tmp_path, capsys):
     base = ["plane-strain", "--out", str(reference), "--quiet", "--restart", "--scene"]
     stiffer = scene_variant(tmp_path / "stiffer.toml", base=SHORT, material={"E": 50e6})
     other_disc = scene_variant(tmp_path / "disc.toml", base=SHORT, imperfection={"radius_mm": 8.0})
+    finer = scene_variant(tmp_path / "finer.toml", base=SHORT, sample={
+        "mesh_size_mm": 8.0, "mesh_file": str(ROOT / "meshes" / "rect80x140_h8_delaunay.msh")})
     cases = [([str(SHORT), "--model", "no-dilatancy"], 'material.model: "rate-dependent" in the checkpoint, '
                                                         '"no-dilatancy" now'),
-             ([str(SHORT), "--mesh-size", "8"], "h: 0.016 in the checkpoint, 0.008 now"),
+             ([str(finer)], "h: 0.016 in the checkpoint, 0.008 now"),
+             ([str(finer)], "mesh_file: "),
              ([str(stiffer)], "material.E: 40000000.0 in the checkpoint, 50000000.0 now"),
              ([str(other_disc)], "disc_radius: 0.006 in the checkpoint, 0.008 now"),
              ([str(SHORT), "--steps", "7"], "steps: 6 in the checkpoint, 7 now")]

@@ -3,9 +3,13 @@
 either as it was or complete (a log may end in a partial row, which `truncate_csv` drops).
 
     write_atomic(path, data)  temp file in the same folder, write, flush, fsync, os.replace
-    append(path, data)        one write(2) on an O_APPEND descriptor, then fsync
+    append(path, data)        one write(2) on an O_APPEND descriptor
     remove_temporaries(dir)   leftovers of writes that a kill interrupted
     try_lock(path), locked(path)  exclusive flock of a lock file (non-blocking / blocking)
+
+A kill cannot split one write(2) to a regular file nor a rename, so neither needs more against
+kills; the fsync before the rename keeps a replaced file whole across a power cut too.  Appends
+and the folder are not fsynced (~4 ms each on this machine's disk: ~1.4 s per 170-step run).
 """
 from __future__ import annotations
 
@@ -15,18 +19,6 @@ from contextlib import contextmanager
 from pathlib import Path
 
 TEMP_TAG = ".part-"          # temp files are named .<name>.part-<pid>
-
-
-def _fsync_dir(folder):
-    """Make a rename in `folder` durable (no-op where directories cannot be opened)."""
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 def write_atomic(path, data):
@@ -40,12 +32,11 @@ def write_atomic(path, data):
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
-    _fsync_dir(path.parent)
     return path
 
 
 def append(path, data):
-    """Append the bytes (or text) `data` to `path` in one write(2), then fsync."""
+    """Append the bytes (or text) `data` to `path` in one write(2)."""
     if isinstance(data, str):
         data = data.encode("utf-8")
     fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
@@ -53,7 +44,6 @@ def append(path, data):
         view = memoryview(data)
         while view:
             view = view[os.write(fd, view):]
-        os.fsync(fd)
     finally:
         os.close(fd)
 

@@ -88,7 +88,9 @@ class Measures:
         if len(cone):
             loc = localization(upd.tangent[cone], scale=self.specimen.elastic_det)
             i = int(np.argmin(loc["det_min"]))
-            best = (float(loc["det_min"][i]), tuple(float(a) for a in loc["inclination_deg"][i]),
+            # the conjugate pair ascending: which of the two is the lower minimum is round-off
+            # when the state is symmetric
+            best = (float(loc["det_min"][i]), tuple(sorted(float(a) for a in loc["inclination_deg"][i])),
                     tuple(float(c) for c in rule.coordinates[cone[i]]))
             if cell_mask is not None:
                 sel = loc["inclination_deg"][cell_mask[rule.point_cells[cone]]]

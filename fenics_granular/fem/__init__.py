@@ -15,6 +15,8 @@
 Friends (control, checkpoint, the scenes) use only the public surface of `PlasticityProblem`.
 The narrated demos in demos/ show the API at work.
 """
+from __future__ import annotations
+
 from .boundary import Platens, lateral_pressure, platen_bcs
 from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, from_gmsh, msh_sample,
                    rectangle_sample)

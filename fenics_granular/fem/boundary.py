@@ -6,6 +6,7 @@ confining pressure is positive (traction t = −p n on the lateral faces).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import ufl
@@ -16,6 +17,9 @@ import dolfinx.mesh
 
 from . import compat
 from .mesh import BOTTOM, LEFT, RIGHT, TOP
+
+if TYPE_CHECKING:
+    from .mesh import Sample
 
 
 @dataclass
@@ -29,7 +33,7 @@ class Platens:
     bottom_facets: np.ndarray
 
 
-def platen_bcs(V, sample, rough=False):
+def platen_bcs(V: dolfinx.fem.FunctionSpace, sample: Sample, rough: bool = False) -> Platens:
     """Bottom platen uy = 0, top platen uy = `top` (a Constant, initially 0).
 
     smooth (default): the platens only fix uy; the corner (0, 0) is pinned in x to remove the
@@ -52,7 +56,7 @@ def platen_bcs(V, sample, rough=False):
     return Platens(bcs, top, top_f, bot_f)
 
 
-def boundary_indicator(V, facets, component):
+def boundary_indicator(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, component: int) -> dolfinx.fem.Function:
     """Function of V equal to 1 in `component` at every dof on `facets`, 0 elsewhere, on every
     rank (a dof can sit on a rank that does not hold the facet: summed over ranks first)."""
     w = dolfinx.fem.Function(V)
@@ -66,7 +70,8 @@ def boundary_indicator(V, facets, component):
     return w
 
 
-def lateral_pressure(sample, pressure):
+def lateral_pressure(sample: Sample, pressure: float
+                     ) -> tuple[dolfinx.fem.Constant, list[tuple[ufl.core.expr.Expr, ufl.Measure]]]:
     """Constant normal pressure on the left and right faces.
 
     Returns (p, tractions): p a Constant [Pa] (change `p.value` to ramp it) and the list of

@@ -12,9 +12,17 @@ Gauss point and every local (owned and ghost) node, the saved row at the same po
 (`match_rows`).  The Gauss points of one cell may come in another order in another partition
 (its vertex order can change): matching each point by position handles that too.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 RTOL = 1e-9          # position tolerance relative to the extent of the points
 
@@ -29,7 +37,7 @@ def _is_node_row(name):
     return name in ("u", "u_increment") or name.startswith("load_")
 
 
-def row_groups(arrays):
+def row_groups(arrays: Mapping[str, npt.ArrayLike]) -> dict[str, list[str]]:
     """{position key: names of its rows} of checkpoint arrays: "node_xy" — per displacement
     node (u, its increment, the loads' data), "point_xy" — per Gauss point (state, strain)."""
     rows = [k for k, v in arrays.items() if np.ndim(v) > 0 and k not in ("node_xy", "point_xy")]
@@ -37,7 +45,7 @@ def row_groups(arrays):
             "point_xy": [k for k in rows if not _is_node_row(k)]}
 
 
-def checkpoint(problem):
+def checkpoint(problem: Any) -> dict[str, np.ndarray]:
     """Owned rows of the committed step (`PlasticityProblem.step_arrays`) with their positions
     node_xy / point_xy (see `row_groups`), and its scalars (dt, has_increment)."""
     xy, owned, bs = _nodes(problem)
@@ -49,7 +57,7 @@ def checkpoint(problem):
     return out
 
 
-def match_rows(saved, local, what, rtol=RTOL):
+def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: float = RTOL) -> np.ndarray:
     """Index into `saved` (M, d) of the row at the position of each `local` row (N, d).
 
     Positions are quantised to cells of 4·tol (tol = rtol × extent of both sets) and matched by
@@ -90,7 +98,7 @@ def match_rows(saved, local, what, rtol=RTOL):
     return found
 
 
-def restore(problem, arrays):
+def restore(problem: Any, arrays: Mapping[str, npt.ArrayLike]) -> None:
     """Continue from `checkpoint` arrays (all ranks' rows concatenated, in any order; scalars
     as written): rows are matched to this partition by position, then `load_step` replays."""
     if "point_xy" not in arrays or "node_xy" not in arrays or "load_g" not in arrays:

@@ -11,7 +11,11 @@ upgrade touches this file alone:
 - the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
 - ``gmshio`` and ``XDMFFile`` imports.
 """
+from __future__ import annotations
+
 import logging
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,12 +32,23 @@ if NEW:
 
 from dolfinx.io import XDMFFile, gmshio  # noqa: E402,F401  (same path in both)
 
+if TYPE_CHECKING:
+    import numpy.typing as npt
+    from petsc4py import PETSc
+
+    import basix
+
+# the classes of a Dirichlet condition, a compiled form and mesh tags, for type hints (renamed in 0.7)
+DirichletBC = dolfinx.fem.DirichletBC if NEW else dolfinx.fem.DirichletBCMetaClass
+Form = dolfinx.fem.Form if NEW else dolfinx.fem.FormMetaClass
+MeshTags = dolfinx.mesh.MeshTags if NEW else dolfinx.mesh.MeshTagsMetaClass
+
 
 class _QuietJit(logging.Filter):
     """Drops the compiler's INFO lines: on a cold JIT cache setuptools logs every gcc command
     line of ffcx's form compilation on the root logger (which ffcx configured at import)."""
 
-    def filter(self, record):
+    def filter(self, record: logging.LogRecord) -> bool:
         return record.levelno >= logging.WARNING
 
 
@@ -41,7 +56,7 @@ if not any(isinstance(f, _QuietJit) for f in logging.getLogger().filters):
     logging.getLogger().addFilter(_QuietJit())
 
 
-def basix_cell(mesh):
+def basix_cell(mesh: dolfinx.mesh.Mesh) -> basix.CellType:
     """The basix.CellType of the mesh cells."""
     if NEW:
         return mesh.basix_cell()
@@ -49,7 +64,8 @@ def basix_cell(mesh):
     return basix.cell.string_to_type(mesh.topology.cell_name())
 
 
-def lagrange_space(mesh, degree, shape=(), family="Lagrange"):
+def lagrange_space(mesh: dolfinx.mesh.Mesh, degree: int, shape: tuple[int, ...] = (),
+                   family: str = "Lagrange") -> dolfinx.fem.FunctionSpace:
     """Continuous Lagrange (family "Lagrange") or discontinuous ("DG") space, scalar or `shape`."""
     if NEW:
         el = basix.ufl.element("Lagrange", mesh.basix_cell(), degree, shape=shape or None,
@@ -63,7 +79,7 @@ def lagrange_space(mesh, degree, shape=(), family="Lagrange"):
     return dolfinx.fem.FunctionSpace(mesh, el)
 
 
-def quadrature_space(mesh, degree, ncomp=1):
+def quadrature_space(mesh: dolfinx.mesh.Mesh, degree: int, ncomp: int = 1) -> dolfinx.fem.FunctionSpace:
     """Quadrature space of `ncomp` components per point at the "default" rule of `degree`.
 
     ncomp > 1 is always a *vector* element: a (4, 4) TensorElement is silently symmetric in 0.5."""
@@ -79,13 +95,13 @@ def quadrature_space(mesh, degree, ncomp=1):
     return dolfinx.fem.FunctionSpace(mesh, el)
 
 
-def element_degree(V):
+def element_degree(V: dolfinx.fem.FunctionSpace) -> int:
     """Polynomial degree of the element of space V."""
     deg = V.ufl_element().degree
     return deg if isinstance(deg, int) else deg()
 
 
-def eval_expression(expr, mesh, cells):
+def eval_expression(expr: dolfinx.fem.Expression, mesh: dolfinx.mesh.Mesh, cells: npt.ArrayLike) -> np.ndarray:
     """Evaluate a compiled `dolfinx.fem.Expression` on `cells` → (len(cells), n_points·n_comp)."""
     cells = np.asarray(cells, dtype=np.int32)
     if NEW:
@@ -93,20 +109,21 @@ def eval_expression(expr, mesh, cells):
     return expr.eval(cells)
 
 
-def petsc_vec(f):
+def petsc_vec(f: dolfinx.fem.Function) -> PETSc.Vec:
     """The PETSc Vec sharing memory with Function `f` (ghosted)."""
     return f.x.petsc_vec if NEW else f.vector
 
 
-def apply_lifting(b, forms, bcs, x0, alpha):
+def apply_lifting(b: PETSc.Vec, forms: Sequence[Form], bcs: Sequence[Sequence[DirichletBC]],
+                  x0: Sequence[PETSc.Vec], alpha: float) -> None:
     dolfinx.fem.petsc.apply_lifting(b, forms, bcs, x0=x0, **{"alpha" if NEW else "scale": alpha})
 
 
-def set_bc(b, bcs, x0=None, alpha=1.0):
+def set_bc(b: PETSc.Vec, bcs: Sequence[DirichletBC], x0: PETSc.Vec | None = None, alpha: float = 1.0) -> None:
     dolfinx.fem.petsc.set_bc(b, bcs, x0, **{"alpha" if NEW else "scale": alpha})
 
 
-def cell_dofs(V):
+def cell_dofs(V: dolfinx.fem.FunctionSpace) -> np.ndarray:
     """(n_cells_local, dofs_per_cell) array of the (unblocked) dofs of every local cell."""
     lst = V.dofmap.list
     if isinstance(lst, np.ndarray):
@@ -114,16 +131,16 @@ def cell_dofs(V):
     return lst.array.reshape(-1, V.dofmap.dof_layout.num_dofs)
 
 
-def num_owned_cells(mesh):
+def num_owned_cells(mesh: dolfinx.mesh.Mesh) -> int:
     return mesh.topology.index_map(mesh.topology.dim).size_local
 
 
-def num_local_cells(mesh):
+def num_local_cells(mesh: dolfinx.mesh.Mesh) -> int:
     im = mesh.topology.index_map(mesh.topology.dim)
     return im.size_local + im.num_ghosts
 
 
-def geometry_dofs(mesh):
+def geometry_dofs(mesh: dolfinx.mesh.Mesh) -> np.ndarray:
     """(n_cells_local, nodes_per_cell) array of geometry node indices into mesh.geometry.x."""
     dm = mesh.geometry.dofmap
     if isinstance(dm, np.ndarray):

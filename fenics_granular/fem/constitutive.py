@@ -9,15 +9,29 @@ when asked for (commit-time measures, output), not at every Newton iteration.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping, Sequence
+
+    import numpy.typing as npt
+
+    import dolfinx.fem
+
+    from ..material.law import Law, Response
+    from ..material.params import Material
+    from ..material.return_map import Update
+    from .quadrature import QuadratureRule
 
 IN_PLANE = [0, 1, 3]          # Mandel indices xx, yy, √2xy of the 4-component rows
 NCOMP = 4
 
 
-def as_law(obj, what="law"):
+def as_law(obj: Law | Material, what: str = "law") -> Law:
     """A `Law` from a law or a `Material` (whose `.law` is its model variant)."""
     law = getattr(obj, "law", obj)
     if not callable(getattr(law, "evaluate", None)) or not hasattr(law, "elastic_tangent"):
@@ -29,13 +43,13 @@ def as_law(obj, what="law"):
 class Zone:
     """One law on a set of owned points (`idx` None: all of them) with its committed state."""
 
-    def __init__(self, law, idx, n, stress0):
+    def __init__(self, law: Law, idx: np.ndarray | None, n: int, stress0: np.ndarray | None) -> None:
         self.law, self.idx = law, idx
         rows = stress0 if idx is None or stress0 is None or np.ndim(stress0) == 1 else stress0[idx]
         self.state = law.initial_state(n if idx is None else len(idx), NCOMP, rows)
         self.C = law.elastic_tangent(NCOMP)[np.ix_(IN_PLANE, IN_PLANE)]
 
-    def select(self, rows):
+    def select(self, rows: np.ndarray) -> np.ndarray:
         return rows if self.idx is None else rows[self.idx]
 
 
@@ -43,7 +57,9 @@ class LawPoints:
     """The zones of the owned Gauss points of `rule`: `law` everywhere except the cells of
     each (cells, law) in `zones` (later zones win).  `stress0`: initial stress row(s) [Pa]."""
 
-    def __init__(self, rule, law, zones=(), stress0=None):
+    def __init__(self, rule: QuadratureRule, law: Law | Material,
+                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (),
+                 stress0: np.ndarray | None = None) -> None:
         self.rule = rule
         owner = np.zeros(rule.n_cells, dtype=np.int32)
         laws = [as_law(law)]
@@ -58,29 +74,29 @@ class LawPoints:
         else:
             self.zones = [Zone(laws[k], np.flatnonzero(pts == k), rule.size, stress0) for k in used]
 
-    def evaluate(self, strain, dt, guess=None):
+    def evaluate(self, strain: np.ndarray, dt: float, guess: Trial | None = None) -> Trial:
         """Every zone's law from its committed state to `strain` (N, 4) → `Trial`.  `guess`:
         the previous Trial (warm start of the local solves)."""
         parts = [z.law.evaluate(z.select(strain), z.state, dt, None if guess is None else guess.parts[k])
                  for k, z in enumerate(self.zones)]
         return Trial(self, parts)
 
-    def commit(self, trial):
+    def commit(self, trial: Trial) -> None:
         for z, part in zip(self.zones, trial.parts):
             z.state.commit(part)
 
     # -- committed state as flat arrays over all points (checkpoints) -----------------------
-    def state_arrays(self):
+    def state_arrays(self) -> dict[str, np.ndarray]:
         """{name: (N, ...) array} of every zone's committed state, merged by name."""
         return merge([z.state.arrays() for z in self.zones], [z.idx for z in self.zones], self.rule.size)
 
-    def assign_state(self, arrays):
+    def assign_state(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
         """Overwrite every zone's committed state from merged `arrays` (as `state_arrays`)."""
         for z in self.zones:
             z.state.assign({k: z.select(np.asarray(v)) for k, v in arrays.items()})
 
     # -- into the quadrature functions ------------------------------------------------------
-    def write_stress(self, trial, sigma):
+    def write_stress(self, trial: Trial, sigma: dolfinx.fem.Function) -> None:
         """In-plane stress into the owned entries of `sigma`, ghosts updated."""
         n = self.rule.size
         sig = sigma.x.array[: 3 * n].reshape(n, 3)
@@ -90,7 +106,7 @@ class LawPoints:
                 sig[sel, i] = part.stress[:, a]
         sigma.x.scatter_forward()
 
-    def write_tangent(self, trial, tangent, apex_stiffness):
+    def write_tangent(self, trial: Trial, tangent: dolfinx.fem.Function, apex_stiffness: float) -> None:
         """In-plane tangent block (+ apex_stiffness·C at the law's degenerate points: the
         Jacobian only) into the owned entries of `tangent`, ghosts updated."""
         n = self.rule.size
@@ -111,13 +127,13 @@ class LawPoints:
 class Trial:
     """The per-zone responses of one evaluation; `merged` is their view over all points."""
 
-    def __init__(self, points, parts):
+    def __init__(self, points: LawPoints, parts: Sequence[Response | Update]) -> None:
         self.points, self.parts = points, parts
         self.failed = int(sum(p.failed for p in parts))
         self._merged = None
 
     @property
-    def merged(self):
+    def merged(self) -> Merged:
         if self._merged is None:
             self._merged = Merged(self.points, self.parts)
         return self._merged
@@ -129,7 +145,7 @@ class Merged:
     Fields are attributes too (``merged.eps_s``, ``merged.regime``); a field that some zone's
     law does not have is NaN on its points."""
 
-    def __init__(self, points, parts):
+    def __init__(self, points: LawPoints, parts: Sequence[Response | Update]) -> None:
         self._points, self._parts = points, parts
         zones = points.zones
         idx, n = [z.idx for z in zones], points.rule.size
@@ -140,21 +156,22 @@ class Merged:
         self._tangent = None
 
     @property
-    def tangent(self):
+    def tangent(self) -> np.ndarray:
         """dσ/dε (N, 4, 4) of every point (built on first access)."""
         if self._tangent is None:
             self._tangent = merge([{"t": p.tangent} for p in self._parts],
                                   [z.idx for z in self._points.zones], self._points.rule.size)["t"]
         return self._tangent
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> np.ndarray:
         fields = self.__dict__.get("fields", {})
         if name in fields:
             return fields[name]
         raise AttributeError(name)
 
 
-def merge(dicts, indices, n):
+def merge(dicts: Sequence[Mapping[str, npt.ArrayLike]], indices: Sequence[np.ndarray | None],
+          n: int) -> dict[str, np.ndarray]:
     """{name: array over all n points} from per-zone dicts of arrays on `indices` (None: all)."""
     if len(dicts) == 1 and indices[0] is None:
         return dict(dicts[0])

@@ -21,6 +21,8 @@ problem's public surface is used (`residual`, `jacobian`, `linear_solver`, `lift
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from petsc4py import PETSc
 
@@ -28,6 +30,13 @@ import dolfinx.fem
 import dolfinx.fem.petsc
 
 from . import compat
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    import ufl
+
+    from .problem import PlasticityProblem
 
 CONVERGED, DIVERGED_MAX_IT, DIVERGED_NAN = (PETSc.SNES.ConvergedReason.CONVERGED_FNORM_ABS,
                                             PETSc.SNES.ConvergedReason.DIVERGED_MAX_IT,
@@ -45,7 +54,7 @@ class IndirectControl:
     `commit()` after the problem's commit, `reject()` with its reject — also for steps solved
     without this control, so the increments are known when it takes over."""
 
-    def __init__(self, problem, constant, functional):
+    def __init__(self, problem: PlasticityProblem, constant: dolfinx.fem.Constant, functional: ufl.Form) -> None:
         self.problem, self.constant = problem, constant
         self.l = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(functional))
         self.l.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
@@ -54,7 +63,7 @@ class IndirectControl:
         self._lam_committed, self._dlam_last = float(constant.value), 0.0
         self._c_committed, self._dc_last = self.value(problem.committed_displacement), 0.0
 
-    def value(self, u=None):
+    def value(self, u: np.ndarray | PETSc.Vec | None = None) -> float:
         """l·u for dof values `u` (an array or a Vec; default: the problem's current u)."""
         if u is None:
             return float(self.l.dot(compat.petsc_vec(self.problem.u)))
@@ -64,35 +73,35 @@ class IndirectControl:
         return float(self.l.comm.tompi4py().allreduce(np.dot(self.l.array_r, np.asarray(u)[:n])))
 
     # -- step bookkeeping -------------------------------------------------------------------
-    def ratio(self):
+    def ratio(self) -> float | None:
         """(target − c_n)/(c_n − c_{n−1}): the data ratio of the predictor (None: no increment)."""
         if self._dc_last == 0.0:
             return None
         return (self.target - self._c_committed) / self._dc_last
 
-    def predict(self, s):
+    def predict(self, s: float) -> None:
         """λ ← λ_n + s·Δλ_last (the problem moves u alike)."""
         self.constant.value = self._lam_committed + s * self._dlam_last
 
-    def commit(self):
+    def commit(self) -> None:
         lam, c = float(self.constant.value), self.value()
         self._dlam_last, self._lam_committed = lam - self._lam_committed, lam
         self._dc_last, self._c_committed = c - self._c_committed, c
 
-    def reject(self):
+    def reject(self) -> None:
         self.constant.value = self._lam_committed
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, float]:
         return {"lambda": self._lam_committed, "dlambda": self._dlam_last,
                 "c": self._c_committed, "dc": self._dc_last}
 
-    def load(self, d):
+    def load(self, d: Mapping[str, float]) -> None:
         self._lam_committed, self._dlam_last = float(d["lambda"]), float(d["dlambda"])
         self._c_committed, self._dc_last = float(d["c"]), float(d["dc"])
         self.constant.value = self._lam_committed
 
     # -- the bordered Newton loop ------------------------------------------------------------
-    def iterate(self, problem, x):
+    def iterate(self, problem: PlasticityProblem, x: PETSc.Vec) -> tuple[int, int, list[float]]:
         """Newton on [r(u, λ); l·u − target] from x (updated in place) → (reason, iterations,
         residual norms)."""
         a, w, db = x.duplicate(), x.duplicate(), x.duplicate()

@@ -15,12 +15,21 @@ elements in the same disc (or a box) so the band nucleus is resolved.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from mpi4py import MPI
 
 from ..gmsh_algorithms import ALGORITHMS
 from ..errors import require, require_positive
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from os import PathLike
+
+    import dolfinx.mesh
+
+    from .compat import MeshTags
 
 BOTTOM, TOP, LEFT, RIGHT = 1, 2, 3, 4
 BODY = 1
@@ -58,11 +67,12 @@ class Sample:
     width: float
     height: float
 
-    def facets(self, name):
+    def facets(self, name: str) -> np.ndarray:
         return self.facet_tags.find(FACET_NAMES[name])
 
 
-def build_rectangle_model(width=0.08, height=0.14, h=2e-3, quads=False, refine=None, algorithm="frontal-delaunay"):
+def build_rectangle_model(width: float = 0.08, height: float = 0.14, h: float = 2e-3, quads: bool = False,
+                          refine: Disc | Box | None = None, algorithm: str = "frontal-delaunay") -> None:
     """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
     Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured grid without
@@ -135,8 +145,9 @@ def _add_refinement(zone, h):
     f.setAsBackgroundMesh(fid)
 
 
-def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
-                     comm=MPI.COMM_WORLD, algorithm="frontal-delaunay"):
+def rectangle_sample(width: float = 0.08, height: float = 0.14, h: float = 2e-3, quads: bool = False,
+                     refine: Disc | Box | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+                     algorithm: str = "frontal-delaunay") -> Sample:
     """Mesh the rectangle on rank 0 and distribute it over `comm` → `Sample`.
 
     width, height, h in metres (defaults: 80 mm × 140 mm, 2 mm); quads: quadrilaterals instead
@@ -147,7 +158,7 @@ def rectangle_sample(width=0.08, height=0.14, h=2e-3, quads=False, refine=None,
     return Sample(mesh, cell_tags, facet_tags, width, height)
 
 
-def msh_sample(path, comm=MPI.COMM_WORLD):
+def msh_sample(path: str | PathLike[str], comm: MPI.Comm = MPI.COMM_WORLD) -> Sample:
     """Read a .msh written by ``meshes/rectangle.py`` (same physical groups) → `Sample`.
     (gmshio.read_from_msh is broken in dolfinx 0.5.2: rank 0 merges the file instead.)"""
     import gmsh
@@ -160,7 +171,8 @@ def msh_sample(path, comm=MPI.COMM_WORLD):
     return Sample(mesh, cell_tags, facet_tags, width, height)
 
 
-def from_gmsh(build, comm=MPI.COMM_WORLD):
+def from_gmsh(build: Callable[[], object], comm: MPI.Comm = MPI.COMM_WORLD
+              ) -> tuple[dolfinx.mesh.Mesh, MeshTags, MeshTags]:
     """Your own gmsh geometry as a distributed mesh: `build()` runs on rank 0 and must leave a
     meshed current gmsh model with physical groups (2D cells; facet groups for the boundary
     conditions) → (mesh, cell_tags, facet_tags).  gmsh is initialised once per process;
@@ -207,7 +219,8 @@ def _init_gmsh():
     gmsh.option.setNumber("General.Terminal", 0)
 
 
-def cells_in_disc(mesh, center, radius, include_ghosts=True):
+def cells_in_disc(mesh: dolfinx.mesh.Mesh, center: Sequence[float], radius: float,
+                  include_ghosts: bool = True) -> np.ndarray:
     """Local indices of the cells whose midpoint lies in the disc (centre [m], radius [m])."""
     from dolfinx.mesh import compute_midpoints
 

@@ -8,6 +8,7 @@ P2 displacement is interpolated onto P1 before writing (XDMF keeps vertex values
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -15,8 +16,16 @@ import dolfinx.fem
 
 from . import compat
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping, Sequence
+    from os import PathLike
 
-def dg0_functions(mesh, cell_values):
+    import numpy.typing as npt
+
+    import dolfinx.mesh
+
+
+def dg0_functions(mesh: dolfinx.mesh.Mesh, cell_values: Mapping[str, npt.ArrayLike]) -> dict[str, dolfinx.fem.Function]:
     """{name: (n_owned_cells,) array} → {name: DG0 Function}, ghosts updated."""
     V0 = compat.lagrange_space(mesh, 0, family="DG")
     dofs = compat.cell_dofs(V0)[: compat.num_owned_cells(mesh), 0]
@@ -29,7 +38,7 @@ def dg0_functions(mesh, cell_values):
     return out
 
 
-def cell_averages(problem, names=None):
+def cell_averages(problem: Any, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
     """DG0 Functions of the cell averages of `problem.point_fields()`; regime is the cell
     maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
     fields = problem.point_fields()
@@ -39,7 +48,7 @@ def cell_averages(problem, names=None):
     return dg0_functions(problem.mesh, cells)
 
 
-def vertex_displacement(u):
+def vertex_displacement(u: dolfinx.fem.Function) -> dolfinx.fem.Function:
     """P1 interpolant of a (P2) displacement, for XDMF."""
     mesh = u.function_space.mesh
     V1 = compat.lagrange_space(mesh, 1, shape=(mesh.geometry.dim,))
@@ -54,7 +63,7 @@ class FieldWriter:
     Functions are matched by name; a name seen for the first time opens `<name>.xdmf` and
     writes the mesh into it.  Use as a context manager or call `close()`."""
 
-    def __init__(self, directory, mesh):
+    def __init__(self, directory: str | PathLike[str], mesh: dolfinx.mesh.Mesh) -> None:
         self.directory = Path(directory)
         self.mesh = mesh
         self.files = {}
@@ -62,7 +71,7 @@ class FieldWriter:
             self.directory.mkdir(parents=True, exist_ok=True)
         mesh.comm.barrier()
 
-    def write(self, functions, t):
+    def write(self, functions: Iterable[dolfinx.fem.Function], t: float) -> None:
         for f in functions:
             if compat.element_degree(f.function_space) > 1:
                 f = vertex_displacement(f)
@@ -73,13 +82,13 @@ class FieldWriter:
                 self.files[f.name] = xdmf
             xdmf.write_function(f, float(t))
 
-    def close(self):
+    def close(self) -> None:
         for xdmf in self.files.values():
             xdmf.close()
         self.files = {}
 
-    def __enter__(self):
+    def __enter__(self) -> FieldWriter:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()

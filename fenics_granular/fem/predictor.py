@@ -18,6 +18,8 @@ Each of g and f is compared on its own (they have different units); both must gi
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from petsc4py import PETSc
 
@@ -25,19 +27,25 @@ import dolfinx.fem.petsc
 
 from . import compat
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    import numpy.typing as npt
+    import ufl
+
 PROPORTIONAL = 1e-6        # relative misfit below which Δd counts as parallel to Δd_last
 
 
 class BoundaryData:
     """g and f of `bcs` and the linear form `external` (None: no loads) at the last commits."""
 
-    def __init__(self, bcs, external, template):
+    def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec) -> None:
         self.bcs, self.template = bcs, template
         self.form = None if external is None else dolfinx.fem.form(external)
         self.committed = self.now()
         self.increment = None          # Δd of the last committed step (None before the first)
 
-    def now(self):
+    def now(self) -> tuple[PETSc.Vec, PETSc.Vec]:
         """(g, f) at the present values of the Dirichlet data and loads (new vectors)."""
         g, f = _zeros(self.template), _zeros(self.template)
         compat.set_bc(g, self.bcs)
@@ -46,7 +54,7 @@ class BoundaryData:
             f.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return g, f
 
-    def ratio(self, data=None):
+    def ratio(self, data: Sequence[PETSc.Vec] | None = None) -> float | None:
         """s with now − committed = s·(last increment), 0.0 if nothing changed, None if the
         change is not proportional to the last one (or there is none)."""
         new = [d.copy() for d in (data or self.now())]
@@ -73,7 +81,7 @@ class BoundaryData:
             return None
         return float(np.mean(s))
 
-    def commit(self, data=None):
+    def commit(self, data: Sequence[PETSc.Vec] | None = None) -> None:
         """The data `data` (default: now) becomes the committed one; its change the increment."""
         data = data or self.now()
         self.increment = [d.copy() for d in data]
@@ -82,12 +90,12 @@ class BoundaryData:
         self.committed = [d.copy() for d in data]
 
     # -- checkpoints: the four vectors as local arrays ----------------------------------------
-    def arrays(self):
+    def arrays(self) -> dict[str, np.ndarray]:
         inc = self.increment or [_zeros(self.template), _zeros(self.template)]
         return {"g": self.committed[0].array_r.copy(), "f": self.committed[1].array_r.copy(),
                 "g_increment": inc[0].array_r.copy(), "f_increment": inc[1].array_r.copy()}
 
-    def load(self, arrays, has_increment):
+    def load(self, arrays: Mapping[str, npt.ArrayLike], has_increment: bool) -> None:
         vecs = []
         for name in ("g", "f", "g_increment", "f_increment"):
             v = self.template.duplicate()

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import ufl
@@ -60,16 +61,27 @@ from .constitutive import IN_PLANE, LawPoints
 from .predictor import BoundaryData
 from .quadrature import QuadratureRule, default_degree
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable, Mapping, Sequence
+
+    import numpy.typing as npt
+
+    import dolfinx.mesh
+
+    from ..material.law import Law
+    from ..material.params import Material
+    from .constitutive import Merged
+
 SQRT2 = np.sqrt(2.0)
 PREDICTORS = ("auto", "tangent", "none")
 
 
-def displacement_space(mesh, degree: int = 2):
+def displacement_space(mesh: dolfinx.mesh.Mesh, degree: int = 2) -> dolfinx.fem.FunctionSpace:
     """Vector Lagrange space of the displacement [m], P2 by default (see module docstring)."""
     return compat.lagrange_space(mesh, degree, shape=(mesh.geometry.dim,))
 
 
-def mandel_strain(u):
+def mandel_strain(u: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
     """In-plane Mandel strain [εxx, εyy, √2 εxy] of a 2D displacement (UFL)."""
     e = ufl.sym(ufl.grad(u))
     return ufl.as_vector([e[0, 0], e[1, 1], SQRT2 * e[0, 1]])
@@ -103,9 +115,13 @@ class PlasticityProblem:
     quadrature_degree: default `default_degree`; petsc_options: dict, see `snes`;
     apex_stiffness: fraction of C kept in the Jacobian at the laws' degenerate points."""
 
-    def __init__(self, V, law, bcs=(), tractions=(), *, body_force=None, initial_stress=None,
-                 zones=(), quadrature_degree=None, petsc_options=None, options_prefix=None,
-                 apex_stiffness: float = 1e-6):
+    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material, bcs: Iterable[compat.DirichletBC] = (),
+                 tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]] = (), *,
+                 body_force: ufl.core.expr.Expr | None = None,
+                 initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None = None,
+                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (), quadrature_degree: int | None = None,
+                 petsc_options: Mapping[str, str | float | bool] | None = None, options_prefix: str | None = None,
+                 apex_stiffness: float = 1e-6) -> None:
         require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
         self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
         self.bcs = list(bcs)
@@ -172,42 +188,42 @@ class PlasticityProblem:
 
     # -- views of the response and the state -----------------------------------------------
     @property
-    def update(self):
+    def update(self) -> Merged | None:
         """Merged response of the last evaluation of the current solve (None outside one)."""
         return None if self.trial is None else self.trial.merged
 
     @property
-    def committed(self):
+    def committed(self) -> Merged:
         """Merged response of the last committed step (or the initial state)."""
         return self.committed_trial.merged
 
     @property
-    def current(self):
+    def current(self) -> Merged:
         """The last solved values if a solve is pending, else the committed ones."""
         return (self.trial or self.committed_trial).merged
 
     @property
-    def state(self):
+    def state(self) -> LawState:
         """The committed state of all owned points as one `LawState` (read it, do not write)."""
         return LawState(**self.points.state_arrays())
 
     @property
-    def committed_displacement(self):
+    def committed_displacement(self) -> np.ndarray:
         """Displacement dof values of the committed step (a copy) [m]."""
         return self._u_committed.copy()
 
     @property
-    def last_increment(self):
+    def last_increment(self) -> np.ndarray | None:
         """Δu of the last committed step (a copy), None before the first commit."""
         return None if self._du_last is None else self._du_last.copy()
 
     @property
-    def last_dt(self):
+    def last_dt(self) -> float:
         """dt of the last committed step."""
         return self._dt_last
 
     @property
-    def linear_solver(self):
+    def linear_solver(self) -> PETSc.KSP:
         """The KSP of the Newton iterations (its operator: `jacobian()`)."""
         return self.snes.getKSP()
 
@@ -275,7 +291,7 @@ class PlasticityProblem:
         dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
         A.assemble()
 
-    def residual(self, x, out=None):
+    def residual(self, x: PETSc.Vec, out: PETSc.Vec | None = None) -> PETSc.Vec:
         """The residual at displacement vector `x` (laws from the committed state over the
         current dt; Dirichlet rows hold x − g), into `out` or the problem's own vector (which
         the next evaluation overwrites)."""
@@ -283,22 +299,22 @@ class PlasticityProblem:
         self._snes_function(None, x, b)
         return b
 
-    def jacobian(self, x, out=None):
+    def jacobian(self, x: PETSc.Vec, out: PETSc.Mat | None = None) -> PETSc.Mat:
         """The Jacobian at `x` (Dirichlet rows and columns identity), into `out` or the
         problem's own matrix — the operator of `linear_solver`."""
         A = self._A if out is None else out
         self._snes_jacobian(None, x, A, A)
         return A
 
-    def residual_vector(self, x):
+    def residual_vector(self, x: PETSc.Vec) -> PETSc.Vec:
         """`residual(x)` into a new Vec (for tests and analysis)."""
         return self.residual(x, self._b.duplicate())
 
-    def jacobian_matrix(self, x):
+    def jacobian_matrix(self, x: PETSc.Vec) -> PETSc.Mat:
         """`jacobian(x)` into a new Mat (for tests and analysis)."""
         return self.jacobian(x, self._A.duplicate())
 
-    def lift_dirichlet(self, out):
+    def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:
         """`out` ← the response vector of the present Dirichlet values with u = 0: −K_fd g in
         the free rows, g in the Dirichlet rows (K: the Jacobian last assembled)."""
         with out.localForm() as loc:
@@ -309,7 +325,7 @@ class PlasticityProblem:
         return out
 
     # -- the load step -----------------------------------------------------------------------
-    def solve(self, dt: float, predictor="auto", control=None) -> StepResult:
+    def solve(self, dt: float, predictor: str | bool = "auto", control: Any = None) -> StepResult:
         """One load step of length `dt` [s] from the committed state to the present boundary
         data (or, with an `fem.control.IndirectControl`, to its target: its load parameter is
         then solved for).  dt sets the material's rates only; the initial guess follows the
@@ -412,7 +428,7 @@ class PlasticityProblem:
         except PETSc.Error:           # e.g. a factorisation error inside MUMPS
             return PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
 
-    def commit(self):
+    def commit(self) -> None:
         """Accept the last converged step: state, committed displacement and data advance."""
         require("commit", "after a non-converged solve", self.last_result is not None
                 and self.last_result.converged, "a converged solve() before commit()")
@@ -424,14 +440,14 @@ class PlasticityProblem:
         self._u_committed[:] = self.u.x.array
         self.committed_trial, self.trial, self.last_result = self.trial, None, None
 
-    def reject(self):
+    def reject(self) -> None:
         """Drop the last step: displacement and stress back to the committed ones."""
         self.u.x.array[:] = self._u_committed
         self.points.write_stress(self.committed_trial, self.sigma)
         self.trial, self.last_result = None, None
 
     # -- the committed step as arrays (checkpoints) ---------------------------------------------
-    def step_arrays(self):
+    def step_arrays(self) -> dict[str, np.ndarray | float | bool]:
         """The committed step as local arrays in this rank's order: u and its last increment
         (dof values), the loads' data, the state before the last commit and the committed
         strain (per owned Gauss point), dt.  `load_step` replays it exactly."""
@@ -443,7 +459,7 @@ class PlasticityProblem:
         out.update({"load_" + k: v for k, v in self.loads.arrays().items()})
         return out
 
-    def load_step(self, arrays):
+    def load_step(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
         """Continue from `step_arrays()` of this mesh and partition (fem.checkpoint matches
         rows of another partition first): the state before that step is set and its law
         evaluation replayed at the committed strain over its dt, so the committed response
@@ -463,30 +479,30 @@ class PlasticityProblem:
         self.loads.load({k[5:]: v for k, v in arrays.items() if k.startswith("load_")}, has)
         self.points.write_stress(trial, self.sigma)
 
-    def checkpoint(self):
+    def checkpoint(self) -> dict[str, np.ndarray]:
         """The committed step as position-tagged owned rows (see `fem.checkpoint`)."""
         from .checkpoint import checkpoint
         return checkpoint(self)
 
-    def restore(self, arrays):
+    def restore(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
         """Continue from `checkpoint()` rows of the same mesh, any partition (`fem.checkpoint`)."""
         from .checkpoint import restore
         restore(self, arrays)
 
     # -- measures ------------------------------------------------------------------------------
-    def point_fields(self, upd=None):
+    def point_fields(self, upd: Merged | None = None) -> dict[str, np.ndarray]:
         """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
         fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]."""
         upd = upd or self.current
         p, q = p_q(upd.stress)
         return {**upd.fields, "p": p, "q": q}
 
-    def cell_averages(self, names=None):
+    def cell_averages(self, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
         """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""
         from .output import cell_averages
         return cell_averages(self, names)
 
-    def reaction(self, facets, component=1):
+    def reaction(self, facets: np.ndarray, component: int = 1) -> float:
         """Total force [N per m of thickness] that the stress (minus applied loads) puts on the
         boundary `facets` in direction `component`: `virtual_work` of a function that is 1 on
         the dofs of those facets.  For the top platen of a compression sample, reaction/width
@@ -496,7 +512,7 @@ class PlasticityProblem:
             self._reaction_forms[key] = boundary_indicator(self.V, facets, component)
         return self.virtual_work(self._reaction_forms[key])
 
-    def virtual_work(self, w):
+    def virtual_work(self, w: dolfinx.fem.Function) -> float:
         """The residual tested with a virtual displacement `w` (a Function of V, non-zero only
         on Dirichlet dofs): the work of the reactions there [N·m/m per unit of w], summed over
         ranks.  E.g. w = e_r on a cavity wall gives the radial reaction force."""

@@ -8,6 +8,8 @@ of `basix.make_quadrature(cell, degree)`, and `point_cells[i]` is the local cell
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import ufl
 
@@ -16,8 +18,13 @@ import dolfinx.fem
 
 from . import compat
 
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
-def default_degree(mesh, k):
+    import dolfinx.mesh
+
+
+def default_degree(mesh: dolfinx.mesh.Mesh, k: int) -> int:
     """Quadrature degree that integrates the stiffness of P_k exactly for constant C:
     2(k − 1) on triangles (3 points for P2), 2k on quadrilaterals (Q_k strain is degree k per
     direction; 3×3 Gauss for Q2, 2×2 for Q1)."""
@@ -32,7 +39,7 @@ class QuadratureRule:
     points (n_points, tdim) reference coordinates and weights (n_points,); point_cells (N,);
     volumes (N,): w_q |det J| [m²/m of thickness], so Σ volumes f = ∫ f dx."""
 
-    def __init__(self, mesh, degree):
+    def __init__(self, mesh: dolfinx.mesh.Mesh, degree: int) -> None:
         self.mesh = mesh
         self.degree = degree
         self.points, self.weights = basix.make_quadrature(compat.basix_cell(mesh), degree)
@@ -47,18 +54,18 @@ class QuadratureRule:
         self.volumes = detj * np.tile(self.weights, self.n_cells)
         self._coords = None
 
-    def space(self, ncomp=1):
+    def space(self, ncomp: int = 1) -> dolfinx.fem.FunctionSpace:
         return compat.quadrature_space(self.mesh, self.degree, ncomp)
 
-    def function(self, ncomp=1, name=None):
+    def function(self, ncomp: int = 1, name: str | None = None) -> dolfinx.fem.Function:
         f = dolfinx.fem.Function(self.space(ncomp), name=name)
         return f
 
-    def compile(self, expr):
+    def compile(self, expr: ufl.core.expr.Expr) -> dolfinx.fem.Expression:
         """A dolfinx Expression of `expr` at the points (compile once, evaluate every iteration)."""
         return dolfinx.fem.Expression(expr, self.points)
 
-    def evaluate(self, expr):
+    def evaluate(self, expr: ufl.core.expr.Expr | dolfinx.fem.Expression) -> np.ndarray:
         """Rows (N, ncomp) of a UFL expression (or compiled Expression) at the owned points."""
         if not isinstance(expr, dolfinx.fem.Expression):
             expr = self.compile(expr)
@@ -66,19 +73,19 @@ class QuadratureRule:
         return values.reshape(self.size, -1)
 
     @property
-    def coordinates(self):
+    def coordinates(self) -> np.ndarray:
         """Physical coordinates (N, gdim) [m] of the owned Gauss points."""
         if self._coords is None:
             self._coords = self.evaluate(ufl.SpatialCoordinate(self.mesh))
         return self._coords
 
-    def write(self, f, rows):
+    def write(self, f: dolfinx.fem.Function, rows: npt.ArrayLike) -> None:
         """Store rows (N, ncomp) at the owned points of quadrature function `f`, update ghosts."""
         bs = f.function_space.dofmap.index_map_bs
         f.x.array[: self.size * bs] = np.asarray(rows).reshape(-1)
         f.x.scatter_forward()
 
-    def cell_average(self, rows):
+    def cell_average(self, rows: npt.ArrayLike) -> np.ndarray:
         """Exact cell averages (n_cells, …) of point values rows (N, …): the L2 projection onto
         DG0 with a quadrature-consistent mass, Σ_q w_q|J| f_q / Σ_q w_q|J|."""
         rows = np.asarray(rows, dtype=float)
@@ -87,7 +94,7 @@ class QuadratureRule:
         wr = w.reshape(w.shape + (1,) * (rows.ndim - 1))
         return (wr * r).sum(axis=1) / wr.sum(axis=1)
 
-    def integrate(self, values):
+    def integrate(self, values: npt.ArrayLike) -> float:
         """∫ f dx over the whole (distributed) mesh from point values (N,), summed over ranks."""
         local = float(np.dot(self.volumes, values))
         return self.mesh.comm.allreduce(local)

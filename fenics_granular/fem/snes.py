@@ -15,12 +15,20 @@ widened (`GAMG_DEFAULTS`) unless the user sets it.
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from petsc4py import PETSc
 
 from . import compat
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Mapping
+
+    from mpi4py import MPI
+
+    import dolfinx.fem
 
 DEFAULTS = {
     "snes_type": "newtonls",
@@ -38,7 +46,7 @@ PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_")
 _counter = itertools.count()
 
 
-def options_from_argv(argv):
+def options_from_argv(argv: Iterable[str]) -> dict[str, str]:
     """``["-snes_type", "newtonls", "-snes_monitor", ...]`` → dict (a flag maps to "")."""
     out, key = {}, None
     for tok in argv:
@@ -59,7 +67,7 @@ def _is_number(tok):
         return False
 
 
-def merged_options(petsc_options=None):
+def merged_options(petsc_options: Mapping[str, str | float | bool] | None = None) -> dict[str, str | float | bool]:
     """DEFAULTS < global unprefixed pass-through options < `petsc_options`."""
     opts = dict(DEFAULTS)
     glob = PETSc.Options().getAll()
@@ -71,7 +79,7 @@ def merged_options(petsc_options=None):
     return opts
 
 
-def create_snes(comm, options, prefix=None):
+def create_snes(comm: MPI.Comm, options: Mapping[str, str | float | bool], prefix: str | None = None) -> PETSc.SNES:
     """A SNES with its own options prefix, configured from `options` (dict)."""
     snes = PETSc.SNES().create(comm)
     _configure(snes, options, prefix, lambda: snes.getKSP().setFromOptions())
@@ -79,7 +87,7 @@ def create_snes(comm, options, prefix=None):
     return snes
 
 
-def create_ksp(comm, options, prefix=None):
+def create_ksp(comm: MPI.Comm, options: Mapping[str, str | float | bool], prefix: str | None = None) -> PETSc.KSP:
     """A KSP configured from the ksp_/pc_/mat_/mg_ entries of `options` (e.g. for a linear
     reference solve with the same solver as the Newton iterations)."""
     ksp = PETSc.KSP().create(comm)
@@ -106,7 +114,7 @@ def _petsc_value(v):
     return v
 
 
-def rigid_body_modes(V):
+def rigid_body_modes(V: dolfinx.fem.FunctionSpace) -> PETSc.NullSpace:
     """Near-nullspace of 2D elasticity: translations in x and y and the rotation (−y, x)."""
     import dolfinx.fem
 
@@ -132,20 +140,20 @@ def _orthonormalize(vecs):
         v.normalize()
 
 
-def reason_name(reason):
+def reason_name(reason: int) -> str:
     """Name of a SNES converged reason (e.g. 'CONVERGED_FNORM_RELATIVE', 'DIVERGED_FNORM_NAN')."""
     names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items()
              if isinstance(v, int) and not k.startswith("_")}
     return names.get(reason, str(reason))
 
 
-def ksp_reason_name(reason):
+def ksp_reason_name(reason: int) -> str:
     names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items()
              if isinstance(v, int) and not k.startswith("_")}
     return names.get(reason, str(reason))
 
 
-def check_constrained(problem):
+def check_constrained(problem: Any) -> None:
     """Refuse Dirichlet conditions that leave a rigid-body motion free (the stiffness matrix
     would be singular at every step): the rigid modes restricted to the Dirichlet dofs must be
     linearly independent.  Raises `ParameterError` naming what is free."""

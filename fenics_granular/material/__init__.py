@@ -1,4 +1,6 @@
 """The constitutive model, pure numpy (no dolfinx, no gmsh)."""
+from __future__ import annotations
+
 from ..errors import ParameterError, PlaneStrainBoundWarning
 from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, psi_to_beta
 from .params import MODELS, Material, triaxial_calibration

@@ -6,18 +6,30 @@ lateral stresses) by a small Newton on the consistent tangent's free–free bloc
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ParameterError, require, require_positive
 from .return_map import State, return_map
 from .tensors import SQRT23, deviator, norm, p_q, principal
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
+    import numpy.typing as npt
+
+    from .params import Material
+    from .return_map import Update
+
 
 class DriverError(RuntimeError):
     """The mixed-control Newton of a homogeneous path did not converge."""
 
 
-def mixed_control(mat, state, strain0, axial_strains, dt, free, target, *, tol=1e-10, maxiter=40):
+def mixed_control(mat: Material, state: State, strain0: npt.ArrayLike, axial_strains: Iterable[float], dt: float,
+                  free: Sequence[int], target: npt.ArrayLike, *, tol: float = 1e-10,
+                  maxiter: int = 40) -> tuple[list[Update], np.ndarray]:
     """Drive one point through the given axial strains (compression negative, index 1).
 
     `free` are the Mandel indices whose stress is held at `target` [Pa]; every other component
@@ -117,7 +129,8 @@ def _axial_schedule(axial_rate, axial_strain, n_steps):
     return dt, time, -axial_rate * time
 
 
-def triaxial(mat, *, confining=25e3, axial_rate=0.002, axial_strain=0.5, n_steps=1000):
+def triaxial(mat: Material, *, confining: float = 25e3, axial_rate: float = 0.002, axial_strain: float = 0.5,
+             n_steps: int = 1000) -> dict[str, np.ndarray | list[list[float]]]:
     """Triaxial compression: isotropic consolidation to −`confining` [Pa], then the axial
     strain rises at `axial_rate` [1/s] to `axial_strain` while the lateral stresses stay."""
     require_positive("confining", confining)
@@ -128,8 +141,9 @@ def triaxial(mat, *, confining=25e3, axial_rate=0.002, axial_strain=0.5, n_steps
     return _history(updates, its, time, axial)
 
 
-def plane_strain(mat, *, sigma_lateral=-105e3, sigma_axial0=-210e3, sigma_out0=None,
-                 axial_rate=0.085, axial_strain=0.085, n_steps=200):
+def plane_strain(mat: Material, *, sigma_lateral: float = -105e3, sigma_axial0: float = -210e3,
+                 sigma_out0: float | None = None, axial_rate: float = 0.085, axial_strain: float = 0.085,
+                 n_steps: int = 200) -> dict[str, np.ndarray | list[list[float]]]:
     """Plane-strain compression (εzz = 0) from the consolidated state σxx = `sigma_lateral`,
     σyy = `sigma_axial0`, σzz = `sigma_out0` [Pa] (default: `sigma_lateral`), held lateral
     stress, axial strain at `axial_rate` [1/s] to `axial_strain`.  4-comp Mandel rows."""

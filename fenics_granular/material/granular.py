@@ -13,9 +13,17 @@ eps_v (plastic volumetric strain, > 0 dilation) and rate (plastic ε̇s [1/s] of
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from .law import IsotropicElastic, Law
 from .laws import ConstantFriction, NoDilatancy, ResidualFriction
 from .return_map import APEX, return_map
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from .law import LawState
+    from .return_map import Update
 
 
 class GranularLaw(IsotropicElastic, Law):
@@ -24,7 +32,7 @@ class GranularLaw(IsotropicElastic, Law):
     model = ""
     history = {"eps_s": 1, "eps_v": 1, "rate": 1}
 
-    def __init__(self, material):
+    def __init__(self, material: Any) -> None:   # a `Material` (params imports this module: no import back)
         self.material = material
         self.E, self.nu, self.rate_star = material.E, material.nu, material.rate_star
         self.beta_law = self._beta(material)
@@ -36,24 +44,24 @@ class GranularLaw(IsotropicElastic, Law):
     def _mu_bar(self, material):
         return ResidualFriction(material.mu_l, material.mu_u, material.rate_star)
 
-    def evaluate(self, strain, state, dt, guess=None):
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess: Update | None = None) -> Update:
         """`return_map` from `state`; `guess` (the previous response of the same points, e.g. the
         last Newton iterate) warm-starts the local Newton with its Δλ = Δεs and lends its
         tangent buffer (so do not keep using `guess.tangent` after this call)."""
         warm = None if guess is None else guess.eps_s - state.eps_s
         return return_map(self, state, strain, dt, guess=warm, out=guess)
 
-    def fields(self, response) -> dict:
+    def fields(self, response: Update) -> dict[str, np.ndarray]:
         """eps_s, eps_v, rate [1/s], mu_bar, beta and regime (0 elastic, 1 cone, 2 apex) per point."""
         r = response
         return {"eps_s": r.eps_s, "eps_v": r.eps_v, "rate": r.rate, "mu_bar": r.mu_bar, "beta": r.beta,
                 "regime": r.regime.astype(float)}
 
-    def degenerate(self, response):
+    def degenerate(self, response: Update) -> np.ndarray:
         """Apex points: the tangent of the cohesionless apex σ = 0 is zero."""
         return response.regime == APEX
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"{type(self).__name__}({self.material!r})"
 
 

@@ -21,28 +21,36 @@ output arrays by name).  `Response` below is a plain container laws may use.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .tensors import elastic_matrix
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
+    from .return_map import Update
 
 
 class LawState:
     """Per-point state at the last accepted step: `stress`, `strain` (N, ncomp) rows and the
     law's history arrays, reachable by name (``state.eps_s``)."""
 
-    def __init__(self, stress: np.ndarray, strain: np.ndarray, **history: np.ndarray):
+    def __init__(self, stress: np.ndarray, strain: np.ndarray, **history: np.ndarray) -> None:
         self.stress, self.strain, self.history = stress, strain, history
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> np.ndarray:
         history = self.__dict__.get("history", {})
         if name in history:
             return history[name]
         raise AttributeError(name)
 
     @classmethod
-    def initial(cls, n: int, ncomp: int, history: dict, stress=None) -> "LawState":
+    def initial(cls, n: int, ncomp: int, history: Mapping[str, int],
+                stress: npt.ArrayLike | None = None) -> "LawState":
         """Zero strain and history, `stress` (a row or (n, ncomp) rows [Pa]) or zero."""
         s = np.zeros((n, ncomp))
         if stress is not None:
@@ -50,23 +58,23 @@ class LawState:
         hist = {k: np.zeros(n) if w == 1 else np.zeros((n, w)) for k, w in history.items()}
         return cls(s, np.zeros((n, ncomp)), **hist)
 
-    def arrays(self) -> dict:
+    def arrays(self) -> dict[str, np.ndarray]:
         """Every per-point array by name: stress, strain and the history."""
         return {"stress": self.stress, "strain": self.strain, **self.history}
 
-    def take(self, idx) -> "LawState":
+    def take(self, idx: np.ndarray | slice) -> "LawState":
         """The state of the points `idx` (a copy)."""
         return type(self)(**{k: v[idx] for k, v in self.arrays().items()})
 
     def copy(self) -> "LawState":
         return type(self)(**{k: v.copy() for k, v in self.arrays().items()})
 
-    def assign(self, arrays: dict) -> None:
+    def assign(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
         """Overwrite every array in place from `arrays` (same names and shapes)."""
         for k, v in self.arrays().items():
             v[...] = arrays[k]
 
-    def commit(self, response) -> None:
+    def commit(self, response: Response | Update) -> None:
         """Take the trial values of a converged step: stress, strain and each history array."""
         self.stress[...] = response.stress
         self.strain[...] = response.strain
@@ -86,13 +94,13 @@ class Response:
     degenerate: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> np.ndarray:
         history = self.__dict__.get("history", {})
         if name in history:
             return history[name]
         raise AttributeError(name)
 
-    def fields(self) -> dict:
+    def fields(self) -> dict[str, np.ndarray]:
         """Per-point output fields: the history (scalar entries) and any extra arrays."""
         return {**{k: v for k, v in self.history.items() if v.ndim == 1}, **self.extra}
 
@@ -104,7 +112,8 @@ class Law(ABC):
     history: dict = {}
 
     @abstractmethod
-    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess=None):
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float,
+                 guess: Response | Update | None = None) -> Response | Update:
         """Response of all points from the committed `state` to total `strain` (N, ncomp) over
         `dt` [s].  `guess`: this law's previous response for the same points (a warm start)."""
 
@@ -112,15 +121,15 @@ class Law(ABC):
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
         """The elastic stiffness C (ncomp, ncomp) [Pa]: kept in the Jacobian at degenerate points."""
 
-    def initial_state(self, n: int, ncomp: int, stress=None) -> LawState:
+    def initial_state(self, n: int, ncomp: int, stress: npt.ArrayLike | None = None) -> LawState:
         """The state before the first step (zero strain and history, `stress` [Pa])."""
         return LawState.initial(n, ncomp, self.history, stress)
 
-    def fields(self, response) -> dict:
+    def fields(self, response: Response | Update) -> dict[str, np.ndarray]:
         """Per-point output arrays (N,) by name (for cell averages, XDMF)."""
         return response.fields()
 
-    def degenerate(self, response):
+    def degenerate(self, response: Response | Update) -> np.ndarray | None:
         """Mask of points whose tangent is singular (or None): the Jacobian keeps a small
         fraction of `elastic_tangent` there; the residual stays exact."""
         return response.degenerate

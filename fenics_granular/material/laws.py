@@ -10,11 +10,16 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
 
 from ..errors import ParameterError, require, require_finite
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 
 @dataclass(frozen=True)
@@ -24,24 +29,24 @@ class Eq29Dilatancy:
     beta_star: float
     eps_star: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         require_finite("beta_star", self.beta_star)
         require("beta_star", self.beta_star, self.beta_star >= 0, ">= 0")
         require_finite("eps_star", self.eps_star)
         require("eps_star", self.eps_star, self.eps_star > 0, "> 0")
 
-    def __call__(self, eps_s):
+    def __call__(self, eps_s: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(eps_s, dtype=float) / self.eps_star
         rest = 1.0 - x
         e = np.exp(rest)
         return self.beta_star * x * e, (self.beta_star / self.eps_star) * rest * e
 
     @property
-    def beta_max(self):
+    def beta_max(self) -> float:
         return self.beta_star
 
 
-def psi_to_beta(psi_rad, mapping="tan"):
+def psi_to_beta(psi_rad: npt.ArrayLike, mapping: str = "tan") -> np.ndarray:
     """Dilation angle ψ → dilatancy β.
 
     ``"tan"`` is the paper's Eq 4.3, β = tan ψ.  ``"plane-strain"`` is the exact plane-strain
@@ -65,7 +70,7 @@ class TableDilatancy:
     beta: tuple
     source: str = "table"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         e = np.asarray(self.eps_s, dtype=float)
         b = np.asarray(self.beta, dtype=float)
         require("dilatancy table", f"{len(e)} rows", len(e) >= 2 and len(e) == len(b),
@@ -77,14 +82,15 @@ class TableDilatancy:
         require("dilatancy table beta", list(b), bool(np.all(b >= 0)), ">= 0 (psi in [0, 90) degrees)")
 
     @classmethod
-    def from_psi(cls, eps_s, psi_deg, mapping="tan", source="table"):
+    def from_psi(cls, eps_s: Iterable[float], psi_deg: npt.ArrayLike, mapping: str = "tan",
+                 source: str = "table") -> TableDilatancy:
         psi = np.asarray(psi_deg, dtype=float)
         require("dilatancy table psi_deg", list(psi), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
         beta = psi_to_beta(np.radians(psi), mapping)
         return cls(tuple(float(v) for v in eps_s), tuple(float(v) for v in beta), source)
 
     @classmethod
-    def from_csv(cls, path, mapping="tan"):
+    def from_csv(cls, path: str | Path, mapping: str = "tan") -> TableDilatancy:
         """Read columns ``eps_s, psi_deg`` (lines starting with # are comments)."""
         path = Path(path)
         try:
@@ -102,7 +108,7 @@ class TableDilatancy:
         e, psi = zip(*data) if data else ((), ())
         return cls.from_psi(e, psi, mapping, source=str(path))
 
-    def __call__(self, eps_s):
+    def __call__(self, eps_s: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(eps_s, dtype=float)
         e = np.asarray(self.eps_s)
         b = np.asarray(self.beta)
@@ -113,7 +119,7 @@ class TableDilatancy:
         return value, np.where(inside, slope[k], 0.0)
 
     @property
-    def beta_max(self):
+    def beta_max(self) -> float:
         return max(self.beta)
 
 
@@ -121,7 +127,7 @@ class TableDilatancy:
 class NoDilatancy:
     """β ≡ 0: the Bingham-like fluid model."""
 
-    def __call__(self, eps_s):
+    def __call__(self, eps_s: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         z = np.zeros_like(np.asarray(eps_s, dtype=float))
         return z, z
 
@@ -138,7 +144,7 @@ class ResidualFriction:
     mu_u: float
     rate_star: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         require_finite("mu_l", self.mu_l)
         require("mu_l", self.mu_l, self.mu_l > 0, "> 0")
         require_finite("mu_u", self.mu_u)
@@ -146,13 +152,13 @@ class ResidualFriction:
         require_finite("rate_star", self.rate_star)
         require("rate_star", self.rate_star, self.rate_star > 0, "> 0 (1/s)")
 
-    def __call__(self, rate):
+    def __call__(self, rate: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         r = np.maximum(np.asarray(rate, dtype=float), 0.0)
         d = r + self.rate_star
         jump = self.mu_u - self.mu_l
         return self.mu_l + jump * r / d, jump * self.rate_star / (d * d)
 
-    def inverse(self, mu_bar):
+    def inverse(self, mu_bar: npt.ArrayLike) -> np.ndarray:
         """ε̇s at which μ̄(ε̇s) = `mu_bar` (for μ̄l <= mu_bar < μ̄u)."""
         m = np.asarray(mu_bar, dtype=float)
         return self.rate_star * (m - self.mu_l) / (self.mu_u - m)
@@ -164,15 +170,15 @@ class ConstantFriction:
 
     mu_l: float
 
-    def __call__(self, rate):
+    def __call__(self, rate: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         r = np.asarray(rate, dtype=float)
         return np.full_like(r, self.mu_l), np.zeros_like(r)
 
-    def inverse(self, mu_bar):
+    def inverse(self, mu_bar: npt.ArrayLike) -> NoReturn:
         raise ParameterError("the rate-independent model has no rate for a given mu_bar")
 
 
-def plane_strain_sin_phi(mu, beta):
+def plane_strain_sin_phi(mu: npt.ArrayLike, beta: npt.ArrayLike) -> np.ndarray:
     """sin φ_ps of the plane-strain limit state of F = q + μp, Q = q + βp (q = √(3 J2)).
 
     A limit state exists only while this stays below 1 (README, "Invariants")."""

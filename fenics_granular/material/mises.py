@@ -12,12 +12,16 @@ and the consistent tangent  K 1⊗1 + 2G(1 − a) I_dev + (2Ga − 6G²/(3G + H)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import require, require_finite
 from .law import IsotropicElastic, Law, Response
 from .tensors import SQRT32, dev_projector, identity
+
+if TYPE_CHECKING:
+    from .law import LawState
 
 
 @dataclass(frozen=True)
@@ -31,7 +35,7 @@ class MisesLaw(IsotropicElastic, Law):
 
     history = {"eps_p": 1}
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("E", "nu", "sigma_y", "H"):
             require_finite(name, getattr(self, name))
         require("E", self.E, self.E > 0, "> 0 (Pa)")
@@ -39,7 +43,7 @@ class MisesLaw(IsotropicElastic, Law):
         require("sigma_y", self.sigma_y, self.sigma_y > 0, "> 0 (Pa)")
         require("H", self.H, self.H >= 0, ">= 0 (Pa)")
 
-    def evaluate(self, strain, state, dt, guess=None):
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess: Response | None = None) -> Response:
         K, G, H = self.K, self.G, self.H
         nc = strain.shape[1]
         one = identity(nc)

@@ -9,10 +9,17 @@ import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError, require, require_finite, warn
 from .granular import VARIANTS
 from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, plane_strain_sin_phi
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from .granular import GranularLaw
+    from .laws import ConstantFriction
 
 MODELS = tuple(VARIANTS)      # the model variants of the paper: rate-dependent, rate-independent, no-dilatancy
 
@@ -34,7 +41,7 @@ class Material:
     dilatancy: object = field(default_factory=lambda: Eq29Dilatancy(0.2, 0.05))
     model: str = "rate-dependent"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         require_finite("E", self.E)
         require("E", self.E, self.E > 0, "> 0 (Pa)")
         require_finite("nu", self.nu)
@@ -46,35 +53,35 @@ class Material:
                 "Eq29Dilatancy, TableDilatancy or NoDilatancy")
 
     @property
-    def K(self):
+    def K(self) -> float:
         """Bulk modulus [Pa]."""
         return self.E / (3.0 * (1.0 - 2.0 * self.nu))
 
     @property
-    def G(self):
+    def G(self) -> float:
         """Shear modulus [Pa]."""
         return self.E / (2.0 * (1.0 + self.nu))
 
     @cached_property
-    def law(self):
+    def law(self) -> GranularLaw:
         """The `material.granular` law of this model variant, built once (a `Law` for
         `fem.PlasticityProblem`, and what `return_map` evaluates)."""
         return VARIANTS[self.model](self)
 
     @property
-    def beta_law(self):
+    def beta_law(self) -> Eq29Dilatancy | TableDilatancy | NoDilatancy:
         """β(εs) of this model (built once, with `law`)."""
         return self.law.beta_law
 
     @property
-    def mu_bar_law(self):
+    def mu_bar_law(self) -> ResidualFriction | ConstantFriction:
         """μ̄(ε̇s) of this model (built once, with `law`)."""
         return self.law.mu_bar_law
 
-    def with_model(self, model):
+    def with_model(self, model: str) -> Material:
         return replace(self, model=model)
 
-    def check_plane_strain(self, refuse=False):
+    def check_plane_strain(self, refuse: bool = False) -> float:
         """Warn (or raise) when μ = β + μ̄ can reach sin φ_ps >= 1 in plane strain."""
         beta = self.beta_law.beta_max
         mu_bar = self.mu_l if self.model == "rate-independent" else self.mu_u
@@ -90,7 +97,7 @@ class Material:
         return s
 
     @classmethod
-    def from_dict(cls, d, base_dir="."):
+    def from_dict(cls, d: Mapping[str, Any], base_dir: str | Path = ".") -> Material:
         """Build from a scene-file table (keys as the field names; dilatancy as a sub-table
         ``{law = "eq29", beta_star, eps_star}`` or ``{law = "table", file, psi_mapping}``)."""
         d = dict(d)
@@ -113,7 +120,7 @@ class Material:
         return cls(**d)
 
 
-def triaxial_calibration(model="rate-dependent", E=20e6, nu=0.25):
+def triaxial_calibration(model: str = "rate-dependent", E: float = 20e6, nu: float = 0.25) -> Material:
     """The paper's §3 calibration: μ̄l = 0.9, μ̄u = 1.6, ε̇s* = 0.0085 /s, β* = 0.2, εs* = 0.05.
 
     E and ν are not given in the paper (rigid-plastic in §2); 20 MPa and 0.25 make the elastic

@@ -17,13 +17,18 @@ compresses its arrays only when points converge and keeps the laws' values at th
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError, require
 from .tensors import SQRT32, elastic_matrix
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 ELASTIC, CONE, APEX = 0, 1, 2
 SQRT6 = np.sqrt(6.0)
@@ -45,20 +50,20 @@ class State:
     rate: np.ndarray
 
     @classmethod
-    def initial(cls, n, ncomp=6, stress=None):
+    def initial(cls, n: int, ncomp: int = 6, stress: npt.ArrayLike | None = None) -> State:
         s = np.zeros((n, ncomp))
         if stress is not None:
             s[:] = stress
         return cls(s, np.zeros((n, ncomp)), np.zeros(n), np.zeros(n), np.zeros(n))
 
-    def commit(self, update):
+    def commit(self, update: Update) -> None:
         self.stress[:] = update.stress
         self.strain[:] = update.strain
         self.eps_s[:] = update.eps_s
         self.eps_v[:] = update.eps_v
         self.rate[:] = update.rate
 
-    def copy(self):
+    def copy(self) -> State:
         return State(*(a.copy() for a in (self.stress, self.strain, self.eps_s, self.eps_v, self.rate)))
 
 
@@ -80,11 +85,11 @@ class Update:
     failed: int = 0             # points whose local Newton did not converge
 
     @property
-    def ok(self):
+    def ok(self) -> bool:
         return self.failed == 0
 
     @property
-    def tangent(self):
+    def tangent(self) -> np.ndarray | None:
         """dσ/dε (N, ncomp, ncomp), built on first access: a Newton loop's last residual
         evaluation, which needs no Jacobian, then never pays for it."""
         if callable(self._tangent):
@@ -92,7 +97,7 @@ class Update:
         return self._tangent
 
     @tangent.setter
-    def tangent(self, value):
+    def tangent(self, value: np.ndarray | Callable[[], np.ndarray] | None) -> None:
         self._tangent = value
 
 
@@ -109,11 +114,12 @@ class _Step:
     rate_scale: float   # 1/(Δt ε̇s*), the weight that clears Eq 2.10's pole; 0 if rate-independent
 
     @classmethod
-    def of(cls, mat, dt):
+    def of(cls, mat: Any, dt: float) -> _Step:
         scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
         return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale)
 
-    def consistency(self, p_tr, q_tr, eps_s0, dl):
+    def consistency(self, p_tr: np.ndarray, q_tr: np.ndarray, eps_s0: np.ndarray,
+                    dl: np.ndarray) -> tuple[np.ndarray, ...]:
         """r, dr/dΔλ and the laws' values at Δλ (arrays over the points given)."""
         K, G = self.K, self.G
         b, db = self.beta(eps_s0 + dl)
@@ -126,7 +132,9 @@ class _Step:
         return r, dr, b, db, mu, m, p
 
 
-def return_map(mat, state, strain, dt, *, tangent=True, guess=None, out=None, tol=1e-12, maxiter=30):
+def return_map(mat: Any, state: State | Any, strain: npt.ArrayLike, dt: float, *, tangent: bool = True,
+               guess: np.ndarray | None = None, out: Update | None = None, tol: float = 1e-12,
+               maxiter: int = 30) -> Update:
     """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].
 
     `guess` (N,) optional starting Δλ per point (only its cone points are used).

@@ -1,11 +1,13 @@
-"""Studies: mesh refinement, error against run time, stability on stiff and extreme cases.
+"""Studies: mesh refinement, error against run time, stability on stiff and extreme cases, the
+calibration of the plane-strain experiment and the mesh objectivity of its band.
 
 Each writes DIR/<study>.csv, DIR/<study>.md and PNGs; see README "Studies".
 """
 import importlib
 from pathlib import Path
 
-STUDIES = {"refinement": "refinement", "cost": "cost", "stability": "stability"}
+STUDIES = {"refinement": "refinement", "cost": "cost", "stability": "stability", "experiment": "experiment",
+           "band-width": "band_width"}
 
 
 def add_arguments(p):
@@ -16,6 +18,9 @@ def add_arguments(p):
                    help="refinement: run the finest mesh (1 mm) for all three models, not only rate-dependent")
     p.add_argument("--np", type=int, default=1, dest="ranks",
                    help="MPI ranks for the finite-element runs of a study (mpirun subprocesses)")
+    p.add_argument("--mesh-size", type=float, metavar="MM", help="experiment: the fit's mesh (default 4)")
+    p.add_argument("--levels", type=lambda s: tuple(float(v) for v in s.split(",")), metavar="MM,MM,...",
+                   help="band-width: the meshes (default 4,2,1,0.5; finished runs are reused)")
 
 
 def run(args):

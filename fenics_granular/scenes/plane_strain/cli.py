@@ -4,8 +4,8 @@ Writes to DIR: history.csv (one row per converged step, flushed), newton.csv (st
 iteration, residual_norm of every Newton iteration of the accepted steps), summary.json,
 XDMF + h5 per field (displacement, eps_s, shear_strain_rate, mu_bar, beta, q, p; DG0 cell
 averages), fig14_mu_bar_band.png, fig16_shear_strain.png, fig17_q.png, and checkpoint/ for
---restart.  --compare adds the three models and a second mesh in sub-folders and
-fig15_stress_ratio.png.  Ratios: sigma1_sigma3 = σa/σr (platen reaction over applied lateral
+--restart.  --compare adds the three models and a second mesh in sub-folders,
+fig15_stress_ratio.png, fig16_eps_s_models.png and fig17_q_models.png.  Ratios: sigma1_sigma3 = σa/σr (platen reaction over applied lateral
 stress), stress_ratio = −q/p of the sample-average stress.  PETSc options go after `--`:
     mpirun -n 2 python3 demos/plane_strain.py --out out/ps -- -pc_type gamg -ksp_type gmres
 """
@@ -21,6 +21,7 @@ from ...stepping import SteppingError
 from .setup import PlaneStrainSetup
 
 PRINTED = ("model", "band_angle_at_onset_deg", "acoustic_band_angle_deg", "band_angle_deg",
+           "band_dominant_share", "band_dominant_chord_fraction",
            "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",
            "mean_newton_iterations", "dofs", "ranks", "wall_time_s")   # summary keys printed at the end
@@ -38,8 +39,8 @@ def add_arguments(p):
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
                         "(default: the scene's [solver] regularization_eta; 0 = plain model)")
     p.add_argument("--compare", action="store_true",
-                   help="Fig 15: run all three models, the rate-dependent one also at --fine-mesh, "
-                        "and the rate-independent one at twice its regularization")
+                   help="Figs 15-17: run all three models, the rate-dependent and rate-independent ones "
+                        "also at --fine-mesh, and the rate-independent one at twice its regularization")
     p.add_argument("--fine-mesh", type=float, metavar="MM", help="second mesh for --compare (default h/2)")
     p.add_argument("--quiet", action="store_true", help="no per-step progress lines")
     p.add_argument("petsc", nargs=argparse.REMAINDER, help="PETSc options after `--`")

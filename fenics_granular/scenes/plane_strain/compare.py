@@ -1,6 +1,7 @@
 """`plane-strain --compare` (Fig 15): the three models on the scene's mesh, the rate-dependent
-model also on a finer mesh, the rate-independent one also at twice its regularization; each in
-its own sub-folder of --out, then fig15_stress_ratio.png, fig17_q_models.png and compare.json.
+and rate-independent ones also on a finer mesh, the latter also at twice its regularization; each in
+its own sub-folder of --out, then fig15_stress_ratio.png, fig16_eps_s_models.png,
+fig17_q_models.png (both models at the end on the fine mesh, one colour scale) and compare.json.
 """
 from __future__ import annotations
 
@@ -37,23 +38,32 @@ def compare_runs(args, comm, petsc, make_setup):
         labels.append((lab, folder / "history.csv"))
     if comm.rank == 0:
         figs.fig15(labels, args.out / "fig15_stress_ratio.png")
-        figs.fig17_models(_q_panels(args.out, h_mm), args.out / "fig17_q_models.png")
+        eps_s, q = _end_panels(args.out, fine)
+        figs.models_side_by_side(eps_s, args.out / "fig16_eps_s_models.png", r"$\epsilon_s$",
+                                 r"Fig 16: accumulated plastic shear strain $\epsilon_s$ at the end")
+        figs.models_side_by_side(q, args.out / "fig17_q_models.png", "q [kPa]",
+                                 "Fig 17: deviatoric stress q at the end")
         (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=json_default))
     return summaries
 
 
 def planned_runs(h_mm, fine_mm, eta):
-    """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison."""
-    runs = [(m, h_mm, None) for m in MODELS] + [("rate-dependent", fine_mm, None)]
+    """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison:
+    the three models on the scene's mesh, the rate-dependent and rate-independent ones also on
+    the fine mesh (Figs 16 and 17 show those two), the latter at 2η too."""
+    runs = [(m, h_mm, None) for m in MODELS] + [(m, fine_mm, None) for m in ("rate-dependent", "rate-independent")]
     if eta > 0:
         runs.append(("rate-independent", h_mm, 2 * eta))
     return runs
 
 
-def _q_panels(out, h_mm):
-    """Fig 17's panels: q at the end of the rate-dependent and rate-independent runs."""
-    panels = []
+def _end_panels(out, h_mm):
+    """Figs 16 and 17's panels: εs and q [kPa] at the end of the rate-dependent and
+    rate-independent runs."""
+    eps_s, q = [], []
     for model in ("rate-dependent", "rate-independent"):
         with np.load(out / f"{model}_h{h_mm:g}" / "contours.npz") as c:
-            panels.append((f"{model}, h = {h_mm:g} mm", c["polygons"], c["q"]))
-    return panels
+            title = f"{model}, h = {h_mm:g} mm"
+            eps_s.append((title, c["polygons"], c["eps_s"]))
+            q.append((title, c["polygons"], c["q"] / 1e3))
+    return eps_s, q

@@ -4,8 +4,9 @@ fig14_mu_bar_band.png      μ̄ inside vs outside the band against εa (paper Fi
 fig15_stress_ratio.png     σ1/σ3 = σa/σr against εa for several runs (paper Fig 15)
 fig16_shear_strain.png     accumulated plastic shear strain εs at the end (Fig 16)
 fig17_q.png                deviatoric stress q = √(3 J2) at the end (Fig 17)
-fig17_q_models.png         q at the end, rate-dependent beside rate-independent (`--compare`):
-                           the paper's Fig 17 compares the models' bands, not in vs out
+fig16_eps_s_models.png     εs at the end, rate-dependent beside rate-independent (`--compare`)
+fig17_q_models.png         q at the end, the same two runs on one colour scale: the paper's
+                           Fig 17 compares the models' bands, not in vs out
 band_evolution.png         log10 of the shear strain rate at the frames around localization, with
                            the acoustic-tensor direction drawn through the imperfection
 """
@@ -87,17 +88,17 @@ def contour(polys, values, path, label, title):
     return plots.save(fig, path)
 
 
-def fig17_models(panels, path):
-    """panels: [(title, polygons, q [Pa])] on one colour scale."""
+def models_side_by_side(panels, path, label, title):
+    """panels: [(title, polygons, values)] on one colour scale (Figs 16 and 17 of `--compare`)."""
     plt = plots.pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(3.4 * len(panels) + 1, 5.6), squeeze=False,
                              constrained_layout=True)
-    lo = min(float(np.min(q)) for _, _, q in panels) / 1e3
-    hi = max(float(np.max(q)) for _, _, q in panels) / 1e3
-    for ax, (title, polys, q) in zip(axes[0], panels):
-        pc = _panel(ax, polys, q / 1e3, title, lo, hi)
-    fig.colorbar(pc, ax=list(axes[0]), label="q [kPa]")
-    fig.suptitle("Fig 17: deviatoric stress q at the end", fontsize=10)
+    lo = min(float(np.min(v)) for _, _, v in panels)
+    hi = max(float(np.max(v)) for _, _, v in panels)
+    for ax, (name, polys, values) in zip(axes[0], panels):
+        pc = _panel(ax, polys, values, name, lo, hi)
+    fig.colorbar(pc, ax=list(axes[0]), label=label)
+    fig.suptitle(title, fontsize=10)
     return plots.save(fig, path)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from ...analysis.band import incipient_angle
 from ...tables import read_csv
 from .frames import load_frames, write_xdmf
-from .tracking import matching_conjugate
+from .tracking import chord_fraction, matching_conjugate
 
 
 def finish(run, wall):
@@ -29,7 +29,7 @@ def finish(run, wall):
     summary = None
     if comm.rank == 0:
         h, n = read_csv(out / "history.csv"), read_csv(out / "newton.csv")
-        summary = {"model": run.setup.model, **band_summary(run.tracker.d, band),
+        summary = {"model": run.setup.model, **band_summary(run.tracker.d, band, run.setup),
                    **curve_summary(h),
                    "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
                    "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
@@ -41,9 +41,11 @@ def finish(run, wall):
     return comm.bcast(summary, root=0)
 
 
-def band_summary(tracked, band):
+def band_summary(tracked, band, setup):
     """The measured band at the end and at localization, the nucleating band at the acoustic
-    onset and the acoustic predictions [deg] (`tracked`: the `Tracker`'s dict)."""
+    onset and the acoustic predictions [deg] (`tracked`: the `Tracker`'s dict).  The dominant
+    segment's share of the in-band weight and its length over the sample's chord along it
+    (≈ 1: it crosses the sample) say whether one band carries the deformation."""
     loc, onset = tracked["localization"], tracked["onset"]
     seg = band.dominant
     measured = {"inclination_deg": seg.inclination_deg} if seg else None
@@ -53,6 +55,8 @@ def band_summary(tracked, band):
         "band_angle_deg": seg.acute_deg if seg and loc else None,
         "band_inclination_deg": seg.inclination_deg if seg and loc else None,
         "band_segments": [s.__dict__ for s in band.segments],
+        "band_dominant_share": seg.weight_fraction if seg and loc else None,
+        "band_dominant_chord_fraction": chord_fraction(seg, setup.width, setup.height) if seg and loc else None,
         "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
         "localization_axial_strain": loc["axial_strain"] if loc else None,
         "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,

@@ -1,8 +1,8 @@
 """The plane-strain scene as validated numbers (SI), read from its TOML file — no dolfinx here.
 
 Geometry: x ∈ [0, width] lateral, y ∈ [0, height] axial, metres.  Stresses tension positive
-[Pa].  Time: the scene's `time_scale` ("pseudo": the test lasts one unit; "physical": seconds
-at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global axial strain
+[Pa].  Time: the scene's `time_scale` ("pseudo": the test lasts `pseudo_duration` units, in
+which rate_star is given; "physical": seconds at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global axial strain
 −u_top/height (positive in compression, as the paper's εa).
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ from ..config import load_scene, section
 SAMPLE = {"width_mm": 80.0, "height_mm": 140.0, "mesh_size_mm": 4.0, "degree": 2, "platens": "smooth",
           "mesh_algorithm": "delaunay"}
 LOADING = {"sigma_a_kPa": -210.0, "sigma_r_kPa": -105.0, "sigma_zz": "sigma_r", "axial_strain": 0.085,
-           "steps": 170, "time_scale": "pseudo", "physical_rate_per_hour": 0.014}
+           "steps": 170, "time_scale": "pseudo", "pseudo_duration": 1.0, "physical_rate_per_hour": 0.014}
 IMPERFECTION = {"kind": "weak-disc", "center_mm": [0.0, 70.0], "radius_mm": 6.0, "mu_l": 1.10,
                 "refine_mm": 0.0}
 BAND = {"k": 2.0, "localized_ratio": 20.0, "min_length_fraction": 0.5, "onset_radius_mm": 40.0}
@@ -48,7 +48,7 @@ class PlaneStrainSetup:
     axial_strain_end: float     # final compressive axial strain
     steps: int                  # nominal steps
     time_scale: str
-    total_time: float           # pseudo-time units or s
+    total_time: float           # pseudo-time units (rate_star is per unit) or s
     disc_center: tuple          # m
     disc_radius: float          # m
     refine_h: float             # m, 0 = none
@@ -153,9 +153,12 @@ def _validate(s, ld, imp, band, solver):
 
 
 def _total_time(ld):
-    """Duration of the test: one unit of pseudo-time, or seconds at the physical rate."""
+    """Duration of the test: `pseudo_duration` units of pseudo-time, or seconds at the physical rate."""
     if ld["time_scale"] == "pseudo":
-        return 1.0
+        require("loading.pseudo_duration", ld["pseudo_duration"],
+                isinstance(ld["pseudo_duration"], (int, float)) and 0 < ld["pseudo_duration"] < 1e12,
+                "> 0 (units of pseudo-time, in which rate_star is given)")
+        return float(ld["pseudo_duration"])
     require("loading.physical_rate_per_hour", ld["physical_rate_per_hour"],
             ld["physical_rate_per_hour"] > 0, "> 0 (axial strain per hour)")
     return ld["axial_strain"] / (ld["physical_rate_per_hour"] / 3600.0)

@@ -56,3 +56,17 @@ def matching_conjugate(acoustic, measured):
     pick = right if measured["inclination_deg"] < 90.0 else left
     pick = pick if pick is not None else (left if right is None else right)
     return float(min(pick, 180.0 - pick)) if np.isfinite(pick) else None
+
+
+def chord_fraction(segment, width, height):
+    """Length of a fitted band segment over the chord of its line through the width × height
+    sample [m]: ≈ 1 when the band crosses the sample from boundary to boundary."""
+    t = np.radians(segment.inclination_deg)
+    d = np.array([np.cos(t), np.sin(t)])
+    c = np.asarray(segment.center, dtype=float)
+    lo, hi = -np.inf, np.inf
+    for k, size in enumerate((width, height)):
+        if abs(d[k]) > 1e-12:
+            a, b = sorted(((0.0 - c[k]) / d[k], (size - c[k]) / d[k]))
+            lo, hi = max(lo, a), min(hi, b)
+    return float(segment.length / (hi - lo)) if hi > lo else float("nan")

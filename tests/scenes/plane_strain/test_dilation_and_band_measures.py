@@ -1,0 +1,53 @@
+"""The idealized Fig 13 table is made by its generator, and the dominant band's chord measure
+(no dolfinx)."""
+import re
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from fenics_granular.material.laws import TableDilatancy
+from fenics_granular.scenes.plane_strain.dilation import mooney_table, table_text
+from fenics_granular.scenes.plane_strain.tracking import chord_fraction
+
+CSV = Path(__file__).resolve().parents[3] / "fenics_granular" / "scenes" / "plane_strain" / "dilation_mooney.csv"
+
+
+def _header_values(text):
+    m = re.search(r"peak psi = ([\d.]+) deg .* at eps_s = ([\d.]+);", text)
+    decay = re.search(r"exp\(-\(eps_s - [\d.]+\)/([\d.]+)\)", text)
+    return float(m.group(1)), float(m.group(2)), float(decay.group(1))
+
+
+def test_shipped_table_is_the_generator_at_its_header_values():
+    text = CSV.read_text()
+    psi_peak, eps_peak, eps_decay = _header_values(text)
+    assert text == table_text(psi_peak, eps_peak, eps_decay)
+
+
+@pytest.mark.parametrize("eps_peak", [0.012, 0.015, 0.02])
+def test_table_peaks_at_eps_peak_and_reaches_critical_state(eps_peak):
+    eps, psi = mooney_table(9.5, eps_peak, 0.1)
+    law = TableDilatancy.from_psi(eps, psi)
+    fine = np.linspace(0.0, 1.2, 24001)
+    beta, _ = law(fine)
+    assert fine[np.argmax(beta)] == pytest.approx(eps_peak, abs=1e-4)
+    assert beta.max() == pytest.approx(np.tan(np.radians(9.5)))
+    assert beta[0] == 0.0 and beta[-1] == 0.0                     # β = 0 at εs = 0 and at critical state
+    assert np.all(np.diff(psi[: np.argmax(psi) + 1]) > 0) and np.all(np.diff(psi[np.argmax(psi):]) < 0)
+
+
+def test_chord_fraction_of_a_band_across_and_halfway():
+    W, H = 0.08, 0.14
+    incl = np.degrees(np.arctan2(H, W))
+    diagonal = np.hypot(W, H)
+    across = SimpleNamespace(inclination_deg=incl, center=(W / 2, H / 2), length=diagonal)
+    assert chord_fraction(across, W, H) == pytest.approx(1.0)
+    half = SimpleNamespace(inclination_deg=incl, center=(W / 4, H / 4), length=diagonal / 2)
+    assert chord_fraction(half, W, H) == pytest.approx(0.5)
+    # a horizontal segment at mid-height of the full width, then one leaning the other way
+    flat = SimpleNamespace(inclination_deg=0.0, center=(W / 2, H / 2), length=W / 2)
+    assert chord_fraction(flat, W, H) == pytest.approx(0.5)
+    other = SimpleNamespace(inclination_deg=180.0 - incl, center=(W / 2, H / 2), length=diagonal)
+    assert chord_fraction(other, W, H) == pytest.approx(1.0)

@@ -14,8 +14,8 @@ localizes at εa = 3 %.
    does not depend on T) and the rate-dependent model at every T of TIMES; the chosen T is the
    shortest test that meets both targets — the shortest, because it keeps the largest rate
    effect in the band after localization (the paper's "slight increase in strength");
-2. peak strain: at that T, localization strain against eps_peak by a secant from EPS_PEAK_START
-   (the earlier idealization) to the 3 % target;
+2. peak strain: at that T, localization strain against eps_peak by secant steps from
+   EPS_PEAK_START (the earlier idealization) to the 3 % target, within TOLERANCE;
 3. check: both models at the chosen values, the targets printed with the measured values.
 """
 from __future__ import annotations
@@ -31,6 +31,8 @@ EPS_PEAK_START = 0.015                   # the earlier table's peak strain
 PSI_PEAK_DEG, EPS_DECAY = 9.5, 0.1       # fixed: peak at the plane-strain bound, slow decay (CSV header)
 ETA_PER_TIME = 0.0025                    # rate-independent η per unit of T (the earlier η at T = 1)
 TARGET_LOCALIZATION = 0.03               # the experiment's "about 3 %"
+TOLERANCE = 0.001                        # of the localization strain: two nominal steps (0.05 % each)
+MAX_ITERATIONS = 5                       # secant runs on eps_peak
 GAP_MAX = 0.01                           # |peak RD / peak RI - 1|, half of issue 15's 2 %
 MU_OUT_MAX = 0.005                       # max μ̄ outside the band - μ̄l, half of its 0.01
 COLUMNS = ("stage", "model", "pseudo_duration", "eps_peak", "ok", "peak_sigma1_sigma3", "peak_gap",
@@ -47,12 +49,10 @@ def run(args):
     print(f"experiment: time scale T = {t_star:g} (shortest test with peak gap <= {GAP_MAX:g} and "
           f"mu_bar outside - mu_l <= {MU_OUT_MAX:g})", flush=True)
     first = next(r for r in rows[1:] if r["pseudo_duration"] == t_star)
-    eps1 = round(EPS_PEAK_START * TARGET_LOCALIZATION / first["localization_axial_strain"], 4)
-    second = fit.case("peak strain", "rate-dependent", t_star, eps1, ri)
-    eps_star = secant(first, second)
+    tried, eps_star = fit_peak_strain(fit, first, ri)
     print(f"experiment: eps_peak = {eps_star:g} (localization at {100 * TARGET_LOCALIZATION:g} %)", flush=True)
     ri_check = fit.case("check", "rate-independent", t_star, eps_star)
-    rows += [second, ri_check, fit.case("check", "rate-dependent", t_star, eps_star, ri_check)]
+    rows += tried + [ri_check, fit.case("check", "rate-dependent", t_star, eps_star, ri_check)]
     chosen = {"pseudo_duration": t_star, "regularization_eta": ETA_PER_TIME * t_star, "eps_peak": eps_star,
               "psi_peak_deg": PSI_PEAK_DEG, "eps_decay": EPS_DECAY}
     report(args.out, rows, chosen)
@@ -118,13 +118,37 @@ def choose_time(rows):
     return min(good) if good else max(r["pseudo_duration"] for r in rows)
 
 
-def secant(a, b):
-    """eps_peak where the localization strain, linear through rows a and b, is the target
-    (rounded to 4 decimals: the table's precision)."""
-    (x0, y0), (x1, y1) = ((r["eps_peak"], r["localization_axial_strain"]) for r in (a, b))
-    if not y1 != y0:
+def fit_peak_strain(fit, first, reference):
+    """Secant iterations on eps_peak (kept to a bracket once the target is bracketed) from the
+    run `first` at EPS_PEAK_START until the localization strain is within TOLERANCE of the
+    target; the first step scales eps_peak by target/localization.  Returns (the runs tried,
+    the eps_peak of the run closest to the target)."""
+    points, tried = [first], []
+    guess = round(first["eps_peak"] * TARGET_LOCALIZATION / first["localization_axial_strain"], 4)
+    for _ in range(MAX_ITERATIONS):
+        if any(r["eps_peak"] == guess for r in points):
+            break
+        row = fit.case("peak strain", "rate-dependent", first["pseudo_duration"], guess, reference)
+        points.append(row)
+        tried.append(row)
+        if not row["ok"] or abs(row["localization_axial_strain"] - TARGET_LOCALIZATION) <= TOLERANCE:
+            break
+        guess = secant(points)
+    best = min((r for r in points if r["ok"]), key=lambda r: abs(r["localization_axial_strain"] - TARGET_LOCALIZATION))
+    return tried, best["eps_peak"]
+
+
+def secant(points):
+    """The next eps_peak: linear in localization strain through the nearest points on either
+    side of the target (the last two while it is not bracketed), rounded to the table's 4
+    decimals."""
+    miss = [(r["localization_axial_strain"] - TARGET_LOCALIZATION, r["eps_peak"]) for r in points if r["ok"]]
+    below = [m for m in miss if m[0] < 0]
+    above = [m for m in miss if m[0] > 0]
+    (y0, x0), (y1, x1) = (max(below), min(above)) if below and above else miss[-2:]
+    if y1 == y0:
         return x1
-    return round(x0 + (TARGET_LOCALIZATION - y0) * (x1 - x0) / (y1 - y0), 4)
+    return round(x0 - y0 * (x1 - x0) / (y1 - y0), 4)
 
 
 def report(out, rows, chosen):

@@ -1,6 +1,7 @@
 """`plane-strain --compare` (Fig 15): the three models on the scene's mesh, the rate-dependent
-model also on a finer mesh, the rate-independent one also at twice its regularization; each in
-its own sub-folder of --out, then fig15_stress_ratio.png, fig17_q_models.png and compare.json.
+and rate-independent ones also on a finer mesh, the latter also at twice its regularization; each in
+its own sub-folder of --out, then fig15_stress_ratio.png, fig16_eps_s_models.png,
+fig17_q_models.png (both models at the end on the fine mesh, one colour scale) and compare.json.
 """
 from __future__ import annotations
 
@@ -34,7 +35,11 @@ def compare_runs(args, comm, petsc, make_setup):
         base = next(iter(plan.values()))[1]
         figs.fig15([(label, args.out / name / "history.csv") for name, (label, _) in plan.items()],
                    args.out / "fig15_stress_ratio.png")
-        figs.fig17_models(_q_panels(args.out, 1e3 * base.h), args.out / "fig17_q_models.png")
+        eps_s, q = _end_panels(args.out, fine_mesh_mm(args, base))
+        figs.models_side_by_side(eps_s, args.out / "fig16_eps_s_models.png", r"$\epsilon_s$",
+                                 r"Fig 16: accumulated plastic shear strain $\epsilon_s$ at the end")
+        figs.models_side_by_side(q, args.out / "fig17_q_models.png", "q [kPa]",
+                                 "Fig 17: deviatoric stress q at the end")
         (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=json_default))
     return summaries
 
@@ -45,8 +50,7 @@ def comparison_setups(args, make_setup):
     if base.mesh_file:
         raise ParameterError(f"--compare is not allowed with a [sample] mesh_file ({base.scene_path}); expected "
                              "a scene meshed in memory (the comparison adds a mesh of half the size)")
-    h_mm = 1e3 * base.h
-    fine = args.fine_mesh if args.fine_mesh is not None else 0.5 * h_mm
+    h_mm, fine = 1e3 * base.h, fine_mesh_mm(args, base)
     eta = float(base.solver["regularization_eta"])
     plan = {}
     for model, mm, eta_run in planned_runs(h_mm, fine, eta):
@@ -60,18 +64,28 @@ def comparison_setups(args, make_setup):
     return plan
 
 
+def fine_mesh_mm(args, base):
+    """The comparison's second mesh size [mm]: --fine-mesh, or half the scene's."""
+    return args.fine_mesh if args.fine_mesh is not None else 0.5e3 * base.h
+
+
 def planned_runs(h_mm, fine_mm, eta):
-    """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison."""
-    runs = [(m, h_mm, None) for m in MODELS] + [("rate-dependent", fine_mm, None)]
+    """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison:
+    the three models on the scene's mesh, the rate-dependent and rate-independent ones also on
+    the fine mesh (Figs 16 and 17 show those two), the latter at 2η too."""
+    runs = [(m, h_mm, None) for m in MODELS] + [(m, fine_mm, None) for m in ("rate-dependent", "rate-independent")]
     if eta > 0:
         runs.append(("rate-independent", h_mm, 2 * eta))
     return runs
 
 
-def _q_panels(out, h_mm):
-    """Fig 17's panels: q at the end of the rate-dependent and rate-independent runs."""
-    panels = []
+def _end_panels(out, h_mm):
+    """Figs 16 and 17's panels: εs and q [kPa] at the end of the rate-dependent and
+    rate-independent runs."""
+    eps_s, q = [], []
     for model in ("rate-dependent", "rate-independent"):
         with np.load(out / f"{model}_h{h_mm:g}" / "contours.npz") as c:
-            panels.append((f"{model}, h = {h_mm:g} mm", c["polygons"], c["q"]))
-    return panels
+            title = f"{model}, h = {h_mm:g} mm"
+            eps_s.append((title, c["polygons"], c["eps_s"]))
+            q.append((title, c["polygons"], c["q"] / 1e3))
+    return eps_s, q

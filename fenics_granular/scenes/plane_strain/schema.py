@@ -23,6 +23,8 @@ SCHEMA = Schema("plane-strain", {
         "axial_strain": Key("number", 0.085, between(0, 0.5)),
         "steps": Key("integer", 170, ge(1)),
         "time_scale": Key("string", "pseudo", choices=("pseudo", "physical")),
+        # "pseudo": the test lasts this many units of the time in which rate_star is given
+        "pseudo_duration": Key("number", 1.0, gt(0), "units of pseudo-time"),
         "physical_rate_per_hour": Key("number", 0.014, gt(0), "axial strain per hour"),
     },
     "imperfection": {

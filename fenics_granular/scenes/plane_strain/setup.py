@@ -1,8 +1,8 @@
 """The plane-strain scene as validated numbers (SI), read from its TOML file — no dolfinx here.
 
 Geometry: x ∈ [0, width] lateral, y ∈ [0, height] axial, metres.  Stresses tension positive
-[Pa].  Time: the scene's `time_scale` ("pseudo": the test lasts one unit; "physical": seconds
-at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global axial strain
+[Pa].  Time: the scene's `time_scale` ("pseudo": the test lasts `pseudo_duration` units, in
+which rate_star is given; "physical": seconds at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global axial strain
 −u_top/height (positive in compression, as the paper's εa).
 """
 from __future__ import annotations
@@ -41,7 +41,7 @@ class PlaneStrainSetup:
     axial_strain_end: float     # final compressive axial strain
     steps: int                  # nominal steps
     time_scale: str
-    total_time: float           # pseudo-time units or s
+    total_time: float           # pseudo-time units (rate_star is per unit) or s
     disc_center: tuple          # m
     disc_radius: float          # m
     refine_h: float             # m, 0 = none
@@ -151,9 +151,9 @@ def file_sha256(path):
 
 
 def _total_time(ld):
-    """Duration of the test: one unit of pseudo-time, or seconds at the physical rate."""
+    """Duration of the test: `pseudo_duration` units of pseudo-time, or seconds at the physical rate."""
     if ld["time_scale"] == "pseudo":
-        return 1.0
+        return float(ld["pseudo_duration"])
     return ld["axial_strain"] / (ld["physical_rate_per_hour"] / 3600.0)
 
 

@@ -193,6 +193,8 @@ CALIBRATE = [
 STUDY = [
     ("--np 0", None, ["refinement", "--np", "0"], "--np = 0 is not allowed; expected an integer in [1, 64]"),
     ("--np 100", None, ["stability", "--np", "100"], "--np = 100 is not allowed"),
+    ("--mesh-size 0", None, ["experiment", "--mesh-size", "0"], "--mesh-size = 0.0 is not allowed; expected a finite number in (0, 40] (mm)"),
+    ("--levels 4,-1", None, ["band-width", "--levels", "4,-1"], "--levels = [4.0, -1.0] is not allowed"),
 ]
 BENCH = [
     ("--mesh-size 0", None, ["plane-strain", "--mesh-size", "0"], "--mesh-size = 0.0 is not allowed; expected a finite number in (0, 40]"),

@@ -93,6 +93,7 @@ def fem_cases(quick=False):
                  "(E/p ~ 4e5) until max_steps_factor stops it")))
     out.append(("FE: unconfined (lateral stress 0)", "finite element",
                 _case("free", loading={"sigma_r_kPa": -1e-9, "sigma_a_kPa": -2e-9}),
-                (RunFailed, STEPPING + r"load step at t = 0 did not converge",
-                 "named stepping error at t = 0: a cohesionless sample has no strength unconfined")))
+                (RunFailed, STEPPING + r"load step at t = \S+ did not converge",
+                 "named stepping error: a cohesionless sample has no strength unconfined (the apex "
+                 "return leaves the displacement undetermined; where Newton gives up is round-off)")))
     return out

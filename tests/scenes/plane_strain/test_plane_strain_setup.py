@@ -18,8 +18,10 @@ def test_default_scene_values_and_plane_strain_bound():
     assert (s.material.E, s.material.nu, s.material.mu_l, s.material.mu_u, s.material.rate_star) == \
         (40e6, 0.2, 1.15, 1.5, 1.0)
     assert s.material.check_plane_strain() < 1.0
-    assert s.weak.mu_l == 1.10 and s.total_time == 1.0
-    assert s.top_displacement(1.0) == pytest.approx(-0.085 * 0.14)
+    assert s.weak.mu_l == 1.10 and s.total_time == 40.0          # the calibrated time scale
+    assert s.disc_center == (0.0, 0.0)                             # the corner disc: one band
+    assert s.top_displacement(40.0) == pytest.approx(-0.085 * 0.14)
+    assert PlaneStrainSetup.from_scene("plane_strain_diamond").disc_center == (0.0, 0.07)
     assert PlaneStrainSetup.from_scene("plane_strain_140x40", mesh_size_mm=2).width == 0.04
 
 

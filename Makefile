@@ -17,7 +17,7 @@ setup:
 	bash scripts/setup.sh
 
 # the headline: plane strain at h = 4 mm on $(NP) ranks (history, newton, summary, XDMF, Figs 14/16/17),
-# then Fig 15 (three models, meshes 8 and 4 mm) in plane_strain/compare; ≈ 4 min on 2 cores
+# then Figs 15–17 (three models, meshes 8 and 4 mm) in plane_strain/compare; ≈ 3 min on 2 cores
 demo: setup
 	mpirun -n $(NP) $(PY) demos/plane_strain.py --out $(OUT)/plane_strain
 	mpirun -n $(NP) $(PY) demos/plane_strain.py --out $(OUT)/plane_strain/compare --compare \

@@ -140,10 +140,12 @@ class IsotropicElastic:
 
     @property
     def K(self) -> float:
+        """Bulk modulus [Pa]."""
         return self.E / (3.0 * (1.0 - 2.0 * self.nu))
 
     @property
     def G(self) -> float:
+        """Shear modulus [Pa]."""
         return self.E / (2.0 * (1.0 + self.nu))
 
     def elastic_tangent(self, ncomp: int) -> np.ndarray:

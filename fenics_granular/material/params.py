@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError, require, require_finite, warn
 from .granular import VARIANTS
+from .law import IsotropicElastic
 from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, plane_strain_sin_phi
 
 if TYPE_CHECKING:
@@ -25,7 +26,7 @@ MODELS = tuple(VARIANTS)      # the model variants of the paper: rate-dependent,
 
 
 @dataclass(frozen=True)
-class Material:
+class Material(IsotropicElastic):
     """Elastic–plastic cone F = q + μp, Q = q + βp with μ = β(εs) + μ̄(ε̇s).
 
     E [Pa], nu [-]: isotropic elasticity.  mu_l, mu_u [-], rate_star [1/s]: Eq 2.10.
@@ -51,16 +52,6 @@ class Material:
         require("dilatancy", type(self.dilatancy).__name__,
                 isinstance(self.dilatancy, (Eq29Dilatancy, TableDilatancy, NoDilatancy)),
                 "Eq29Dilatancy, TableDilatancy or NoDilatancy")
-
-    @property
-    def K(self) -> float:
-        """Bulk modulus [Pa]."""
-        return self.E / (3.0 * (1.0 - 2.0 * self.nu))
-
-    @property
-    def G(self) -> float:
-        """Shear modulus [Pa]."""
-        return self.E / (2.0 * (1.0 + self.nu))
 
     @cached_property
     def law(self) -> GranularLaw:

@@ -1,4 +1,4 @@
-"""The package's import graph (read from the source with `ast`, nothing imported): one-way
+"""The package's import graph at run time (read from the source with `ast`, nothing imported): one-way
 layers — material (numpy) below fem (dolfinx glue) below the scene rooms below studies and the
 CLI — and no cycle between modules."""
 import ast
@@ -20,12 +20,25 @@ def module_name(path):
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
+def _runtime_nodes(tree):
+    """Every node of `tree` except the bodies of `if TYPE_CHECKING:` (imports for type hints
+    only, never executed)."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        for child in ast.iter_child_nodes(node):
+            guarded = isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test)
+            stack.extend(child.orelse if guarded else [child])
+
+
 def imports(path):
-    """Package modules that `path` imports at any level (relative imports resolved)."""
+    """Package modules that `path` imports when it runs, at any level (relative imports
+    resolved; type-checking-only imports left out)."""
     name = module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in _runtime_nodes(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             found |= {a.name for a in node.names if a.name.startswith("fenics_granular")}
         elif isinstance(node, ast.ImportFrom):

@@ -15,13 +15,14 @@ Gauss point and every local (owned and ghost) node, the saved row at the same po
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
+    from .problem import PlasticityProblem
     import numpy.typing as npt
 
 RTOL = 1e-9          # position tolerance relative to the extent of the points
@@ -45,7 +46,7 @@ def row_groups(arrays: Mapping[str, npt.ArrayLike]) -> dict[str, list[str]]:
             "point_xy": [k for k in rows if not _is_node_row(k)]}
 
 
-def checkpoint(problem: Any) -> dict[str, np.ndarray]:
+def checkpoint(problem: PlasticityProblem) -> dict[str, np.ndarray]:
     """Owned rows of the committed step (`PlasticityProblem.step_arrays`) with their positions
     node_xy / point_xy (see `row_groups`), and its scalars (dt, has_increment)."""
     xy, owned, bs = _nodes(problem)
@@ -98,7 +99,7 @@ def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: floa
     return found
 
 
-def restore(problem: Any, arrays: Mapping[str, npt.ArrayLike]) -> None:
+def restore(problem: PlasticityProblem, arrays: Mapping[str, npt.ArrayLike]) -> None:
     """Continue from `checkpoint` arrays (all ranks' rows concatenated, in any order; scalars
     as written): rows are matched to this partition by position, then `load_step` replays."""
     if "point_xy" not in arrays or "node_xy" not in arrays or "load_g" not in arrays:

@@ -8,7 +8,7 @@ P2 displacement is interpolated onto P1 before writing (XDMF keeps vertex values
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +17,7 @@ import dolfinx.fem
 from . import compat
 
 if TYPE_CHECKING:
+    from .problem import PlasticityProblem
     from collections.abc import Iterable, Mapping, Sequence
     from os import PathLike
 
@@ -38,7 +39,7 @@ def dg0_functions(mesh: dolfinx.mesh.Mesh, cell_values: Mapping[str, npt.ArrayLi
     return out
 
 
-def cell_averages(problem: Any, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
+def cell_averages(problem: PlasticityProblem, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
     """DG0 Functions of the cell averages of `problem.point_fields()`; regime is the cell
     maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
     fields = problem.point_fields()

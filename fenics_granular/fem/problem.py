@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import ufl
@@ -62,6 +62,7 @@ from .predictor import BoundaryData
 from .quadrature import QuadratureRule, default_degree
 
 if TYPE_CHECKING:
+    from .control import IndirectControl
     from collections.abc import Callable, Iterable, Mapping, Sequence
 
     import numpy.typing as npt
@@ -325,7 +326,7 @@ class PlasticityProblem:
         return out
 
     # -- the load step -----------------------------------------------------------------------
-    def solve(self, dt: float, predictor: str | bool = "auto", control: Any = None) -> StepResult:
+    def solve(self, dt: float, predictor: str | bool = "auto", control: IndirectControl | None = None) -> StepResult:
         """One load step of length `dt` [s] from the committed state to the present boundary
         data (or, with an `fem.control.IndirectControl`, to its target: its load parameter is
         then solved for).  dt sets the material's rates only; the initial guess follows the

@@ -15,7 +15,7 @@ widened (`GAMG_DEFAULTS`) unless the user sets it.
 from __future__ import annotations
 
 import itertools
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from petsc4py import PETSc
 from . import compat
 
 if TYPE_CHECKING:
+    from .problem import PlasticityProblem
     from collections.abc import Iterable, Mapping
 
     from mpi4py import MPI
@@ -153,7 +154,7 @@ def ksp_reason_name(reason: int) -> str:
     return names.get(reason, str(reason))
 
 
-def check_constrained(problem: Any) -> None:
+def check_constrained(problem: PlasticityProblem) -> None:
     """Refuse Dirichlet conditions that leave a rigid-body motion free (the stiffness matrix
     would be singular at every step): the rigid modes restricted to the Dirichlet dofs must be
     linearly independent.  Raises `ParameterError` naming what is free."""

@@ -13,13 +13,14 @@ eps_v (plastic volumetric strain, > 0 dilation) and rate (plastic ε̇s [1/s] of
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from .law import IsotropicElastic, Law
 from .laws import ConstantFriction, NoDilatancy, ResidualFriction
 from .return_map import APEX, return_map
 
 if TYPE_CHECKING:
+    from .params import Material
     import numpy as np
 
     from .law import LawState
@@ -32,7 +33,7 @@ class GranularLaw(IsotropicElastic, Law):
     model = ""
     history = {"eps_s": 1, "eps_v": 1, "rate": 1}
 
-    def __init__(self, material: Any) -> None:   # a `Material` (params imports this module: no import back)
+    def __init__(self, material: Material) -> None:
         self.material = material
         self.E, self.nu, self.rate_star = material.E, material.nu, material.rate_star
         self.beta_law = self._beta(material)

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,6 +28,9 @@ from ..errors import ParameterError, require
 from .tensors import SQRT32, elastic_matrix
 
 if TYPE_CHECKING:
+    from .granular import GranularLaw
+    from .law import LawState
+    from .params import Material
     import numpy.typing as npt
 
 ELASTIC, CONE, APEX = 0, 1, 2
@@ -114,7 +117,7 @@ class _Step:
     rate_scale: float   # 1/(Δt ε̇s*), the weight that clears Eq 2.10's pole; 0 if rate-independent
 
     @classmethod
-    def of(cls, mat: Any, dt: float) -> _Step:
+    def of(cls, mat: Material | GranularLaw, dt: float) -> _Step:
         scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
         return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale)
 
@@ -132,7 +135,7 @@ class _Step:
         return r, dr, b, db, mu, m, p
 
 
-def return_map(mat: Any, state: State | Any, strain: npt.ArrayLike, dt: float, *, tangent: bool = True,
+def return_map(mat: Material | GranularLaw, state: State | LawState, strain: npt.ArrayLike, dt: float, *, tangent: bool = True,
                guess: np.ndarray | None = None, out: Update | None = None, tol: float = 1e-12,
                maxiter: int = 30) -> Update:
     """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].

@@ -30,7 +30,7 @@ from mpi4py import MPI
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fenics_granular.fem import (LEFT, RIGHT, PlasticityProblem, cells_in_disc,  # noqa: E402
-                                 displacement_space, lateral_pressure, platen_bcs, rectangle_sample)
+                                 displacement_space, lateral_pressure, msh_sample, platen_bcs)
 from fenics_granular.fem.control import IndirectControl  # noqa: E402
 from dataclasses import replace  # noqa: E402
 
@@ -56,7 +56,10 @@ def say(*args):
 eta, R = 0.0025, 1e6
 sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.15 + eta * R, rate_star=R,
                 dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02))
-sample = rectangle_sample(h=8e-3, algorithm="delaunay")
+# the committed 8 mm mesh (meshes/rect80x140_h8_delaunay.msh): another gmsh would triangulate
+# differently, and where a coarse sample's band turns back depends on its triangles
+MESH = Path(__file__).resolve().parents[1] / "meshes" / "rect80x140_h8_delaunay.msh"
+sample = msh_sample(MESH)
 V = displacement_space(sample.mesh)
 platens = platen_bcs(V, sample)
 _, tractions = lateral_pressure(sample, 105e3)

@@ -21,6 +21,7 @@
 
 # %%
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -32,8 +33,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from fenics_granular.fem import (LEFT, RIGHT, PlasticityProblem, cells_in_disc,  # noqa: E402
                                  displacement_space, lateral_pressure, msh_sample, platen_bcs)
 from fenics_granular.fem.control import IndirectControl  # noqa: E402
-from dataclasses import replace  # noqa: E402
-
 from fenics_granular.material import Eq29Dilatancy, Material  # noqa: E402
 
 comm = MPI.COMM_WORLD

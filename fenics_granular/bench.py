@@ -5,7 +5,8 @@ left side, rate-dependent sand), loaded into the plastic range.  Measured in one
 mesh: the time of one linear-elastic assemble + solve (matrix, right-hand side with the platen
 lifting, the same PETSc solver), then the time per Newton iteration of the plastic steps and
 its split into constitutive update (strain at the Gauss points + return map), assembly and
-linear solve.  Ratio = time per Newton iteration / elastic assemble + solve; the solve is the
+linear solve (itself split by PETSc's event log into numeric factorisation and triangular solves,
+or preconditioner set-up and application for a Krylov method), and the peak memory per rank.  Ratio = time per Newton iteration / elastic assemble + solve; the solve is the
 floor, so the goal is <= 1.1.  Under mpirun the rank count is printed and times are the
 maximum over ranks.
 
@@ -82,8 +83,9 @@ def material(args):
 
 @benchmark("plane-strain")
 def plane_strain(args):
-    from .fem.snes import options_from_argv
     from .errors import require
+    from .fem.snes import options_from_argv
+    from .scenes.plane_strain.report import peak_memory_mb
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
     require("--steps", args.steps, args.steps >= 1, ">= 1")
@@ -101,7 +103,9 @@ def plane_strain(args):
     _say_blas(say)
 
     elastic = _elastic_reference(problem, platens, sample, comm)
-    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say)
+    events = _PetscEvents()
+    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say, events)
+    events = events.since()
     if not its:
         say("  no Newton iteration measured")
         return 1
@@ -121,10 +125,49 @@ def plane_strain(args):
         f"residual check of each step included)")
     for key, v in totals.items():
         say(f"    {key:<13s} {v / its:.4f} s/iteration  ({100 * v / wall:5.1f} %)")
+        if key == "solve":
+            for name, (t, n) in events.items():
+                say(f"      {name:<16s} {t / its:.4f} s/iteration  ({100 * t / wall:5.1f} %, {n} calls)")
     say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f} wall, "
         f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
         f"shared machine)")
+    memory = comm.gather(peak_memory_mb(), root=0)
+    say(f"  peak resident memory per rank: {', '.join(f'{m:.0f}' for m in memory or [])} MB")
     return 0
+
+
+class _PetscEvents:
+    """Time spent in PETSc's own events since `reset()` (max over ranks): the linear solve split
+    into symbolic and numeric factorisation and triangular solves (direct: the symbolic phase is
+    paid in the warm-up and reused while the sparsity pattern stays) or preconditioner set-up,
+    preconditioner application and mat-vecs (Krylov)."""
+
+    DIRECT = {"MatLUFactorSym": "symbolic factor.", "MatLUFactorNum": "factorisation",
+              "MatSolve": "triangular solve"}
+    KRYLOV = {"PCSetUp": "PC set-up", "PCApply": "PC apply", "MatMult": "mat-vec"}
+
+    def __init__(self):
+        from petsc4py import PETSc
+
+        PETSc.Log.begin()
+        self._events = {k: PETSc.Log.Event(k) for k in {**self.DIRECT, **self.KRYLOV}}
+        self.reset()
+
+    def reset(self):
+        self._start = self._read()
+
+    def _read(self):
+        return {k: (e.getPerfInfo()["time"], e.getPerfInfo()["count"]) for k, e in self._events.items()}
+
+    def since(self):
+        """{label: (seconds, calls)}: the direct split when a factorisation ran, else the Krylov one."""
+        from mpi4py import MPI
+
+        now = self._read()
+        direct = now["MatLUFactorNum"][1] > self._start["MatLUFactorNum"][1]
+        names = self.DIRECT if direct else self.KRYLOV
+        return {label: (MPI.COMM_WORLD.allreduce(now[k][0] - self._start[k][0], op=MPI.MAX),
+                        now[k][1] - self._start[k][1]) for k, label in names.items()}
 
 
 def _say_blas(say):
@@ -144,7 +187,7 @@ def limit_loads(args):
     return bench(print)
 
 
-def _plastic_steps(problem, platens, sample, args, say):
+def _plastic_steps(problem, platens, sample, args, say, events):
     """Load to --strain in --steps + 1 equal steps over unit time; (Newton iterations, linear
     iterations, {constitutive, assembly, solve} times [s], iterations per step, wall [s], CPU [s])
     summed over the measured steps of this rank."""
@@ -163,6 +206,7 @@ def _plastic_steps(problem, platens, sample, args, say):
         problem.commit()
         if k == 0:
             say(f"  warm-up step: {res.iterations} iterations, {elapsed:.4f} s")
+            events.reset()
             continue
         wall += elapsed
         cpu += elapsed_cpu

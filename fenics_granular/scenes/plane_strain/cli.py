@@ -24,7 +24,8 @@ PRINTED = ("model", "band_angle_at_onset_deg", "acoustic_band_angle_deg", "band_
            "band_dominant_share", "band_dominant_chord_fraction",
            "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",
-           "mean_newton_iterations", "dofs", "ranks", "wall_time_s")   # summary keys printed at the end
+           "mean_newton_iterations", "cut_backs", "dofs", "ranks", "wall_time_s",
+           "peak_memory_per_rank_MB")   # summary keys printed at the end
 
 
 def add_arguments(p):

@@ -3,7 +3,8 @@ from the XDMF frames written while it ran) and contours.npz (for `--compare`'s F
 
 summary.json: the band (dominant segment at the end, segments, width), the nucleating band at
 the acoustic onset step and the acoustic prediction, the localization strain, peak/residual
-σ1/σ3, final in/out μ̄ and q [Pa], mesh and Newton counts, wall time [s] and the set-up.
+σ1/σ3, final in/out μ̄ and q [Pa], mesh and Newton counts, wall time [s], the peak resident
+memory of each rank [MB] and the set-up.
 """
 from __future__ import annotations
 
@@ -26,6 +27,7 @@ def finish(run, wall):
     band = measures.band(fields)
     polys, gathered = gather_polygons(specimen, fields)
     q_in, q_out = measures.in_out_means(fields, "q")
+    memory = comm.gather(peak_memory_mb(), root=0)
     summary = None
     if comm.rank == 0:
         h, n = read_csv(out / "history.csv"), read_csv(out / "newton.csv")
@@ -34,7 +36,7 @@ def finish(run, wall):
                    "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
                    "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
                    **run_summary(h, n, specimen.dofs, len(gathered["eps_s"]), comm.size, wall),
-                   "setup": run.setup.describe()}
+                   "peak_memory_per_rank_MB": memory, "setup": run.setup.describe()}
         figures(run, h, read_frames(out, ("rate",)), polys, gathered, summary)
         buf = io.BytesIO()
         np.savez(buf, polygons=polys, **gathered)
@@ -82,6 +84,13 @@ def curve_summary(h):
             "peak_axial_strain": float(h["axial_strain"][ipk]),
             "residual_sigma1_sigma3": float(h["sigma1_sigma3"][-1]),
             "final_stress_ratio": float(h["stress_ratio"][-1])}
+
+
+def peak_memory_mb():
+    """Peak resident memory of this process [MB] (Linux's ru_maxrss is in kB)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def run_summary(h, n, dofs, cells, ranks, wall):

@@ -126,6 +126,9 @@ def test_two_ranks_killed_past_localization_give_the_one_rank_history(runs, tmp_
     run(out, "--scene", H8, "--model", "rate-dependent", "--restart", ranks=2)
     s2 = summary(out)
     assert (s1["ranks"], s2["ranks"]) == (1, 2)
+    # peak memory per rank: one entry per rank, more than the Python interpreter alone (~20 MB)
+    assert len(s1["peak_memory_per_rank_MB"]) == 1 and len(s2["peak_memory_per_rank_MB"]) == 2
+    assert min(s1["peak_memory_per_rank_MB"] + s2["peak_memory_per_rank_MB"]) > 50
     same_history(out1 / "history.csv", out / "history.csv", 1e-8)
     for key in ("band_angle_deg", "band_angle_at_onset_deg", "acoustic_band_angle_deg"):
         assert s2[key] == pytest.approx(s1[key], abs=1e-6), key

@@ -1,0 +1,77 @@
+"""Newton with full steps that backtracks only where a step overshoots (README "Benchmarks").
+
+A step is halved (up to four times) when the residual rises and is above GROW x the force scale,
+or rises at iteration >= LATE.  GROW = 1e9, LATE = 99 is plain Newton (it follows SNES's
+history).  Prints the backtracks and residual evaluations at the end.  An experiment, not part
+of the plugin: it replaces a private method of `PlasticityProblem`.
+
+    PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/damped_newton.py MESH_MM OUT_DIR GROW LATE [MODEL]
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+from petsc4py import PETSc
+
+import fenics_granular.fem.problem as P
+from fenics_granular.scenes.plane_strain.cli import setup_from_args
+from fenics_granular.scenes.plane_strain.run import run_scene, world
+
+GROW, LATE, HALVINGS = float(sys.argv[3]), int(sys.argv[4]), 4
+STATS = {"backtracks": 0, "evals": 0}
+R = PETSc.SNES.ConvergedReason
+
+
+def iterate(self, control):
+    if control is not None:
+        return orig_iterate(self, control)
+    x, dx = self._x, self._x.duplicate()
+    ksp, max_it = self.linear_solver, int(self.options.get("snes_max_it", 25))
+    prev = None
+    try:
+        for it in range(max_it + 1):
+            norm = self.residual(x).norm()
+            STATS["evals"] += 1
+            lam = 1.0
+            while (it > 0 and np.isfinite(norm) and norm > prev and
+                   (norm > GROW * self.force_scale or it >= LATE) and lam > 0.5 ** HALVINGS):
+                lam *= 0.5
+                x.axpy(-lam, dx)          # back to x_prev + lam*dx
+                norm = self.residual(x).norm()
+                STATS["evals"] += 1
+                STATS["backtracks"] += 1
+            if not np.isfinite(norm):
+                self._norms.append(float("nan"))
+                return R.DIVERGED_FNORM_NAN, it, it
+            self._norms.append(float(norm))
+            if norm <= self.tolerance and it > 0:
+                return R.CONVERGED_FNORM_ABS, it, it
+            if it == max_it:
+                return R.DIVERGED_MAX_IT, it, it
+            if prev is not None and norm > 1e4 * max(self._norms[0], self.tolerance) and norm > self.force_scale:
+                return R.DIVERGED_DTOL, it, it
+            ksp.setOperators(self.jacobian(x))
+            b = self._b
+            ksp.solve(b, dx)
+            dx.scale(-1.0)
+            x.axpy(1.0, dx)
+            prev = norm
+    except PETSc.Error:
+        return R.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
+    finally:
+        dx.destroy()
+
+
+orig_iterate = P.PlasticityProblem._iterate
+P.PlasticityProblem._iterate = iterate
+
+
+class A:
+    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = sys.argv[5] if len(sys.argv) > 5 else None
+    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
+
+
+setup = setup_from_args(A, A.model, A.mesh_size)
+run_scene(setup, Path(sys.argv[2]), world(), False, {}, True)
+if world().rank == 0:
+    print(STATS)

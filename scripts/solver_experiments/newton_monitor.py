@@ -1,0 +1,57 @@
+"""Newton monitor of the default plane-strain scene (README "Why the band phase fails").
+
+For every failed attempt and every step of 9 or more iterations: the residual norm of each
+Newton iteration with the number of Gauss points on the cone and at the apex (this rank's).
+An experiment, not part of the plugin: it wraps private methods of `PlasticityProblem`.
+
+    PYTHONPATH=. python3 scripts/solver_experiments/newton_monitor.py MESH_MM OUT_DIR
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from fenics_granular.fem import constitutive
+from fenics_granular.material.return_map import APEX, CONE
+from fenics_granular.scenes.plane_strain.cli import setup_from_args
+from fenics_granular.scenes.plane_strain.run import run_scene, world
+
+LOG = []
+orig = constitutive.LawPoints.write_tangent
+
+
+def write_tangent(self, trial, tangent, apex_stiffness):
+    reg = np.concatenate([p.regime for p in trial.parts])
+    LOG.append((int((reg == CONE).sum()), int((reg == APEX).sum())))
+    return orig(self, trial, tangent, apex_stiffness)
+
+
+constitutive.LawPoints.write_tangent = write_tangent
+
+import fenics_granular.fem.problem as P  # noqa: E402  (after the patch above)
+orig_solve = P.PlasticityProblem.solve
+
+
+def solve(self, dt, *a, **k):
+    LOG.clear()
+    res = orig_solve(self, dt, *a, **k)
+    norms = res.residual_norms
+    if not res.converged or res.iterations >= 9:
+        print(f"  {'FAIL' if not res.converged else 'hard'} dt={dt:.3g} {res.reason_name} f_ref={res.force_scale:.3g} "
+              f"tol={self.tolerance:.3g}")
+        for i, fn in enumerate(norms):
+            c = LOG[i] if i < len(LOG) else ("", "")
+            print(f"     it {i:2d} |r| {fn:10.3e} cone {c[0]} apex {c[1]}")
+    return res
+
+
+P.PlasticityProblem.solve = solve
+
+
+class A:
+    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = None; steps = None
+    regularization_eta = None; fine_mesh = None; restart = False; quiet = False; compare = False
+
+
+setup = setup_from_args(A, None, A.mesh_size)
+run_scene(setup, Path(sys.argv[2]), world(), False, {}, False)

@@ -6,8 +6,9 @@ mesh: the time of one linear-elastic assemble + solve (matrix, right-hand side w
 lifting, the same PETSc solver), then the time per Newton iteration of the plastic steps and
 its split into constitutive update (strain at the Gauss points + return map), assembly and
 linear solve (itself split by PETSc's event log into numeric factorisation and triangular solves,
-or preconditioner set-up and application for a Krylov method), and the peak memory per rank.  Ratio = time per Newton iteration / elastic assemble + solve; the solve is the
-floor, so the goal is <= 1.1.  Under mpirun the rank count is printed and times are the
+or preconditioner set-up and application for a Krylov method), and the peak memory per rank.
+Ratio = time per Newton iteration / elastic assemble + solve; the solve is the floor, so the
+goal is <= 1.1.  Under mpirun the rank count is printed and times are the
 maximum over ranks.
 
 The process's BLAS/LAPACK is printed first (MUMPS runs its dense kernels on it; the reference
@@ -85,7 +86,7 @@ def material(args):
 def plane_strain(args):
     from .errors import require
     from .fem.snes import options_from_argv
-    from .scenes.plane_strain.report import peak_memory_mb
+    from .memory import peak_memory_per_rank
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
     require("--steps", args.steps, args.steps >= 1, ">= 1")
@@ -131,7 +132,7 @@ def plane_strain(args):
     say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f} wall, "
         f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
         f"shared machine)")
-    memory = comm.gather(peak_memory_mb(), root=0)
+    memory = peak_memory_per_rank(comm)
     say(f"  peak resident memory per rank: {', '.join(f'{m:.0f}' for m in memory or [])} MB")
     return 0
 
@@ -157,7 +158,8 @@ class _PetscEvents:
         self._start = self._read()
 
     def _read(self):
-        return {k: (e.getPerfInfo()["time"], e.getPerfInfo()["count"]) for k, e in self._events.items()}
+        info = {k: e.getPerfInfo() for k, e in self._events.items()}
+        return {k: (i["time"], i["count"]) for k, i in info.items()}
 
     def since(self):
         """{label: (seconds, calls)}: the direct split when a factorisation ran, else the Krylov one."""

@@ -51,8 +51,7 @@ def iterate(self, control):
             if prev is not None and norm > 1e4 * max(self._norms[0], self.tolerance) and norm > self.force_scale:
                 return R.DIVERGED_DTOL, it, it
             ksp.setOperators(self.jacobian(x))
-            b = self._b
-            ksp.solve(b, dx)
+            ksp.solve(self._b, dx)            # the residual at x, left there by residual()
             dx.scale(-1.0)
             x.axpy(1.0, dx)
             prev = norm

@@ -14,6 +14,7 @@ import json
 import numpy as np
 
 from ... import files
+from ...memory import peak_memory_per_rank
 from ...analysis.band import incipient_angle
 from ...tables import read_csv
 from .frames import CELL_FIELDS, read_frames
@@ -27,7 +28,7 @@ def finish(run, wall):
     band = measures.band(fields)
     polys, gathered = gather_polygons(specimen, fields)
     q_in, q_out = measures.in_out_means(fields, "q")
-    memory = comm.gather(peak_memory_mb(), root=0)
+    memory = peak_memory_per_rank(comm)
     summary = None
     if comm.rank == 0:
         h, n = read_csv(out / "history.csv"), read_csv(out / "newton.csv")
@@ -84,13 +85,6 @@ def curve_summary(h):
             "peak_axial_strain": float(h["axial_strain"][ipk]),
             "residual_sigma1_sigma3": float(h["sigma1_sigma3"][-1]),
             "final_stress_ratio": float(h["stress_ratio"][-1])}
-
-
-def peak_memory_mb():
-    """Peak resident memory of this process [MB] (Linux's ru_maxrss is in kB)."""
-    import resource
-
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def run_summary(h, n, dofs, cells, ranks, wall):

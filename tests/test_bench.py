@@ -37,10 +37,18 @@ def test_the_solve_split_is_part_of_the_solve(bench_output):
     assert n_factor == n_tri == its
 
 
+def share(text, label):
+    """The printed percentage of the step wall time of part `label`."""
+    m = re.search(rf"^\s+{label}\s+[0-9.]+ s/iteration\s+\(\s*([0-9.]+) %", text, re.M)
+    assert m, f"no line {label!r} in\n{text}"
+    return float(m.group(1))
+
+
 def test_the_parts_add_up_to_the_iteration(bench_output):
-    per_it = float(re.search(r"time per Newton iteration: ([0-9.]+) s", bench_output).group(1))
-    parts = sum(seconds(bench_output, k)[0] for k in ("constitutive", "assembly", "solve"))
-    assert parts == pytest.approx(per_it, rel=0.02)
+    # the shares (0.1 % resolution), not the s/iteration values: at 8 mm an iteration takes
+    # ~7 ms and the four printed 1e-4 s roundings alone could reach 2 %
+    parts = sum(share(bench_output, k) for k in ("constitutive", "assembly", "solve"))
+    assert parts == pytest.approx(100.0, rel=0.02)
 
 
 def test_memory_is_reported(bench_output):

@@ -1,0 +1,55 @@
+"""Dump the shear-rate cell field at the acoustic onset step of the plane-strain scene and stop.
+
+Writes OUT.npz (xy, area, rate, nucleus, inner, outer, h, the acoustic prediction and the
+incipient rays the run measured) on rank 0, then ends the run: the onset comes early, so even
+a 1 mm mesh is quick.  Read them with onset_ridge.py.
+
+    SCENE=plane_strain_diamond PYTHONPATH=. mpirun -n 2 python3 scripts/band_experiments/onset_field.py MESH_MM OUT [MODEL]
+
+SCENE: a packaged scene name or a TOML path (default plane_strain); MESH_MM 0 = the scene's mesh.
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from fenics_granular.analysis import band as band_analysis
+from fenics_granular.scenes.plane_strain import measures
+from fenics_granular.scenes.plane_strain.cli import setup_from_args
+from fenics_granular.scenes.plane_strain.run import run_scene, world
+
+orig = measures.Measures.incipient
+
+
+class Done(Exception):
+    pass
+
+
+def incipient(self, fields, acoustic):
+    rays = orig(self, fields, acoustic)
+    s = self.setup
+    xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids, self.specimen.areas,
+                                                fields["rate"])
+    inner = (s.disc_radius if s.weak is not None else 0.0) + max(s.h, 3e-3)
+    outer = max(1e-3 * s.band["onset_radius_mm"], 8.0 * s.h, 2.0 * inner)
+    if self.comm.rank == 0:
+        np.savez(sys.argv[2], xy=xy, area=area, rate=rate, nucleus=np.asarray(s.disc_center), inner=inner,
+                 outer=outer, h=s.h, inclinations=np.asarray(acoustic["inclinations_deg"]),
+                 rays=np.asarray(rays))
+        print("onset rays", rays, "acoustic", acoustic["inclinations_deg"], flush=True)
+    raise Done
+
+
+measures.Measures.incipient = incipient
+
+
+class A:
+    scene = __import__("os").environ.get("SCENE", "plane_strain"); mesh_size = float(sys.argv[1]) or None; model = sys.argv[3] if len(sys.argv) > 3 else None
+    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
+
+
+setup = setup_from_args(A, A.model, A.mesh_size)
+try:
+    run_scene(setup, Path(sys.argv[2] + "_run"), world(), False, {}, True)
+except Done:
+    pass

@@ -1,0 +1,59 @@
+"""Step-size policies for the default plane-strain scene, measured against the shipped one.
+
+POLICY: "default" (halve on failure, grow x1.5 after a step of <= easy_iterations), "hold"
+(no growth for HOLD accepted steps after a cut-back), "slow" (grow x1.2), "shrink" (also shrink
+x0.7 after a converged step of > 8 iterations).  Prints the Newton iterations of all tries
+(failed ones included) at the end.  An experiment: it patches `StepControl`.
+
+    PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/step_policy.py MESH_MM OUT_DIR POLICY [MODEL]
+"""
+import sys
+from pathlib import Path
+
+import fenics_granular.fem.problem as P
+from fenics_granular.scenes.plane_strain.cli import setup_from_args
+from fenics_granular.scenes.plane_strain.run import run_scene, world
+from fenics_granular.stepping import step_control as S
+
+POLICY, HOLD = sys.argv[3], 3
+STATS = {"tries": 0, "iterations": 0, "failed_iterations": 0}
+orig_failed, orig_succeeded, orig_solve = S.StepControl.failed, S.StepControl.succeeded, P.PlasticityProblem.solve
+
+
+def failed(self, t, reason):
+    self._hold = HOLD
+    orig_failed(self, t, reason)
+
+
+def succeeded(self, iterations):
+    hold = getattr(self, "_hold", 0)
+    if POLICY == "hold" and hold > 0:
+        self._hold, self.cuts = hold - 1, 0
+        return
+    if POLICY == "slow":
+        self.grow = 1.2
+    orig_succeeded(self, iterations)
+    if POLICY == "shrink" and iterations > 8:
+        self.dt *= 0.7
+
+
+def solve(self, dt, *a, **k):
+    r = orig_solve(self, dt, *a, **k)
+    STATS["tries"] += 1
+    STATS["iterations"] += r.iterations
+    STATS["failed_iterations"] += 0 if r.converged else r.iterations
+    return r
+
+
+S.StepControl.failed, S.StepControl.succeeded, P.PlasticityProblem.solve = failed, succeeded, solve
+
+
+class A:
+    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = sys.argv[4] if len(sys.argv) > 4 else None
+    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
+
+
+setup = setup_from_args(A, A.model, A.mesh_size)
+run_scene(setup, Path(sys.argv[2]), world(), False, {}, True)
+if world().rank == 0:
+    print(POLICY, STATS)

@@ -8,15 +8,14 @@ a 1 mm mesh is quick.  Read them with onset_ridge.py.
 
 SCENE: a packaged scene name or a TOML path (default plane_strain); MESH_MM 0 = the scene's mesh.
 """
+import os
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from fenics_granular.analysis import band as band_analysis
 from fenics_granular.scenes.plane_strain import measures
-from fenics_granular.scenes.plane_strain.cli import setup_from_args
-from fenics_granular.scenes.plane_strain.run import run_scene, world
+from fenics_granular.cli import main
 
 orig = measures.Measures.incipient
 
@@ -43,13 +42,10 @@ def incipient(self, fields, acoustic):
 measures.Measures.incipient = incipient
 
 
-class A:
-    scene = __import__("os").environ.get("SCENE", "plane_strain"); mesh_size = float(sys.argv[1]) or None; model = sys.argv[3] if len(sys.argv) > 3 else None
-    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
-
-
-setup = setup_from_args(A, A.model, A.mesh_size)
+MESH = ["--mesh-size", sys.argv[1]] if float(sys.argv[1]) > 0 else []
+MODEL = ["--model", sys.argv[3]] if len(sys.argv) > 3 else []
 try:
-    run_scene(setup, Path(sys.argv[2] + "_run"), world(), False, {}, True)
+    main(["plane-strain", "--scene", os.environ.get("SCENE", "plane_strain"), "--out", sys.argv[2] + "_run",
+          "--quiet", *MESH, *MODEL])
 except Done:
     pass

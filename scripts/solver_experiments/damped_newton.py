@@ -8,14 +8,12 @@ of the plugin: it replaces a private method of `PlasticityProblem`.
     PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/damped_newton.py MESH_MM OUT_DIR GROW LATE [MODEL]
 """
 import sys
-from pathlib import Path
-
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 import fenics_granular.fem.problem as P
-from fenics_granular.scenes.plane_strain.cli import setup_from_args
-from fenics_granular.scenes.plane_strain.run import run_scene, world
+from fenics_granular.cli import main
 
 GROW, LATE, HALVINGS = float(sys.argv[3]), int(sys.argv[4]), 4
 STATS = {"backtracks": 0, "evals": 0}
@@ -65,12 +63,7 @@ orig_iterate = P.PlasticityProblem._iterate
 P.PlasticityProblem._iterate = iterate
 
 
-class A:
-    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = sys.argv[5] if len(sys.argv) > 5 else None
-    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
-
-
-setup = setup_from_args(A, A.model, A.mesh_size)
-run_scene(setup, Path(sys.argv[2]), world(), False, {}, True)
-if world().rank == 0:
+MODEL = ["--model", sys.argv[5]] if len(sys.argv) > 5 else []
+main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])
+if MPI.COMM_WORLD.rank == 0:
     print(STATS)

@@ -7,14 +7,12 @@ An experiment, not part of the plugin: it wraps private methods of `PlasticityPr
     PYTHONPATH=. python3 scripts/solver_experiments/newton_monitor.py MESH_MM OUT_DIR
 """
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from fenics_granular.fem import constitutive
 from fenics_granular.material.return_map import APEX, CONE
-from fenics_granular.scenes.plane_strain.cli import setup_from_args
-from fenics_granular.scenes.plane_strain.run import run_scene, world
+from fenics_granular.cli import main
 
 LOG = []
 orig = constitutive.LawPoints.write_tangent
@@ -48,10 +46,4 @@ def solve(self, dt, *a, **k):
 P.PlasticityProblem.solve = solve
 
 
-class A:
-    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = None; steps = None
-    regularization_eta = None; fine_mesh = None; restart = False; quiet = False; compare = False
-
-
-setup = setup_from_args(A, None, A.mesh_size)
-run_scene(setup, Path(sys.argv[2]), world(), False, {}, False)
+main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1]])

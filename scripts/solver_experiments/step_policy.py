@@ -8,11 +8,11 @@ x0.7 after a converged step of > 8 iterations).  Prints the Newton iterations of
     PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/step_policy.py MESH_MM OUT_DIR POLICY [MODEL]
 """
 import sys
-from pathlib import Path
+
+from mpi4py import MPI
 
 import fenics_granular.fem.problem as P
-from fenics_granular.scenes.plane_strain.cli import setup_from_args
-from fenics_granular.scenes.plane_strain.run import run_scene, world
+from fenics_granular.cli import main
 from fenics_granular.stepping import step_control as S
 
 POLICY, HOLD = sys.argv[3], 3
@@ -48,12 +48,7 @@ def solve(self, dt, *a, **k):
 S.StepControl.failed, S.StepControl.succeeded, P.PlasticityProblem.solve = failed, succeeded, solve
 
 
-class A:
-    scene = "plane_strain"; mesh_size = float(sys.argv[1]); model = sys.argv[4] if len(sys.argv) > 4 else None
-    steps = None; regularization_eta = None; fine_mesh = None; restart = False; quiet = True; compare = False
-
-
-setup = setup_from_args(A, A.model, A.mesh_size)
-run_scene(setup, Path(sys.argv[2]), world(), False, {}, True)
-if world().rank == 0:
+MODEL = ["--model", sys.argv[4]] if len(sys.argv) > 4 else []
+main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])
+if MPI.COMM_WORLD.rank == 0:
     print(POLICY, STATS)

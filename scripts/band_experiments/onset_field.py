@@ -14,8 +14,8 @@ import sys
 import numpy as np
 
 from fenics_granular.analysis import band as band_analysis
-from fenics_granular.scenes.plane_strain import measures
 from fenics_granular.cli import main
+from fenics_granular.scenes.plane_strain import measures
 
 orig = measures.Measures.incipient
 
@@ -26,14 +26,12 @@ class Done(Exception):
 
 def incipient(self, fields, acoustic):
     rays = orig(self, fields, acoustic)
-    s = self.setup
     xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids, self.specimen.areas,
                                                 fields["rate"])
-    inner = (s.disc_radius if s.weak is not None else 0.0) + max(s.h, 3e-3)
-    outer = max(1e-3 * s.band["onset_radius_mm"], 8.0 * s.h, 2.0 * inner)
+    nucleus, inner, outer = self.onset_annulus(acoustic)
     if self.comm.rank == 0:
-        np.savez(sys.argv[2], xy=xy, area=area, rate=rate, nucleus=np.asarray(s.disc_center), inner=inner,
-                 outer=outer, h=s.h, inclinations=np.asarray(acoustic["inclinations_deg"]),
+        np.savez(sys.argv[2], xy=xy, area=area, rate=rate, nucleus=np.asarray(nucleus), inner=inner,
+                 outer=outer, h=self.setup.h, inclinations=np.asarray(acoustic["inclinations_deg"]),
                  rays=np.asarray(rays))
         print("onset rays", rays, "acoustic", acoustic["inclinations_deg"], flush=True)
     raise Done

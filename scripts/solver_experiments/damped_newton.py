@@ -8,6 +8,7 @@ of the plugin: it replaces a private method of `PlasticityProblem`.
     PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/damped_newton.py MESH_MM OUT_DIR GROW LATE [MODEL]
 """
 import sys
+
 import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc

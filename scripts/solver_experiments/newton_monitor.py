@@ -10,9 +10,10 @@ import sys
 
 import numpy as np
 
+import fenics_granular.fem.problem as P
+from fenics_granular.cli import main
 from fenics_granular.fem import constitutive
 from fenics_granular.material.return_map import APEX, CONE
-from fenics_granular.cli import main
 
 LOG = []
 orig = constitutive.LawPoints.write_tangent
@@ -26,7 +27,6 @@ def write_tangent(self, trial, tangent, apex_stiffness):
 
 constitutive.LawPoints.write_tangent = write_tangent
 
-import fenics_granular.fem.problem as P  # noqa: E402  (after the patch above)
 orig_solve = P.PlasticityProblem.solve
 
 

@@ -17,7 +17,14 @@ from fenics_granular.stepping import step_control as S
 
 POLICY, HOLD = sys.argv[3], 3
 STATS = {"tries": 0, "iterations": 0, "failed_iterations": 0}
-orig_failed, orig_succeeded, orig_solve = S.StepControl.failed, S.StepControl.succeeded, P.PlasticityProblem.solve
+orig_init, orig_failed, orig_succeeded = S.StepControl.__post_init__, S.StepControl.failed, S.StepControl.succeeded
+orig_solve = P.PlasticityProblem.solve
+
+
+def post_init(self):
+    orig_init(self)
+    if POLICY == "slow":
+        self.grow = 1.2
 
 
 def failed(self, t, reason):
@@ -30,8 +37,6 @@ def succeeded(self, iterations):
     if POLICY == "hold" and hold > 0:
         self._hold, self.cuts = hold - 1, 0
         return
-    if POLICY == "slow":
-        self.grow = 1.2
     orig_succeeded(self, iterations)
     if POLICY == "shrink" and iterations > 8:
         self.dt *= 0.7
@@ -45,7 +50,8 @@ def solve(self, dt, *a, **k):
     return r
 
 
-S.StepControl.failed, S.StepControl.succeeded, P.PlasticityProblem.solve = failed, succeeded, solve
+S.StepControl.__post_init__, S.StepControl.failed, S.StepControl.succeeded = post_init, failed, succeeded
+P.PlasticityProblem.solve = solve
 
 
 MODEL = ["--model", sys.argv[4]] if len(sys.argv) > 4 else []

@@ -47,17 +47,20 @@ class Measures:
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
     def incipient(self, fields, acoustic):
-        """`analysis.band.incipient_rays` around the weak disc's centre (without a disc: the point
-        of first loss of ellipticity of the `acoustic` dict), identical on every rank.  The
-        annulus runs from one cell beyond the disc (at least 3 mm) to [band] onset_radius_mm, at
-        least 8 cells."""
-        s = self.setup
-        nucleus = s.disc_center if s.weak is not None else acoustic["point_m"]
+        """`analysis.band.incipient_rays` over the `onset_annulus`, identical on every rank."""
         xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids, self.specimen.areas,
                                                     fields["rate"])
+        return band_analysis.incipient_rays(xy, area, rate, *self.onset_annulus(acoustic), self.setup.h)
+
+    def onset_annulus(self, acoustic):
+        """(nucleus [m], r_inner, r_outer [m]) of the nucleating-band fit: the weak disc's centre
+        (without a disc: the point of first loss of ellipticity of the `acoustic` dict), from one
+        cell beyond the disc (at least 3 mm) to [band] onset_radius_mm, at least 8 cells."""
+        s = self.setup
+        nucleus = s.disc_center if s.weak is not None else acoustic["point_m"]
         inner = (s.disc_radius if s.weak is not None else 0.0) + max(s.h, 3e-3)
         outer = max(1e-3 * s.band["onset_radius_mm"], 8.0 * s.h, 2.0 * inner)
-        return band_analysis.incipient_rays(xy, area, rate, nucleus, inner, outer, s.h)
+        return nucleus, inner, outer
 
     def in_out_means(self, fields, name):
         """Area-weighted means of cell field `name` inside and outside the band (`band_cells`)."""

@@ -14,8 +14,8 @@ import json
 import numpy as np
 
 from ... import files
-from ...memory import peak_memory_per_rank
 from ...analysis.band import incipient_angle
+from ...memory import peak_memory_per_rank
 from ...tables import read_csv
 from .frames import CELL_FIELDS, read_frames
 from .tracking import chord_fraction, matching_conjugate

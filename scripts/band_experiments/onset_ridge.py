@@ -4,7 +4,7 @@ The scene's `analysis.band.incipient_rays` reads the nucleating band from princi
 excess shear rate around the weak disc.  This script fits instead, per quadrant around the
 nucleus, f ≈ b0 + b1·φ + b2·r + A·exp(−d²/2s²) (d: distance to a ray from the nucleus), which is
 unbiased on synthetic ridges cut by the sample's edges with a sloping background (within 0.5°,
-where principal axes were off by up to 6°), and prints both readings over the annulus and over
+where principal axes were off by up to 7°), and prints both readings over the annulus and over
 three shells, next to the acoustic prediction at the onset step.  Input: the .npz files of
 `onset_field.py`.  Findings in README "Band at onset" (known limits).
 

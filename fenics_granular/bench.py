@@ -15,9 +15,10 @@ The process's BLAS/LAPACK is printed first (MUMPS runs its dense kernels on it; 
 netlib one costs 2.5×).  Forms are compiled and the factorisation's symbolic phase is paid
 before anything is timed, so a cold JIT cache gives the ratio of a warm one.
 
-limit-loads: the two collapse problems of `studies.limit_loads` (thick cylinder, Rankine's
-active wall) on refined meshes: the error of the plateau against the closed form next to the
-run time, Newton iterations and failed steps.
+limit-loads: the three collapse problems of `studies.limit_loads` (thick cylinder, Rankine's
+active wall, Prandtl's punch with and without a backtracking line search) on refined meshes:
+the error of the plateau against the closed form next to the run time, Newton iterations and
+failed steps.
 
 Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
        mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"

@@ -2,6 +2,7 @@
 
     problem       PlasticityProblem: forms, SNES, solve/commit/reject, reaction, step arrays
     constitutive  laws bound to cells (zones), stress/tangent into quadrature functions
+    inputs        what the problem refuses by name: non-2D meshes, loads, inadmissible initial stress
     predictor     the boundary data, so that a step's initial guess follows the loading
     control       IndirectControl: a load parameter solved for (snap-backs)
     checkpoint    position-matched checkpoint/restore of a committed step, any partition

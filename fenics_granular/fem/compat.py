@@ -9,7 +9,8 @@ upgrade touches this file alone:
 - ``Function.vector`` (0.5) vs ``Function.x.petsc_vec`` (0.9);
 - ``apply_lifting/set_bc(..., scale=)`` (0.5) vs ``(..., alpha=)`` (0.9);
 - the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
-- ``gmshio`` and ``XDMFFile`` imports.
+- ``gmshio`` and ``XDMFFile`` imports;
+- what ufl raises on a value that is not an expression (``UFLException`` in 2022.2, ``ValueError`` later).
 """
 from __future__ import annotations
 
@@ -42,6 +43,8 @@ if TYPE_CHECKING:
 DirichletBC = dolfinx.fem.DirichletBC if NEW else dolfinx.fem.DirichletBCMetaClass
 Form = dolfinx.fem.Form if NEW else dolfinx.fem.FormMetaClass
 MeshTags = dolfinx.mesh.MeshTags if NEW else dolfinx.mesh.MeshTagsMetaClass
+_ufl_log = getattr(ufl, "log", None)
+UFL_ERRORS = (ValueError, TypeError) + ((_ufl_log.UFLException,) if hasattr(_ufl_log, "UFLException") else ())
 
 
 class _QuietJit(logging.Filter):

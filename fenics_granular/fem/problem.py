@@ -55,7 +55,7 @@ import dolfinx.fem.petsc
 from ..errors import ParameterError, require
 from ..material.law import LawState
 from ..material.tensors import p_q
-from . import compat, snes as snes_setup
+from . import compat, inputs, snes as snes_setup
 from .boundary import boundary_indicator
 from .constitutive import IN_PLANE, LawPoints
 from .predictor import BoundaryData
@@ -112,7 +112,7 @@ class PlasticityProblem:
     cell; bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions:
     (UFL vector [Pa], measure) pairs; body_force: UFL vector [N/m³] or None; initial_stress:
     Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned points, or a callable
-    coords (N, 2) → (N, 4); zones: [(local cells, law), ...] (later zones win);
+    coords (N, 2) → (N, 4), on or inside every law's yield surface (`inputs`); zones: [(local cells, law), ...] (later zones win);
     quadrature_degree: default `default_degree`; petsc_options: dict, see `snes`;
     apex_stiffness: fraction of C kept in the Jacobian at the laws' degenerate points."""
 
@@ -124,6 +124,8 @@ class PlasticityProblem:
                  petsc_options: Mapping[str, str | float | bool] | None = None, options_prefix: str | None = None,
                  apex_stiffness: float = 1e-6) -> None:
         require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
+        inputs.check_space(V)
+        tractions = inputs.check_loads(tractions, body_force)
         self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
         self.bcs = list(bcs)
         self.apex_stiffness = float(apex_stiffness)
@@ -132,7 +134,7 @@ class PlasticityProblem:
         self.u = dolfinx.fem.Function(V, name="displacement")
         self.sigma = rule.function(3, "stress")
         self.tangent = rule.function(9, "tangent")
-        self.points = LawPoints(rule, law, zones, self._initial_stress(initial_stress))
+        self.points = LawPoints(rule, law, zones, inputs.initial_stress(self.comm, initial_stress, rule.coordinates))
         self._strain_expr = rule.compile(mandel_strain(self.u))
         self._build_forms(tractions, body_force)
         self.options = snes_setup.merged_options(petsc_options)
@@ -154,20 +156,11 @@ class PlasticityProblem:
         # the committed step's response; the first is an elastic zero-increment evaluation
         self.trial = self._tangent_pending = self._data = None
         self.committed_trial = self.points.evaluate(self.points.state_arrays()["strain"], 1.0)
+        inputs.check_admissible(self.comm, self.state.stress, self.committed.stress, rule.coordinates)
         self._prev_state = self._copy_state()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
         snes_setup.check_constrained(self)
-
-    def _initial_stress(self, s0):
-        if s0 is None:
-            return None
-        if callable(s0):
-            s0 = s0(self.rule.coordinates)
-        s0 = np.asarray(s0, dtype=float)
-        require("initial_stress shape", s0.shape, s0.shape in ((4,), (self.rule.size, 4)),
-                f"(4,) or ({self.rule.size}, 4): Mandel [xx, yy, zz, sqrt2*xy] in Pa")
-        return s0
 
     def _build_forms(self, tractions, body_force):
         rule, V = self.rule, self.V

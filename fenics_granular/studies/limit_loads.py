@@ -1,7 +1,7 @@
 """Collapse loads with closed forms, built on the plugin API alone (own gmsh mesh, own boundary
 conditions, own load loop — no scene code): the proof that the solver reaches limit loads.
 
-Both use the granular cone with constant friction μ and constant dilatancy β (the
+The first two use the granular cone with constant friction μ and constant dilatancy β (the
 rate-independent model: a perfectly plastic, non-associative cone).  In plane strain its limit
 states obey Mohr–Coulomb with sin φ = `plane_strain_sin_phi(μ, β)` and Kp = (1 + sin φ)/(1 − sin φ)
 (README, "Stress ratios").
@@ -14,6 +14,11 @@ states obey Mohr–Coulomb with sin φ = `plane_strain_sin_phi(μ, β)` and Kp =
 - `active_wall`: Rankine's active thrust on a smooth vertical wall of height H retaining
   weightful soil (unit weight γ) under a surcharge q, the wall moved away from the soil:
   P_a = Ka (q H + γ H²/2), Ka = 1/Kp (smooth base and far side; geostatic K0 start).
+
+- `punch`: Prandtl's punch, a smooth rigid strip footing of width B pressed into a weightless
+  von Mises half-space (`MisesLaw`, no hardening): q_u = (2 + π) k, k = σy/√3 (at collapse the
+  plastic flow is isochoric and σzz the in-plane mean, so Mises is Tresca with k = σy/√3).  A
+  stress singularity at the footing's edge, and a second law through the same interface.
 
 Each run returns the load–displacement history, the plateau against the closed form, and
 Newton's effort.  `increments="varying"` halves and grows the displacement increment at fixed
@@ -32,7 +37,9 @@ from ..material.laws import plane_strain_sin_phi
 
 INNER, OUTER, BOTTOM_SYM, LEFT_SYM = 1, 2, 3, 4          # cavity facet groups
 WALL, BASE, FAR, SURFACE = 1, 2, 3, 4                    # wall facet groups
+FOOT, FREE, AXIS = 5, 6, 7                               # punch facet groups (also BASE, FAR)
 PATTERN = (1.0, 1.0, 0.5, 0.5, 2.0, 1.0, 0.25, 2.0, 1.5, 0.5)   # "varying": increment factors
+BT = {"snes_linesearch_type": "bt"}    # the punch's Newton overshoots at its edge's first yield
 
 
 def cone(E, mu=1.0, beta=0.0, nu=0.3):
@@ -209,6 +216,77 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
                        "thrust_at_rest_over_rankine": at_rest / rankine})
 
 
+# -- Prandtl's punch -------------------------------------------------------------------------
+def _half_space(b2, width, depth, h, h_edge):
+    """The half (x >= 0) of a width × depth block under a footing on 0 <= x <= b2, graded from
+    h_edge at the footing's edge to h."""
+    def build():
+        import gmsh
+
+        gmsh.model.add("half_space")
+        geo = gmsh.model.geo
+        p = [geo.addPoint(x, y, 0, h) for x, y in ((0, -depth), (width, -depth), (width, 0), (b2, 0), (0, 0))]
+        lines = [geo.addLine(p[i], p[(i + 1) % 5]) for i in range(5)]       # base, far, free, foot, axis
+        surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
+        geo.synchronize()
+        for tag, line in zip((BASE, FAR, FREE, FOOT, AXIS), lines):
+            gmsh.model.addPhysicalGroup(1, [line], tag)
+        gmsh.model.addPhysicalGroup(2, [surf], 1)
+        field = gmsh.model.mesh.field
+        dist = field.add("Distance")
+        field.setNumbers(dist, "PointsList", [p[3]])
+        grade = field.add("Threshold")
+        for key, value in (("InField", dist), ("SizeMin", h_edge), ("SizeMax", h), ("DistMin", 0.04 * b2),
+                           ("DistMax", 3.0 * b2)):
+            field.setNumber(grade, key, value)
+        field.setAsBackgroundMesh(grade)
+        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+        gmsh.option.setNumber("Mesh.Algorithm", 5)
+        gmsh.model.mesh.generate(2)
+    return build
+
+
+def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=30, kind="proportional",
+          stretch=12.0, petsc_options=None, comm=None):
+    """Press a smooth rigid footing (width B [m], half modelled) into a 3B × 2.5B half-space
+    to `stretch` × its elastic settlement at collapse; returns a dict (see `_summary`) with the
+    mean footing pressure over (2 + π) σy/√3.  E = E_over_p × σy [Pa]; h, h_edge [m]."""
+    import dolfinx.fem
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from ..fem import PlasticityProblem, displacement_space
+    from ..fem.mesh import from_gmsh
+    from ..material.mises import MisesLaw
+
+    comm = comm or MPI.COMM_WORLD
+    b2 = 0.5 * B
+    mesh, _, facets = from_gmsh(_half_space(b2, 3.0 * B, 2.5 * B, h, h_edge), comm)
+    V = displacement_space(mesh)
+    settle = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
+    zero = PETSc.ScalarType(0.0)
+
+    def on(sub, tag):
+        return dolfinx.fem.locate_dofs_topological(V.sub(sub), mesh.topology.dim - 1, facets.find(tag))
+
+    bcs = [dolfinx.fem.dirichletbc(settle, on(1, FOOT), V.sub(1)),        # smooth: ux free under it
+           dolfinx.fem.dirichletbc(zero, on(0, AXIS), V.sub(0)), dolfinx.fem.dirichletbc(zero, on(1, BASE), V.sub(1)),
+           dolfinx.fem.dirichletbc(zero, on(0, FAR), V.sub(0))]
+    law = MisesLaw(E=E_over_p * sigma_y, nu=nu, sigma_y=sigma_y)
+    problem = PlasticityProblem(V, law, bcs, petsc_options=petsc_options)
+    q_u = (2.0 + math.pi) * sigma_y / math.sqrt(3.0)
+    foot = facets.find(FOOT)
+
+    def set_settlement(d):
+        settle.value = -d
+
+    def pressure_ratio():        # the footing pushes down: the reaction in y is −q b2
+        return -problem.reaction(foot, 1) / b2 / q_u
+
+    return _load_loop(problem, set_settlement, pressure_ratio, stretch * q_u * B / law.E, steps, kind, 1.0,
+                      {"problem": "punch", "h_m": h_edge, "E_over_p": E_over_p})
+
+
 # -- the load loop, as a user writes it ---------------------------------------------------------
 def _load_loop(problem, set_boundary, measure, travel, steps, kind, closed, info):
     """Step the boundary data through `increments(steps, kind)` × travel at dt = 1 with
@@ -246,7 +324,9 @@ def _summary(history, its, failed, closed, wall, info):
 
 
 BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3, 1.25e-3)] + \
-        [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)]
+        [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)] + \
+        [("punch", dict(h_edge=h, petsc_options=o)) for h in (0.05, 0.02, 0.01, 0.005) for o in (None, BT)]
+PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
 
 
 def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
@@ -255,16 +335,17 @@ def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
     from mpi4py import MPI
 
     rank0 = MPI.COMM_WORLD.rank == 0
-    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':12s} {'error %':>8s} {'steps':>5s} " \
+    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} {'steps':>5s} " \
              f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s}"
     if rank0:
         say(header)
     for name, kw in BENCH:
-        for E in E_over_p:
+        # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of them
+        for E in E_over_p[:1] if name == "punch" else E_over_p:
             for kind in kinds:
-                fn = cavity if name == "cavity" else active_wall
-                r = fn(E_over_p=E, kind=kind, steps=30, **kw)
+                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **kw)
                 if rank0:
-                    say(f"{name:12s} {kw['h']:9.4g} {E:7.0e} {kind:12s} {100 * r['error']:+8.3f} {r['steps']:5d} "
+                    loop = kind + (" bt" if kw.get("petsc_options") else "")
+                    say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} {r['steps']:5d} "
                         f"{r['mean_iterations']:5.2f} {r['max_iterations']:3d} {r['failed_steps']:6d} {r['wall_time_s']:7.2f}")
     return 0

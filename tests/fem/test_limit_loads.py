@@ -1,7 +1,9 @@
 """Collapse loads through the plugin API alone (own gmsh mesh, own boundary conditions, own
 load loop): the thick cylinder's p_a/p_b = (b/a)^((Kp − 1)/Kp) and Rankine's active thrust,
 within 3 % of the closed form, <= 6 Newton iterations per step and no failed step, for stiff
-and soft materials and for a load loop that changes its increment at fixed dt."""
+and soft materials and for a load loop that changes its increment at fixed dt; Prandtl's punch
+(von Mises) converging on (2 + π) σy/√3 from above as the footing's edge is refined."""
+import numpy as np
 import pytest
 
 from fenics_granular.studies import limit_loads as ll
@@ -44,3 +46,30 @@ def test_near_associative_cone_reaches_its_own_closed_form():
     base, _ = _run("cavity", beta=0.5)
     assert abs(out["error"]) <= 0.03 and out["failed_steps"] == 0
     assert out["closed_form"] > base["closed_form"] * 1.002            # the closed forms differ
+
+
+@pytest.fixture(scope="module")
+def punches():
+    """The punch on two edge refinements, with a backtracking line search: without it the
+    footing edge's first yield costs 1–2 halved steps (the full Newton step overshoots where
+    the trial stress is far past yield and the perfectly plastic tangent is soft)."""
+    return {h: ll.punch(h_edge=h, steps=20, petsc_options=ll.BT) for h in (0.05, 0.02)}
+
+
+def test_punch_converges_on_prandtl_from_above(punches):
+    coarse, fine = punches[0.05], punches[0.02]
+    for out in (coarse, fine):
+        assert 0.0 < out["error"] <= 0.03, out                  # a displacement method: above the limit
+        assert out["last_change"] <= 1e-3 and out["history"][1][1] < 0.7, out
+        assert out["failed_steps"] == 0 and out["mean_iterations"] <= 6, out
+    assert fine["error"] <= 0.5 * coarse["error"], (coarse["error"], fine["error"])
+
+
+def test_punch_depends_on_e_only_through_the_settlement(punches):
+    """Weightless, stress-free start, no hardening: pressures at the same settlement/(σy/E) are
+    the same for E/σy = 10³ and 10⁵ — no absolute tolerance or stiffness hides in the solver."""
+    stiff = ll.punch(h_edge=0.05, steps=20, petsc_options=ll.BT, E_over_p=1e5)
+    soft = punches[0.05]
+    a, b = np.array(soft["history"]), np.array(stiff["history"])
+    assert np.allclose(a[:, 0], 100.0 * b[:, 0], rtol=1e-12)
+    assert np.abs(a[:, 1] - b[:, 1]).max() <= 1e-8

@@ -1,0 +1,114 @@
+"""What `PlasticityProblem` refuses before a step is taken, each by name: a mesh that is not
+plane, a space that is not a 2-vector one, loads that are not UFL 2-vectors, and an initial
+stress that is not finite or lies outside the yield surface (checked against the law itself:
+the cone's surface q + μp = 0 is accepted to round-off, 10⁻³ beyond it is not)."""
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+
+import dolfinx.fem
+import dolfinx.mesh
+
+from fenics_granular.errors import ParameterError
+from fenics_granular.fem import PlasticityProblem, compat, displacement_space, lateral_pressure, platen_bcs
+from fenics_granular.fem.mesh import rectangle_sample
+
+from compression import SIGMA_A, SIGMA_R, sand
+
+pytestmark = pytest.mark.dolfinx
+S0 = [SIGMA_R, SIGMA_A, SIGMA_R, 0.0]
+
+
+@pytest.fixture(scope="module")
+def setup():
+    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    V = displacement_space(sample.mesh)
+    platens = platen_bcs(V, sample)
+    _, tractions = lateral_pressure(sample, -SIGMA_R)
+    return sample, V, platens.bcs, tractions
+
+
+def on_cone(mat, a=-1e5):
+    """[a, b, a, 0] on the cone at the start (εs = 0, ε̇s = 0): q = a − b = −μ(2a + b)/3."""
+    mu = float(mat.beta_law(0.0)[0]) + float(mat.mu_bar_law(0.0)[0])
+    return np.array([a, a * (3 + 2 * mu) / (3 - mu), a, 0.0])
+
+
+def test_a_3d_mesh_is_refused():
+    mesh = dolfinx.mesh.create_unit_cube(MPI.COMM_WORLD, 1, 1, 1)
+    with pytest.raises(ParameterError, match=r"^mesh \(geometry, topology\) dimension = \(3, 3\) is not allowed; "
+                                             r"expected \(2, 2\): the plugin solves plane strain"):
+        PlasticityProblem(displacement_space(mesh), sand(), initial_stress=S0)
+
+
+def test_a_scalar_space_is_refused():
+    mesh = dolfinx.mesh.create_unit_square(MPI.COMM_WORLD, 1, 1)
+    with pytest.raises(ParameterError, match=r"^V value shape = \(\) is not allowed; expected \(2,\)"):
+        PlasticityProblem(compat.lagrange_space(mesh, 2), sand(), initial_stress=S0)
+
+
+@pytest.mark.parametrize("bad", ["float", "no measure", "3-vector"])
+def test_a_traction_that_is_not_a_2_vector_pair_is_refused(setup, bad):
+    sample, V, bcs, tractions = setup
+    t, ds = tractions[0]
+    item = {"float": (1e5, ds), "no measure": (t,), "3-vector": (ufl.as_vector([1.0, 0.0, 0.0]), ds)}[bad]
+    with pytest.raises(ParameterError, match=r"^tractions\[1\] = .* is not allowed; expected a \(traction, measure\) pair"):
+        PlasticityProblem(V, sand(), bcs, [tractions[0], item], initial_stress=S0)
+
+
+def test_a_scalar_body_force_is_refused(setup):
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=r"^body_force = .* is not allowed; expected a UFL 2-vector"):
+        PlasticityProblem(V, sand(), bcs, tractions, body_force=-9.81 * 2000.0, initial_stress=S0)
+
+
+def test_a_non_finite_initial_stress_is_refused(setup):
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=r"^initial_stress = \[-105000.0, nan, .* is not allowed; expected finite rows"):
+        PlasticityProblem(V, sand(), bcs, tractions, initial_stress=lambda x: np.where(
+            x[:, 1:2] > 0.1, [SIGMA_R, np.nan, SIGMA_R, 0.0], S0))
+
+
+def test_tension_is_outside_a_cohesionless_cone(setup):
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=r"^initial_stress = \[10000, 10000, 10000, 0\] Pa at x = .* is not "
+                                             r"allowed: it is outside the elastic domain of its law \(a zero-strain "
+                                             r"step returns it to \[0, 0, 0, 0\] Pa; (\d+) of \1 Gauss points"):
+        PlasticityProblem(V, sand(), bcs, tractions, initial_stress=[1e4, 1e4, 1e4, 0.0])
+
+
+@pytest.mark.parametrize("model", ["rate-dependent", "no-dilatancy"])
+def test_the_yield_surface_is_the_limit(setup, model):
+    """On the cone (to round-off) is accepted; 10⁻³ beyond it, only where x > 40 mm, is refused,
+    with the count of those points."""
+    sample, V, bcs, tractions = setup
+    mat = sand(model)
+    s = on_cone(mat)
+    problem = PlasticityProblem(V, mat, bcs, tractions, initial_stress=s)
+    assert np.abs(problem.committed.stress - s).max() <= 1e-9 * 1e5
+    beyond = s + [0.0, 1e-3 * (s[1] - s[0]), 0.0, 0.0]            # q up by 10⁻³ at fixed xx, zz
+    right = problem.rule.coordinates[:, 0] > 0.04
+    n_right = MPI.COMM_WORLD.allreduce(int(right.sum()))
+    assert 0 < n_right < MPI.COMM_WORLD.allreduce(len(right))
+    with pytest.raises(ParameterError, match=rf"outside the elastic domain of its law .*; {n_right} of \d+ Gauss points"):
+        PlasticityProblem(V, mat, bcs, tractions, initial_stress=lambda x: np.where(x[:, :1] > 0.04, beyond, s))
+
+
+@pytest.mark.mpi
+def test_a_bad_initial_stress_on_one_rank_is_refused_on_all():
+    """mpirun -n 2: the bad rows sit on the last rank only; both ranks raise, nobody hangs."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent / "parallel_inputs.py"
+    proc = subprocess.run(["timeout", "120", "mpirun", "-n", "2", sys.executable, str(script)],
+                          capture_output=True, text=True, env=dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1"))
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    lines = sorted(line.split(" ", 2) for line in proc.stdout.splitlines() if line[:2] in ("0 ", "1 "))
+    assert [(r, c) for r, c, _ in lines] == [(r, c) for r in "01" for c in ("nan", "shape", "tension")]
+    assert all(rest.startswith("refused: initial_stress") for *_, rest in lines), lines
+    tension = [rest for _, c, rest in lines if c == "tension"]
+    assert tension[0] == tension[1] and "returns it to [0, 0, 0, 0] Pa" in tension[0]

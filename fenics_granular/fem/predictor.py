@@ -37,17 +37,35 @@ PROPORTIONAL = 1e-6        # relative misfit below which Δd counts as parallel 
 
 
 class BoundaryData:
-    """g and f of `bcs` and the linear form `external` (None: no loads) at the last commits."""
+    """g and f of `bcs` and the linear form `external` (None: no loads) at the last commits.
+
+    It owns its eight vectors and reuses them step after step: petsc4py on this stack does not
+    free the memory of a Vec that Python drops without `destroy()` (measured: 13 kB per
+    dropped Vec of 2 000 dofs, for ever), so a new Vec per step would grow a long run by
+    gigabytes."""
 
     def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec) -> None:
         self.bcs, self.template = bcs, template
         self.form = None if external is None else dolfinx.fem.form(external)
-        self.committed = self.now()
-        self.increment = None          # Δd of the last committed step (None before the first)
+        self._now, self._diff, self.committed = _pair(template), _pair(template), _pair(template)
+        self._increment = _pair(template)
+        self.has_increment = False     # Δd of the last committed step known (not before the first)
+        self.now()
+        for src, dst in zip(self._now, self.committed):
+            src.copy(dst)
+
+    @property
+    def increment(self) -> list[PETSc.Vec] | None:
+        """Δd of the last committed step, or None before the first."""
+        return self._increment if self.has_increment else None
 
     def now(self) -> tuple[PETSc.Vec, PETSc.Vec]:
-        """(g, f) at the present values of the Dirichlet data and loads (new vectors)."""
-        g, f = _zeros(self.template), _zeros(self.template)
+        """(g, f) at the present values of the Dirichlet data and loads (the object's own
+        vectors: valid until the next `now()`)."""
+        g, f = self._now
+        for v in (g, f):           # ghosts too: assembly adds into them, and they are sent to their owners
+            with v.localForm() as local:
+                local.set(0.0)
         compat.set_bc(g, self.bcs)
         if self.form is not None:
             dolfinx.fem.petsc.assemble_vector(f, self.form)
@@ -57,16 +75,16 @@ class BoundaryData:
     def ratio(self, data: Sequence[PETSc.Vec] | None = None) -> float | None:
         """s with now − committed = s·(last increment), 0.0 if nothing changed, None if the
         change is not proportional to the last one (or there is none)."""
-        new = [d.copy() for d in (data or self.now())]
-        for d, c in zip(new, self.committed):
-            d.axpy(-1.0, c)
+        new = self._diff
+        for src, d, c in zip(data or self.now(), new, self.committed):
+            d.waxpy(-1.0, c, src)                      # d = src − c
         sizes = [d.norm() for d in new]
         if max(sizes) == 0.0:
             return 0.0
-        if self.increment is None:
+        if not self.has_increment:
             return None
         s = []
-        for d, last, size in zip(new, self.increment, sizes):
+        for d, last, size in zip(new, self._increment, sizes):
             scale = last.norm()
             if scale == 0.0:
                 if size > 0.0:
@@ -83,29 +101,29 @@ class BoundaryData:
 
     def commit(self, data: Sequence[PETSc.Vec] | None = None) -> None:
         """The data `data` (default: now) becomes the committed one; its change the increment."""
-        data = data or self.now()
-        self.increment = [d.copy() for d in data]
-        for d, c in zip(self.increment, self.committed):
-            d.axpy(-1.0, c)
-        self.committed = [d.copy() for d in data]
+        for src, inc, c in zip(data or self.now(), self._increment, self.committed):
+            inc.waxpy(-1.0, c, src)
+            src.copy(c)
+        self.has_increment = True
 
     # -- checkpoints: the four vectors as local arrays ----------------------------------------
     def arrays(self) -> dict[str, np.ndarray]:
-        inc = self.increment or [_zeros(self.template), _zeros(self.template)]
-        return {"g": self.committed[0].array_r.copy(), "f": self.committed[1].array_r.copy(),
-                "g_increment": inc[0].array_r.copy(), "f_increment": inc[1].array_r.copy()}
+        g, f = (v.array_r.copy() for v in self.committed)
+        dg, df = (v.array_r.copy() if self.has_increment else np.zeros_like(v.array_r) for v in self._increment)
+        return {"g": g, "f": f, "g_increment": dg, "f_increment": df}
 
     def load(self, arrays: Mapping[str, npt.ArrayLike], has_increment: bool) -> None:
-        vecs = []
-        for name in ("g", "f", "g_increment", "f_increment"):
-            v = self.template.duplicate()
+        for name, v in zip(("g", "f", "g_increment", "f_increment"), (*self.committed, *self._increment)):
             v.array[:] = arrays[name]
-            vecs.append(v)
-        self.committed = vecs[:2]
-        self.increment = vecs[2:] if has_increment else None
+        self.has_increment = bool(has_increment)
 
 
-def _zeros(template):
-    v = template.duplicate()
-    v.zeroEntries()
-    return v
+def _pair(template):
+    """Two zero vectors of the layout of `template`."""
+    out = []
+    for _ in range(2):
+        v = template.duplicate()
+        with v.localForm() as local:
+            local.set(0.0)
+        out.append(v)
+    return out

@@ -142,7 +142,8 @@ class PlasticityProblem:
         self.rtol, self.atol = self.snes.getTolerances()[:2]
         self._b = dolfinx.fem.petsc.create_vector(self.F_form)
         self._A = dolfinx.fem.petsc.create_matrix(self.J_form)
-        self._A.setNearNullSpace(snes_setup.rigid_body_modes(V))
+        self._rigid = snes_setup.rigid_body_modes(V)
+        self._A.setNearNullSpace(self._rigid)
         self._x = compat.petsc_vec(self.u).copy()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
@@ -160,7 +161,7 @@ class PlasticityProblem:
         self._prev_state = self._copy_state()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
-        snes_setup.check_constrained(self)
+        snes_setup.check_constrained(self, self._rigid)
 
     def _build_forms(self, tractions, body_force):
         rule, V = self.rule, self.V
@@ -301,11 +302,12 @@ class PlasticityProblem:
         return A
 
     def residual_vector(self, x: PETSc.Vec) -> PETSc.Vec:
-        """`residual(x)` into a new Vec (for tests and analysis)."""
+        """`residual(x)` into a new Vec (for tests and analysis; `destroy()` it when done:
+        petsc4py here does not free a dropped Vec)."""
         return self.residual(x, self._b.duplicate())
 
     def jacobian_matrix(self, x: PETSc.Vec) -> PETSc.Mat:
-        """`jacobian(x)` into a new Mat (for tests and analysis)."""
+        """`jacobian(x)` into a new Mat (for tests and analysis; `destroy()` it when done)."""
         return self.jacobian(x, self._A.duplicate())
 
     def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:

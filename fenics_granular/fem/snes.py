@@ -154,16 +154,16 @@ def ksp_reason_name(reason: int) -> str:
     return names.get(reason, str(reason))
 
 
-def check_constrained(problem: PlasticityProblem) -> None:
+def check_constrained(problem: PlasticityProblem, modes: PETSc.NullSpace) -> None:
     """Refuse Dirichlet conditions that leave a rigid-body motion free (the stiffness matrix
-    would be singular at every step): the rigid modes restricted to the Dirichlet dofs must be
+    would be singular at every step): the rigid `modes` restricted to the Dirichlet dofs must be
     linearly independent.  Raises `ParameterError` naming what is free."""
     from ..errors import ParameterError
 
-    modes = rigid_body_modes(problem.V).getVecs()
-    on_bc = []
-    for m in modes:
-        a, b = m.duplicate(), m.duplicate()
+    vecs = modes.getVecs()
+    on_bc, b = [], vecs[0].duplicate()
+    for m in vecs:
+        a = m.duplicate()
         a.zeroEntries()
         b.zeroEntries()
         compat.set_bc(a, problem.bcs, m, -1.0)     # m − g on the Dirichlet dofs
@@ -171,6 +171,8 @@ def check_constrained(problem: PlasticityProblem) -> None:
         a.axpy(1.0, b)                             # m on the Dirichlet dofs, 0 elsewhere
         on_bc.append(a)
     gram = [[u.dot(v) for v in on_bc] for u in on_bc]
+    for v in (*on_bc, b):                          # dropped Vecs are not freed on this stack
+        v.destroy()
     eig, vec = np.linalg.eigh(np.array(gram))
     if eig[0] <= 1e-10 * max(eig[-1], 1e-300):
         names = ("translation in x", "translation in y", "rotation")

@@ -23,6 +23,12 @@ def _run(n, out):
 def test_two_ranks_equal_one(tmp_path):
     one, two = _run(1, tmp_path / "one.json"), _run(2, tmp_path / "two.json")
     assert (one["ranks"], two["ranks"]) == (1, 2)
+    # the same Newton path: the predictor's data (ghosted vectors) must not depend on the ranks
+    assert one["predictors"] == two["predictors"] and one["iterations"] == two["iterations"]
+    assert one["predictors"][1:] == ["extrapolate"] * (len(one["predictors"]) - 1)
+    for run in (one, two):          # ghost entries cleared before each assembly of the loads
+        assert np.ptp(run["load_norms"]) <= 1e-12 * run["load_norms"][0], run["load_norms"]
+    assert two["load_norms"][0] == pytest.approx(one["load_norms"][0], rel=1e-12)
     r1, r2 = np.array(one["reactions"]), np.array(two["reactions"])
     assert np.abs(r1 - r2).max() <= 1e-8 * np.abs(r1).max()
     c1, c2 = np.array(one["cells"]), np.array(two["cells"])

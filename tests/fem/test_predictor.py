@@ -1,5 +1,6 @@
 """The initial guess follows the boundary data, not dt: relaxation steps stay put, new kinds of
-loading take a tangent solve, bad dt and unconstrained bodies are refused by name."""
+loading take a tangent solve, bad dt and unconstrained bodies are refused by name, and a long
+loop does not grow the memory."""
 import numpy as np
 import pytest
 
@@ -78,3 +79,31 @@ def test_unconstrained_body_is_refused():
     with pytest.raises(ParameterError, match=r"^bcs = 2 Dirichlet condition\(s\) is not allowed: they leave a "
                                              r"rigid-body motion free \(.*translation in x"):
         PlasticityProblem(V, sand(), platens.bcs[:2], tractions, initial_stress=[-105e3, -210e3, -105e3, 0])
+
+
+def _resident_mb():
+    with open("/proc/self/status") as status:
+        return next(int(line.split()[1]) for line in status if line.startswith("VmRSS")) / 1024.0
+
+
+def test_a_long_load_loop_keeps_its_memory():
+    """300 solves (committed and rejected, loaded and relaxing) on 2 000 dofs hold the resident
+    memory: petsc4py here never frees a Vec dropped without destroy(), and the predictor's data
+    once took up to eight new Vecs a solve (+20 MB over these solves; the 8 mm scene grew by
+    0.16 MB a step)."""
+    sample, problem, platens = build(sand(), h=10e-3)
+    run(sample, problem, platens, 0.004, 4)
+    top = float(platens.top.value)
+
+    def cycle(k):
+        platens.top.value = top * (1.0 + 1e-3 * (k % 3))      # loaded twice, then a relaxation
+        res = problem.solve(0.01)
+        assert res.converged
+        problem.commit() if k % 2 == 0 else problem.reject()
+
+    for k in range(30):                                   # allocator and caches settle
+        cycle(k)
+    before = _resident_mb()
+    for k in range(300):
+        cycle(k)
+    assert _resident_mb() - before < 3.0, (before, _resident_mb())

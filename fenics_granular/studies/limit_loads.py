@@ -290,23 +290,23 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
 # -- the load loop, as a user writes it ---------------------------------------------------------
 def _load_loop(problem, set_boundary, measure, travel, steps, kind, closed, info):
     """Step the boundary data through `increments(steps, kind)` × travel at dt = 1 with
-    commit/reject; a failed step halves its increment (counted) up to 8 times."""
+    commit/reject; a failed step halves its increment (counted), a converged one doubles it
+    again up to the loop's own; the run gives up after 8 × `steps` failures."""
     t0 = time.perf_counter()
     history, its, failed, d = [(0.0, measure())], [], 0, 0.0
     for inc in increments(steps, kind) * travel:
         target, step = d + inc, inc
-        while d < target * (1 - 1e-12):
+        while d < target * (1 - 1e-12) and failed <= 8 * steps:
             set_boundary(min(d + step, target))
             res = problem.solve(1.0)
             if not res.converged:
                 problem.reject()
                 failed += 1
                 step *= 0.5
-                if failed > 8 * steps:
-                    break
                 continue
             problem.commit()
             d = min(d + step, target)
+            step = min(2.0 * step, inc)
             its.append(res.iterations)
             history.append((d, measure()))
     wall = time.perf_counter() - t0
@@ -323,7 +323,7 @@ def _summary(history, its, failed, closed, wall, info):
             "history": [(float(a), float(b)) for a, b in zip(d, load)]}
 
 
-BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3, 1.25e-3)] + \
+BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3)] + \
         [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)] + \
         [("punch", dict(h_edge=h, petsc_options=o)) for h in (0.05, 0.02, 0.01, 0.005) for o in (None, BT)]
 PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}

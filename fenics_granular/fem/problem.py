@@ -112,9 +112,10 @@ class PlasticityProblem:
     cell; bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions:
     (UFL vector [Pa], measure) pairs; body_force: UFL vector [N/m³] or None; initial_stress:
     Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned points, or a callable
-    coords (N, 2) → (N, 4), on or inside every law's yield surface (`inputs`); zones: [(local cells, law), ...] (later zones win);
-    quadrature_degree: default `default_degree`; petsc_options: dict, see `snes`;
-    apex_stiffness: fraction of C kept in the Jacobian at the laws' degenerate points."""
+    coords (N, 2) → (N, 4), on or inside every law's yield surface (`inputs`); zones:
+    [(local cells, law), ...] (later zones win); quadrature_degree: default `default_degree`;
+    petsc_options: dict, see `snes`; apex_stiffness: fraction of C kept in the Jacobian at the
+    laws' degenerate points."""
 
     def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material, bcs: Iterable[compat.DirichletBC] = (),
                  tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]] = (), *,

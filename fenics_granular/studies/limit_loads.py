@@ -270,7 +270,8 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
         return dolfinx.fem.locate_dofs_topological(V.sub(sub), mesh.topology.dim - 1, facets.find(tag))
 
     bcs = [dolfinx.fem.dirichletbc(settle, on(1, FOOT), V.sub(1)),        # smooth: ux free under it
-           dolfinx.fem.dirichletbc(zero, on(0, AXIS), V.sub(0)), dolfinx.fem.dirichletbc(zero, on(1, BASE), V.sub(1)),
+           dolfinx.fem.dirichletbc(zero, on(0, AXIS), V.sub(0)),
+           dolfinx.fem.dirichletbc(zero, on(1, BASE), V.sub(1)),
            dolfinx.fem.dirichletbc(zero, on(0, FAR), V.sub(0))]
     law = MisesLaw(E=E_over_p * sigma_y, nu=nu, sigma_y=sigma_y)
     problem = PlasticityProblem(V, law, bcs, petsc_options=petsc_options)

@@ -47,3 +47,17 @@ def test_regularized_rate_independent_is_a_linear_viscosity():
     assert regularized(mat, 0.0) is mat
     rd = mat.with_model("rate-dependent")
     assert regularized(rd, 0.01) is rd             # only the rate-independent model is touched
+
+
+def test_the_4_percent_variant_is_the_default_path_cut_short():
+    """plane_strain_to4pct (the band-width study at one strain) ends at εa = 4 % with the
+    default's axial rate and nominal step; nothing else differs, so up to 4 % it is the same run."""
+    from dataclasses import replace
+
+    full, short = PlaneStrainSetup.from_scene("plane_strain"), PlaneStrainSetup.from_scene("plane_strain_to4pct")
+    assert short.axial_strain_end == 0.04 and short.axial_strain_end < full.axial_strain_end
+    assert short.axial_rate == pytest.approx(full.axial_rate, rel=1e-14)
+    assert short.total_time / short.steps == pytest.approx(full.total_time / full.steps, rel=1e-14)
+    same = replace(short, axial_strain_end=full.axial_strain_end, steps=full.steps, total_time=full.total_time,
+                   frames=full.frames, scene_path=full.scene_path)
+    assert same == full

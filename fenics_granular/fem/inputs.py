@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import ufl
+import ufl.measure
 from mpi4py import MPI
 
 from ..errors import ParameterError, require
@@ -43,8 +44,8 @@ def check_loads(tractions: Iterable, body_force) -> list:
     must be UFL 2-vectors (a `dolfinx.fem.Constant` of shape (2,) can change between steps)."""
     tractions = list(tractions)
     for k, item in enumerate(tractions):
-        ok = (isinstance(item, tuple) and len(item) == 2 and isinstance(item[1], ufl.Measure)
-              and _is_2vector(item[0]))
+        ok = (isinstance(item, (tuple, list)) and len(item) == 2 and _is_2vector(item[0])
+              and isinstance(item[1], (ufl.Measure, ufl.measure.MeasureSum)))    # ds(1) + ds(2) too
         require(f"tractions[{k}]", item, ok, "a (traction, measure) pair: a UFL 2-vector [Pa] "
                 "(ufl.as_vector, or a Constant of shape (2,)) and a ufl.Measure such as ds(tag)")
     if body_force is not None:

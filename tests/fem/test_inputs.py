@@ -112,3 +112,17 @@ def test_a_bad_initial_stress_on_one_rank_is_refused_on_all():
     assert all(rest.startswith("refused: initial_stress") for *_, rest in lines), lines
     tension = [rest for _, c, rest in lines if c == "tension"]
     assert tension[0] == tension[1] and "returns it to [0, 0, 0, 0] Pa" in tension[0]
+
+
+def test_a_list_pair_and_a_sum_of_measures_are_tractions_too(setup):
+    """[t, ds] and (t, ds(1) + ds(2)) are what UFL accepts, so the problem accepts them; the
+    sum loads both sides once, like the two pairs."""
+    sample, V, bcs, tractions = setup
+    (t_left, ds_left), (t_right, ds_right) = tractions
+    pairs = PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0)
+    listed = PlasticityProblem(V, sand(), bcs, [list(p) for p in tractions], initial_stress=S0)
+    summed = PlasticityProblem(V, sand(), bcs, [(t_left, ds_left + ds_right)], initial_stress=S0)  # both −p n
+    f = pairs.loads.now()[1].norm()
+    assert f > 0
+    for p in (listed, summed):
+        assert p.loads.now()[1].norm() == pytest.approx(f, rel=1e-12)

@@ -53,6 +53,40 @@ def check_loads(tractions: Iterable, body_force) -> list:
     return tractions
 
 
+def check_bcs(bcs) -> list:
+    """The Dirichlet conditions as a list (one condition alone is taken as a list of one)."""
+    if isinstance(bcs, compat.DirichletBC):
+        return [bcs]
+    try:
+        bcs = list(bcs)
+    except TypeError:
+        bcs = [bcs]
+    for k, bc in enumerate(bcs):
+        require(f"bcs[{k}]", bc, isinstance(bc, compat.DirichletBC), "a dolfinx DirichletBC on V (dolfinx.fem.dirichletbc)")
+    return bcs
+
+
+def check_zones(comm: MPI.Comm, zones: Iterable, n_local: int) -> list:
+    """[(cells, law), ...] with integer local cell indices 0 <= c < `n_local` (owned and ghost
+    cells of this rank: a negative index would silently pick cells from the end)."""
+    out = []
+    for k, item in enumerate(zones):
+        ok = isinstance(item, (tuple, list)) and len(item) == 2
+        _require_all(comm, f"zones[{k}]", item, ok, "a (local cell indices, law) pair")
+        cells = np.asarray(item[0])
+        whole = cells.size == 0 or (np.issubdtype(cells.dtype, np.integer)
+                                    or (np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells))))
+        bad = cells[(cells < 0) | (cells >= n_local)] if whole and cells.size else cells[:0]
+        _require_all(comm, f"zones[{k}] cells", _sample(cells if not whole else bad), whole and bad.size == 0,
+                     f"integer local cell indices in [0, {n_local}) (owned and ghost cells of this rank)")
+        out.append((cells.astype(np.int64), item[1]))
+    return out
+
+
+def _sample(values: np.ndarray):
+    return values.ravel()[:5].tolist()
+
+
 def _is_2vector(expr) -> bool:
     try:
         return ufl.shape(ufl.as_ufl(expr)) == (2,)

@@ -128,8 +128,12 @@ class PlasticityProblem:
         inputs.check_space(V)
         tractions = inputs.check_loads(tractions, body_force)
         self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
-        self.bcs = list(bcs)
+        self.bcs = inputs.check_bcs(bcs)
+        zones = inputs.check_zones(self.comm, zones, compat.num_local_cells(self.mesh))
         self.apex_stiffness = float(apex_stiffness)
+        require("quadrature_degree", quadrature_degree, quadrature_degree is None
+                or (isinstance(quadrature_degree, (int, np.integer)) and quadrature_degree >= 1),
+                "None (the default rule) or an integer >= 1")
         degree = quadrature_degree or default_degree(self.mesh, compat.element_degree(V))
         self.rule = rule = QuadratureRule(self.mesh, degree)
         self.u = dolfinx.fem.Function(V, name="displacement")
@@ -504,6 +508,7 @@ class PlasticityProblem:
         boundary `facets` in direction `component`: `virtual_work` of a function that is 1 on
         the dofs of those facets.  For the top platen of a compression sample, reaction/width
         is the axial stress (< 0 in compression)."""
+        require("component", component, component in (0, 1), "0 (x) or 1 (y)")
         key = (component, hash(np.asarray(facets).tobytes()))
         if key not in self._reaction_forms:
             self._reaction_forms[key] = boundary_indicator(self.V, facets, component)

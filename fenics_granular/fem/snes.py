@@ -102,11 +102,18 @@ def _configure(obj, options, prefix, after=None):
     db = PETSc.Options()
     for k, v in options.items():
         db[prefix + k] = _petsc_value(v)
-    obj.setFromOptions()
-    if after is not None:
-        after()
-    for k in options:
-        db.delValue(prefix + k)
+    try:
+        obj.setFromOptions()
+        if after is not None:
+            after()
+    except PETSc.Error as e:          # e.g. an unknown type: named here, not as a PETSc traceback
+        from ..errors import ParameterError
+        raise ParameterError(f"petsc_options = {dict(options)!r} is not allowed: PETSc refused them in "
+                             f"setFromOptions (error code {e.ierr}); expected option names and values PETSc "
+                             "knows, e.g. snes_linesearch_type = bt") from None
+    finally:
+        for k in options:
+            db.delValue(prefix + k)
 
 
 def _petsc_value(v):

@@ -126,3 +126,39 @@ def test_a_list_pair_and_a_sum_of_measures_are_tractions_too(setup):
     assert f > 0
     for p in (listed, summed):
         assert p.loads.now()[1].norm() == pytest.approx(f, rel=1e-12)
+
+
+@pytest.mark.parametrize("cells, shown", [([10 ** 6], r"\[1000000\]"), ([0, -1], r"\[-1\]"), ([0.5], r"\[0.5\]")])
+def test_zone_cells_must_be_local_cell_indices(setup, cells, shown):
+    """−1 would pick the last cell (numpy), 0.5 cell 0, 10⁶ nothing: all three silently before."""
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=rf"^zones\[0\] cells = {shown} is not allowed; expected integer local "
+                                             r"cell indices in \[0, \d+\)"):
+        PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0, zones=[(np.array(cells), sand())])
+
+
+def test_one_dirichlet_condition_alone_is_a_list_of_one(setup):
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=r"^bcs = 1 Dirichlet condition\(s\) is not allowed: they leave a rigid"):
+        PlasticityProblem(V, sand(), bcs[0], tractions, initial_stress=S0)
+    with pytest.raises(ParameterError, match=r"^bcs\[1\] = 'top' is not allowed; expected a dolfinx DirichletBC"):
+        PlasticityProblem(V, sand(), [bcs[0], "top"], tractions, initial_stress=S0)
+
+
+def test_solver_settings_are_named(setup):
+    sample, V, bcs, tractions = setup
+    with pytest.raises(ParameterError, match=r"^petsc_options = .*'snes_linesearch_type': 'foo'.* is not allowed: "
+                                             r"PETSc refused them"):
+        PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0, petsc_options={"snes_linesearch_type": "foo"})
+    for degree in (0, -2, 1.5):
+        with pytest.raises(ParameterError, match=rf"^quadrature_degree = {degree} is not allowed"):
+            PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0, quadrature_degree=degree)
+
+
+@pytest.mark.parametrize("component", [2, -1])
+def test_a_reaction_component_is_x_or_y(setup, component):
+    """−1 crashed the process (SEGV inside locate_dofs_topological)."""
+    sample, V, bcs, tractions = setup
+    problem = PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0)
+    with pytest.raises(ParameterError, match=rf"^component = {component} is not allowed; expected 0 \(x\) or 1 \(y\)"):
+        problem.reaction(sample.facet_tags.find(1), component)

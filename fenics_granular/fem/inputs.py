@@ -62,7 +62,8 @@ def check_bcs(bcs) -> list:
     except TypeError:
         bcs = [bcs]
     for k, bc in enumerate(bcs):
-        require(f"bcs[{k}]", bc, isinstance(bc, compat.DirichletBC), "a dolfinx DirichletBC on V (dolfinx.fem.dirichletbc)")
+        require(f"bcs[{k}]", bc, isinstance(bc, compat.DirichletBC),
+                "a dolfinx DirichletBC on V (dolfinx.fem.dirichletbc)")
     return bcs
 
 
@@ -74,8 +75,8 @@ def check_zones(comm: MPI.Comm, zones: Iterable, n_local: int) -> list:
         ok = isinstance(item, (tuple, list)) and len(item) == 2
         _require_all(comm, f"zones[{k}]", item, ok, "a (local cell indices, law) pair")
         cells = np.asarray(item[0])
-        whole = cells.size == 0 or (np.issubdtype(cells.dtype, np.integer)
-                                    or (np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells))))
+        integral = np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells))
+        whole = cells.size == 0 or np.issubdtype(cells.dtype, np.integer) or integral
         bad = cells[(cells < 0) | (cells >= n_local)] if whole and cells.size else cells[:0]
         _require_all(comm, f"zones[{k}] cells", _sample(cells if not whole else bad), whole and bad.size == 0,
                      f"integer local cell indices in [0, {n_local}) (owned and ghost cells of this rank)")

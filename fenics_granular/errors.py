@@ -11,6 +11,10 @@ class PlaneStrainBoundWarning(UserWarning):
     """μ = β + μ̄ can reach the plane-strain bound where no limit state exists."""
 
 
+class LockingWarning(UserWarning):
+    """A displacement space that locks under plastic flow (linear triangles)."""
+
+
 def require(name, value, ok, allowed):
     """Raise `ParameterError` naming `name`, `value` and the `allowed` range unless `ok`."""
     if not ok:

@@ -7,6 +7,7 @@ rank cannot leave the others waiting in the next MPI call.
 """
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -14,7 +15,9 @@ import ufl
 import ufl.measure
 from mpi4py import MPI
 
-from ..errors import ParameterError, require
+import dolfinx.mesh
+
+from ..errors import LockingWarning, ParameterError, require
 from . import compat
 
 if TYPE_CHECKING:
@@ -37,6 +40,12 @@ def check_space(V: dolfinx.fem.FunctionSpace) -> None:
     shape = ufl.shape(ufl.TestFunction(V))
     require("V value shape", shape, shape == (2,),
             "(2,): a vector Lagrange space of the displacement [m] (fem.displacement_space)")
+    if compat.element_degree(V) == 1 and mesh.topology.cell_type == dolfinx.mesh.CellType.triangle:
+        # plastic flow ties εv to εs at every Gauss point: about as many constraints as P1 dofs
+        warnings.warn("V of degree 1 on triangles locks under plastic flow (the collapse load comes out "
+                      "too high: Prandtl's punch +15 % where P2 gives +1 %); use degree 2, the default of "
+                      "fem.displacement_space",
+                      LockingWarning, stacklevel=3)
 
 
 def check_loads(tractions: Iterable, body_force) -> list:

@@ -162,3 +162,13 @@ def test_a_reaction_component_is_x_or_y(setup, component):
     problem = PlasticityProblem(V, sand(), bcs, tractions, initial_stress=S0)
     with pytest.raises(ParameterError, match=rf"^component = {component} is not allowed; expected 0 \(x\) or 1 \(y\)"):
         problem.reaction(sample.facet_tags.find(1), component)
+
+
+def test_linear_triangles_warn_of_locking(setup):
+    sample, V, bcs, tractions = setup
+    from fenics_granular.errors import LockingWarning
+    from fenics_granular.fem import platen_bcs
+
+    V1 = displacement_space(sample.mesh, 1)
+    with pytest.warns(LockingWarning, match=r"^V of degree 1 on triangles locks under plastic flow"):
+        PlasticityProblem(V1, sand(), platen_bcs(V1, sample).bcs, tractions, initial_stress=S0)

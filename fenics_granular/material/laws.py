@@ -75,8 +75,8 @@ class TableDilatancy:
         b = np.asarray(self.beta, dtype=float)
         require("dilatancy table", f"{len(e)} rows", len(e) >= 2 and len(e) == len(b),
                 "at least two rows of (eps_s, psi_deg)")
-        require("dilatancy table eps_s", list(e), bool(np.all(np.isfinite(e)) and np.all(np.isfinite(b))),
-                "finite numbers")
+        require("dilatancy table eps_s", list(e), bool(np.all(np.isfinite(e))), "finite numbers")
+        require("dilatancy table beta", list(b), bool(np.all(np.isfinite(b))), "finite numbers")
         require("dilatancy table eps_s", list(e), bool(e[0] >= 0 and np.all(np.diff(e) > 0)),
                 "values >= 0, strictly increasing")
         require("dilatancy table beta", list(b), bool(np.all(b >= 0)), ">= 0 (psi in [0, 90) degrees)")

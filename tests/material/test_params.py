@@ -31,6 +31,9 @@ def test_bad_dilatancy_parameters_are_named(kw, name):
 def test_bad_tables_are_refused(tmp_path):
     with pytest.raises(ParameterError, match="strictly increasing"):
         TableDilatancy.from_psi([0.0, 0.05, 0.03], [0, 10, 5])
+    # the column at fault is named (a NaN beta was reported as the eps_s column)
+    with pytest.raises(ParameterError, match=r"^dilatancy table beta = \[0.0, nan\] is not allowed; expected finite"):
+        TableDilatancy(eps_s=(0.0, 0.02), beta=(0.0, float("nan")))
     bad = tmp_path / "bad.csv"
     bad.write_text("eps_s,psi_deg\n0.0,0\n0.1,ten\n")
     with pytest.raises(ParameterError, match="malformed row"):

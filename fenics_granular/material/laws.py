@@ -75,17 +75,17 @@ class TableDilatancy:
         b = np.asarray(self.beta, dtype=float)
         require("dilatancy table", f"{len(e)} rows", len(e) >= 2 and len(e) == len(b),
                 "at least two rows of (eps_s, psi_deg)")
-        require("dilatancy table eps_s", list(e), bool(np.all(np.isfinite(e))), "finite numbers")
-        require("dilatancy table beta", list(b), bool(np.all(np.isfinite(b))), "finite numbers")
-        require("dilatancy table eps_s", list(e), bool(e[0] >= 0 and np.all(np.diff(e) > 0)),
+        require("dilatancy table eps_s", e.tolist(), bool(np.all(np.isfinite(e))), "finite numbers")
+        require("dilatancy table beta", b.tolist(), bool(np.all(np.isfinite(b))), "finite numbers")
+        require("dilatancy table eps_s", e.tolist(), bool(e[0] >= 0 and np.all(np.diff(e) > 0)),
                 "values >= 0, strictly increasing")
-        require("dilatancy table beta", list(b), bool(np.all(b >= 0)), ">= 0 (psi in [0, 90) degrees)")
+        require("dilatancy table beta", b.tolist(), bool(np.all(b >= 0)), ">= 0 (psi in [0, 90) degrees)")
 
     @classmethod
     def from_psi(cls, eps_s: Iterable[float], psi_deg: npt.ArrayLike, mapping: str = "tan",
                  source: str = "table") -> TableDilatancy:
         psi = np.asarray(psi_deg, dtype=float)
-        require("dilatancy table psi_deg", list(psi), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
+        require("dilatancy table psi_deg", psi.tolist(), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
         beta = psi_to_beta(np.radians(psi), mapping)
         return cls(tuple(float(v) for v in eps_s), tuple(float(v) for v in beta), source)
 

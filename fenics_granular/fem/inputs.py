@@ -84,10 +84,10 @@ def check_zones(comm: MPI.Comm, zones: Iterable, n_local: int) -> list:
         ok = isinstance(item, (tuple, list)) and len(item) == 2
         _require_all(comm, f"zones[{k}]", item, ok, "a (local cell indices, law) pair")
         cells = np.asarray(item[0])
-        integral = np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells))
-        whole = cells.size == 0 or np.issubdtype(cells.dtype, np.integer) or integral
-        bad = cells[(cells < 0) | (cells >= n_local)] if whole and cells.size else cells[:0]
-        _require_all(comm, f"zones[{k}] cells", _sample(cells if not whole else bad), whole and bad.size == 0,
+        whole = cells.size == 0 or np.issubdtype(cells.dtype, np.integer) or (
+            np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells)))
+        bad = cells[(cells < 0) | (cells >= n_local)] if whole else cells     # what the message shows
+        _require_all(comm, f"zones[{k}] cells", _sample(bad), bad.size == 0,
                      f"integer local cell indices in [0, {n_local}) (owned and ghost cells of this rank)")
         out.append((cells.astype(np.int64), item[1]))
     return out

@@ -54,11 +54,6 @@ class BoundaryData:
         for src, dst in zip(self._now, self.committed):
             src.copy(dst)
 
-    @property
-    def increment(self) -> list[PETSc.Vec] | None:
-        """Δd of the last committed step, or None before the first."""
-        return self._increment if self.has_increment else None
-
     def now(self) -> tuple[PETSc.Vec, PETSc.Vec]:
         """(g, f) at the present values of the Dirichlet data and loads (the object's own
         vectors: valid until the next `now()`)."""

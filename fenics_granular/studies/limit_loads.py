@@ -102,9 +102,7 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     g = dolfinx.fem.Function(V)                     # radial displacement δ on r = a
     inner = dolfinx.fem.locate_dofs_topological(V, fdim, facets.find(INNER))
     zero = PETSc.ScalarType(0.0)
-    bcs = [dolfinx.fem.dirichletbc(g, inner),
-           dolfinx.fem.dirichletbc(zero, dolfinx.fem.locate_dofs_topological(V.sub(1), fdim, facets.find(BOTTOM_SYM)), V.sub(1)),
-           dolfinx.fem.dirichletbc(zero, dolfinx.fem.locate_dofs_topological(V.sub(0), fdim, facets.find(LEFT_SYM)), V.sub(0))]
+    bcs = [dolfinx.fem.dirichletbc(g, inner), _fixed(V, facets, 1, BOTTOM_SYM, zero), _fixed(V, facets, 0, LEFT_SYM, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
     mat = law or cone(E_over_p * p_b, mu, beta)
@@ -127,6 +125,15 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
 
     return _load_loop(problem, set_delta, pressure_ratio, stretch * u_el, steps, kind, closed,
                       {"problem": "cavity", "h_m": h, "E_over_p": E_over_p, "mu": mu, "beta": beta})
+
+
+def _fixed(V, facets, sub, tag, value):
+    """Dirichlet condition: component `sub` of the displacement = `value` (a Constant or a
+    number [m]) on the facets tagged `tag`."""
+    import dolfinx.fem
+
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(sub), V.mesh.topology.dim - 1, facets.find(tag))
+    return dolfinx.fem.dirichletbc(value, dofs, V.sub(sub))
 
 
 def _radial_indicator(V, facets):
@@ -177,15 +184,9 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
     comm = comm or MPI.COMM_WORLD
     mesh, _, facets = from_gmsh(_block(L, H, h), comm)
     V = displacement_space(mesh)
-    fdim = mesh.topology.dim - 1
     wall = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-
-    def dofs(sub, tag):
-        return dolfinx.fem.locate_dofs_topological(V.sub(sub), fdim, facets.find(tag))
-
-    bcs = [dolfinx.fem.dirichletbc(wall, dofs(0, WALL), V.sub(0)), dolfinx.fem.dirichletbc(zero, dofs(1, BASE), V.sub(1)),
-           dolfinx.fem.dirichletbc(zero, dofs(0, FAR), V.sub(0))]
+    bcs = [_fixed(V, facets, 0, WALL, wall), _fixed(V, facets, 1, BASE, zero), _fixed(V, facets, 0, FAR, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     sv_mean = q + 0.5 * gamma * H
     mat = cone(E_over_p * sv_mean, mu, beta)
@@ -265,14 +266,8 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
     V = displacement_space(mesh)
     settle = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-
-    def on(sub, tag):
-        return dolfinx.fem.locate_dofs_topological(V.sub(sub), mesh.topology.dim - 1, facets.find(tag))
-
-    bcs = [dolfinx.fem.dirichletbc(settle, on(1, FOOT), V.sub(1)),        # smooth: ux free under it
-           dolfinx.fem.dirichletbc(zero, on(0, AXIS), V.sub(0)),
-           dolfinx.fem.dirichletbc(zero, on(1, BASE), V.sub(1)),
-           dolfinx.fem.dirichletbc(zero, on(0, FAR), V.sub(0))]
+    bcs = [_fixed(V, facets, 1, FOOT, settle),                              # smooth: ux free under it
+           _fixed(V, facets, 0, AXIS, zero), _fixed(V, facets, 1, BASE, zero), _fixed(V, facets, 0, FAR, zero)]
     law = MisesLaw(E=E_over_p * sigma_y, nu=nu, sigma_y=sigma_y)
     problem = PlasticityProblem(V, law, bcs, petsc_options=petsc_options)
     q_u = (2.0 + math.pi) * sigma_y / math.sqrt(3.0)

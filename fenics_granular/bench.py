@@ -232,7 +232,7 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
     import dolfinx.fem.petsc
 
     from .fem import compat, snes
-    from .fem.problem import mandel_strain
+    from .fem.equations import mandel_strain
 
     C = problem.points.zones[0].C          # the in-plane elastic block of the first zone's law
     V = problem.V

@@ -1,6 +1,7 @@
 """dolfinx/PETSc glue: any `material.law.Law` as a FEniCSx plugin (imports dolfinx).
 
-    problem       PlasticityProblem: forms, SNES, solve/commit/reject, reaction, step arrays
+    equations     the fields, forms and one evaluation (u → strain → laws → σ, tangent); reactions
+    problem       PlasticityProblem: the load step on them — SNES, predictor, solve/commit/reject, step arrays
     constitutive  laws bound to cells (zones), stress/tangent into quadrature functions
     inputs        what the problem refuses by name: non-2D meshes, loads, inadmissible initial stress
     predictor     the boundary data, so that a step's initial guess follows the loading
@@ -19,9 +20,10 @@ The narrated demos in demos/ show the API at work.
 from __future__ import annotations
 
 from .boundary import Platens, lateral_pressure, platen_bcs
+from .equations import displacement_space, mandel_strain
 from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, from_gmsh, msh_sample,
                    rectangle_sample)
-from .problem import PlasticityProblem, StepResult, displacement_space, mandel_strain
+from .problem import PlasticityProblem, StepResult
 from .quadrature import QuadratureRule, default_degree
 
 __all__ = ["Platens", "lateral_pressure", "platen_bcs",

@@ -45,47 +45,26 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-import ufl
-from mpi4py import MPI
 from petsc4py import PETSc
 
-import dolfinx.fem
-import dolfinx.fem.petsc
-
-from ..errors import ParameterError, require
-from ..material.law import LawState
-from ..material.tensors import p_q
+from ..errors import require
 from . import compat, inputs, snes as snes_setup
-from .boundary import boundary_indicator
-from .constitutive import IN_PLANE, LawPoints
+from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401 (importable from here as before)
 from .predictor import BoundaryData
-from .quadrature import QuadratureRule, default_degree
 
 if TYPE_CHECKING:
     from .control import IndirectControl
-    from collections.abc import Callable, Iterable, Mapping, Sequence
+    from collections.abc import Callable, Iterable, Mapping
 
     import numpy.typing as npt
+    import ufl
 
-    import dolfinx.mesh
+    import dolfinx.fem
 
     from ..material.law import Law
     from ..material.params import Material
-    from .constitutive import Merged
 
-SQRT2 = np.sqrt(2.0)
 PREDICTORS = ("auto", "tangent", "none")
-
-
-def displacement_space(mesh: dolfinx.mesh.Mesh, degree: int = 2) -> dolfinx.fem.FunctionSpace:
-    """Vector Lagrange space of the displacement [m], P2 by default (see module docstring)."""
-    return compat.lagrange_space(mesh, degree, shape=(mesh.geometry.dim,))
-
-
-def mandel_strain(u: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
-    """In-plane Mandel strain [εxx, εyy, √2 εxy] of a 2D displacement (UFL)."""
-    e = ufl.sym(ufl.grad(u))
-    return ufl.as_vector([e[0, 0], e[1, 1], SQRT2 * e[0, 1]])
 
 
 @dataclass
@@ -107,7 +86,7 @@ class StepResult:
     times: dict = field(default_factory=dict)
 
 
-class PlasticityProblem:
+class PlasticityProblem(PlasticEquations):
     """V: vector Lagrange space (`displacement_space`); law: a `Law` (or `Material`) of every
     cell; bcs: dolfinx DirichletBCs on V (their values may change between steps); tractions:
     (UFL vector [Pa], measure) pairs; body_force: UFL vector [N/m³] or None; initial_stress:
@@ -124,88 +103,25 @@ class PlasticityProblem:
                  zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (), quadrature_degree: int | None = None,
                  petsc_options: Mapping[str, str | float | bool] | None = None, options_prefix: str | None = None,
                  apex_stiffness: float = 1e-6) -> None:
-        require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
-        inputs.check_space(V)
-        tractions = inputs.check_loads(tractions, body_force)
-        self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
-        self.bcs = inputs.check_bcs(bcs)
-        zones = inputs.check_zones(self.comm, zones, compat.num_local_cells(self.mesh))
-        self.apex_stiffness = float(apex_stiffness)
-        require("quadrature_degree", quadrature_degree, quadrature_degree is None
-                or (isinstance(quadrature_degree, (int, np.integer)) and quadrature_degree >= 1),
-                "None (the default rule) or an integer >= 1")
-        degree = quadrature_degree or default_degree(self.mesh, compat.element_degree(V))
-        self.rule = rule = QuadratureRule(self.mesh, degree)
-        self.u = dolfinx.fem.Function(V, name="displacement")
-        self.sigma = rule.function(3, "stress")
-        self.tangent = rule.function(9, "tangent")
-        self.points = LawPoints(rule, law, zones, inputs.initial_stress(self.comm, initial_stress, rule.coordinates))
-        self._strain_expr = rule.compile(mandel_strain(self.u))
-        self._build_forms(tractions, body_force)
+        super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones, quadrature_degree,
+                         apex_stiffness)
         self.options = snes_setup.merged_options(petsc_options)
         self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
-        self._b = dolfinx.fem.petsc.create_vector(self.F_form)
-        self._A = dolfinx.fem.petsc.create_matrix(self.J_form)
-        self._rigid = snes_setup.rigid_body_modes(V)
-        self._A.setNearNullSpace(self._rigid)
         self._x = compat.petsc_vec(self.u).copy()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
         self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
-        self.dt = 1.0
         self.loads = BoundaryData(self.bcs, self._external, self._b)
         self._u_committed = self.u.x.array.copy()
         self._du_last, self._dt_last = None, 1.0
-        self._norms, self._times, self._x_seen, self._failures = [], {}, None, 0
+        self._norms, self._data = [], None
         self._scale_pending, self.force_scale, self.tolerance = False, 0.0, self.atol
-        # the committed step's response; the first is an elastic zero-increment evaluation
-        self.trial = self._tangent_pending = self._data = None
-        self.committed_trial = self.points.evaluate(self.points.state_arrays()["strain"], 1.0)
-        inputs.check_admissible(self.comm, self.state.stress, self.committed.stress, rule.coordinates)
+        inputs.check_admissible(self.comm, self.state.stress, self.committed.stress, self.rule.coordinates)
         self._prev_state = self._copy_state()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
         snes_setup.check_constrained(self, self._rigid)
-
-    def _build_forms(self, tractions, body_force):
-        rule, V = self.rule, self.V
-        v, du = ufl.TestFunction(V), ufl.TrialFunction(V)
-        T = ufl.as_matrix([[self.tangent[3 * i + j] for j in range(3)] for i in range(3)])
-        internal = ufl.inner(self.sigma, mandel_strain(v)) * rule.dx
-        external = None
-        for t, ds in tractions:
-            external = ufl.inner(t, v) * ds if external is None else external + ufl.inner(t, v) * ds
-        if body_force is not None:
-            fb = ufl.inner(body_force, v) * ufl.dx(domain=self.mesh)
-            external = fb if external is None else external + fb
-        self._v, self._external = v, external
-        self._residual_ufl = internal if external is None else internal - external
-        self.F_form = dolfinx.fem.form(self._residual_ufl)
-        self._f_int_form = dolfinx.fem.form(internal)
-        self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
-        self._reaction_forms, self._work_forms = {}, {}
-
-    # -- views of the response and the state -----------------------------------------------
-    @property
-    def update(self) -> Merged | None:
-        """Merged response of the last evaluation of the current solve (None outside one)."""
-        return None if self.trial is None else self.trial.merged
-
-    @property
-    def committed(self) -> Merged:
-        """Merged response of the last committed step (or the initial state)."""
-        return self.committed_trial.merged
-
-    @property
-    def current(self) -> Merged:
-        """The last solved values if a solve is pending, else the committed ones."""
-        return (self.trial or self.committed_trial).merged
-
-    @property
-    def state(self) -> LawState:
-        """The committed state of all owned points as one `LawState` (read it, do not write)."""
-        return LawState(**self.points.state_arrays())
 
     @property
     def committed_displacement(self) -> np.ndarray:
@@ -227,37 +143,6 @@ class PlasticityProblem:
         """The KSP of the Newton iterations (its operator: `jacobian()`)."""
         return self.snes.getKSP()
 
-    def _copy_state(self):
-        return {k: v.copy() for k, v in self.points.state_arrays().items()}
-
-    # -- one evaluation ----------------------------------------------------------------------
-    def _constitutive(self, x):
-        """u ← x, strains at the points, the laws, stress written; failures counted."""
-        x.copy(compat.petsc_vec(self.u))
-        self.u.x.scatter_forward()
-        rows = np.zeros((self.rule.size, 4))
-        rows[:, IN_PLANE] = self.rule.evaluate(self._strain_expr)
-        try:
-            trial = self.points.evaluate(rows, self.dt, guess=self.trial)
-            failed = trial.failed
-        except ParameterError:       # non-finite strain: a diverging Newton iterate
-            trial, failed = None, 1
-        self._failures = self.comm.allreduce(failed)
-        if trial is not None:        # the tangent waits for the Jacobian: a step's last residual needs none
-            self.points.write_stress(trial, self.sigma)
-        self._tangent_pending = self.trial = trial
-        self._x_seen = x.array_r.copy()
-
-    def _seen(self, x):
-        """True on every rank when x is the iterate last evaluated (a collective decision)."""
-        same = self._x_seen is not None and np.array_equal(self._x_seen, x.array_r)
-        return bool(self.comm.allreduce(int(same), op=MPI.MIN))
-
-    def _timed(self, key, fn, *args):
-        t = time.perf_counter()
-        fn(*args)
-        self._times[key] = self._times.get(key, 0.0) + time.perf_counter() - t
-
     def _snes_function(self, _snes, x, b):
         # SNES updates only the owned entries of x; the lifting reads its ghosts too
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -267,16 +152,6 @@ class PlasticityProblem:
             self._set_force_scale(max(self.force_scale, self._internal_force_norm()))
         self._timed("assembly", self._assemble_residual, x, b)
 
-    def _assemble_residual(self, x, b):
-        with b.localForm() as loc:
-            loc.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(b, self.F_form)
-        compat.apply_lifting(b, [self.J_form], [self.bcs], [x], -1.0)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        compat.set_bc(b, self.bcs, x, -1.0)
-        if self._failures:
-            b.set(np.nan)
-
     def _snes_jacobian(self, _snes, x, A, _P):
         if not self._seen(x):
             self._timed("constitutive", self._constitutive, x)
@@ -285,11 +160,6 @@ class PlasticityProblem:
                         self.apex_stiffness)
             self._tangent_pending = None
         self._timed("assembly", self._assemble_jacobian, A)
-
-    def _assemble_jacobian(self, A):
-        A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
-        A.assemble()
 
     def residual(self, x: PETSc.Vec, out: PETSc.Vec | None = None) -> PETSc.Vec:
         """The residual at displacement vector `x` (laws from the committed state over the
@@ -314,16 +184,6 @@ class PlasticityProblem:
     def jacobian_matrix(self, x: PETSc.Vec) -> PETSc.Mat:
         """`jacobian(x)` into a new Mat (for tests and analysis; `destroy()` it when done)."""
         return self.jacobian(x, self._A.duplicate())
-
-    def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:
-        """`out` ← the response vector of the present Dirichlet values with u = 0: −K_fd g in
-        the free rows, g in the Dirichlet rows (K: the Jacobian last assembled)."""
-        with out.localForm() as loc:
-            loc.set(0.0)
-        compat.apply_lifting(out, [self.J_form], [self.bcs], [], 1.0)
-        out.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        compat.set_bc(out, self.bcs, None, 1.0)
-        return out
 
     # -- the load step -----------------------------------------------------------------------
     def solve(self, dt: float, predictor: str | bool = "auto", control: IndirectControl | None = None) -> StepResult:
@@ -364,14 +224,6 @@ class PlasticityProblem:
         self.u.x.array[:] = self._u_committed
         self.points.write_stress(self.committed_trial, self.sigma)
         return self._internal_force_norm()
-
-    def _internal_force_norm(self):
-        """‖∫ σ:ε(v) dx‖ at the stress now in σ, Dirichlet rows included (the reactions)."""
-        b = dolfinx.fem.petsc.assemble_vector(self._f_int_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        norm = b.norm()
-        b.destroy()
-        return norm
 
     def _set_force_scale(self, f_ref):
         """The convergence test: ‖r‖ <= tolerance = max(snes_atol, snes_rtol·f_ref), f_ref the
@@ -490,35 +342,3 @@ class PlasticityProblem:
         from .checkpoint import restore
         restore(self, arrays)
 
-    # -- measures ------------------------------------------------------------------------------
-    def point_fields(self, upd: Merged | None = None) -> dict[str, np.ndarray]:
-        """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
-        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]."""
-        upd = upd or self.current
-        p, q = p_q(upd.stress)
-        return {**upd.fields, "p": p, "q": q}
-
-    def cell_averages(self, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
-        """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""
-        from .output import cell_averages
-        return cell_averages(self, names)
-
-    def reaction(self, facets: np.ndarray, component: int = 1) -> float:
-        """Total force [N per m of thickness] that the stress (minus applied loads) puts on the
-        boundary `facets` in direction `component`: `virtual_work` of a function that is 1 on
-        the dofs of those facets.  For the top platen of a compression sample, reaction/width
-        is the axial stress (< 0 in compression)."""
-        require("component", component, component in (0, 1), "0 (x) or 1 (y)")
-        key = (component, hash(np.asarray(facets).tobytes()))
-        if key not in self._reaction_forms:
-            self._reaction_forms[key] = boundary_indicator(self.V, facets, component)
-        return self.virtual_work(self._reaction_forms[key])
-
-    def virtual_work(self, w: dolfinx.fem.Function) -> float:
-        """The residual tested with a virtual displacement `w` (a Function of V, non-zero only
-        on Dirichlet dofs): the work of the reactions there [N·m/m per unit of w], summed over
-        ranks.  E.g. w = e_r on a cavity wall gives the radial reaction force."""
-        key = id(w)
-        if key not in self._work_forms:
-            self._work_forms[key] = (w, dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w})))
-        return self.comm.allreduce(dolfinx.fem.assemble_scalar(self._work_forms[key][1]))

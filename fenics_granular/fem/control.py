@@ -16,8 +16,12 @@ a bordered solve with the Jacobian K (identity on Dirichlet rows) of the displac
 
 which is Newton's method on the augmented system [r; l·u − c] (quadratic convergence is
 kept; the constraint holds exactly after the first iteration since it is linear).  Both solves
-reuse one factorisation.  Convergence: the same residual test as the SNES solves.  Only the
-problem's public surface is used (`residual`, `jacobian`, `linear_solver`, `lift_dirichlet`).
+reuse one factorisation.  Convergence: the same residual test as the SNES solves, and SNES's
+divergence test (‖r‖ > snes_divergence_tolerance · ‖r0‖, 1e4 unless the options say otherwise;
+−1 switches it off), as SNES stops an axial step: a diverging bordered iteration runs λ off
+geometrically (seen at the 0.5 mm snap-back: ‖r‖ 1e2 → 6e38 and λ → 1e28 in 25 iterations, all
+of them wasted factorisations).  Only the problem's public surface is used (`residual`,
+`jacobian`, `linear_solver`, `lift_dirichlet`).
 """
 from __future__ import annotations
 
@@ -38,9 +42,10 @@ if TYPE_CHECKING:
 
     from .problem import PlasticityProblem
 
-CONVERGED, DIVERGED_MAX_IT, DIVERGED_NAN = (PETSc.SNES.ConvergedReason.CONVERGED_FNORM_ABS,
-                                            PETSc.SNES.ConvergedReason.DIVERGED_MAX_IT,
-                                            PETSc.SNES.ConvergedReason.DIVERGED_FNORM_NAN)
+_REASON = PETSc.SNES.ConvergedReason
+CONVERGED, DIVERGED_MAX_IT, DIVERGED_NAN, DIVERGED_DTOL = (_REASON.CONVERGED_FNORM_ABS, _REASON.DIVERGED_MAX_IT,
+                                                           _REASON.DIVERGED_FNORM_NAN, _REASON.DIVERGED_DTOL)
+DIVERGENCE_TOLERANCE = 1e4      # PETSc's default snes_divergence_tolerance
 
 
 class IndirectControl:
@@ -60,6 +65,7 @@ class IndirectControl:
         self.l.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.target = None
         self.max_it = int(problem.options.get("snes_max_it", 25))
+        self.divtol = float(problem.options.get("snes_divergence_tolerance", DIVERGENCE_TOLERANCE))
         self._lam_committed, self._dlam_last = float(constant.value), 0.0
         self._c_committed, self._dc_last = self.value(problem.committed_displacement), 0.0
 
@@ -115,6 +121,8 @@ class IndirectControl:
                     return DIVERGED_NAN, it, norms
                 if norm <= problem.tolerance and it > 0:
                     return CONVERGED, it, norms
+                if it > 0 and self.divtol > 0 and norm > self.divtol * norms[0]:
+                    return DIVERGED_DTOL, it, norms
                 if it == self.max_it:
                     return DIVERGED_MAX_IT, it, norms
                 ksp.setOperators(problem.jacobian(x))

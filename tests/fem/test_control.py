@@ -48,3 +48,32 @@ def test_prescribed_expansion_recovers_the_displacement_controlled_step(model):
     pairs = [(e[k], e[k + 1]) for k in range(1, len(e) - 1) if e[k + 1] > 1e-9]
     assert pairs and all(b <= 100.0 * a * a for a, b in pairs), e
     assert len(e) <= len(ref.residual_norms) + 1
+
+
+@pytest.mark.parametrize("divtol", [None, -1.0])
+def test_a_diverging_bordered_iteration_stops_like_snes(divtol):
+    """A lateral target out of reach (the width shrinking by half in one step, at εa = 3 %):
+    the bordered Newton iteration diverges.  With SNES's default divergence test it stops at
+    the first residual above 10⁴ × ‖r0‖ (DIVERGED_DTOL), as an axial SNES step would;
+    `snes_divergence_tolerance = -1` lets it run on to the iteration limit, as for SNES."""
+    opts = None if divtol is None else {"snes_divergence_tolerance": divtol}
+    sample, problem, platens = build(sand("rate-dependent"), h=20e-3, weak=0.9, petsc_options=opts)
+    control = IndirectControl(problem, platens.top, _widening(sample, problem))
+    run(sample, problem, platens, 0.03, 10, on_step=lambda k, res: control.commit())
+    lam, u = float(platens.top.value), problem.committed_displacement
+    control.target = control.value() - 0.5 * sample.width
+    control.predict(0.0)
+    res = problem.solve(0.1, control=control)
+    problem.reject()
+    control.reject()
+    norms = np.array(res.residual_norms)
+    assert not res.converged
+    if divtol is None:
+        assert res.reason_name == "DIVERGED_DTOL"
+        assert norms[-1] > 1e4 * norms[0] and np.all(norms[1:-1] <= 1e4 * norms[0])
+    else:
+        assert res.reason_name == "DIVERGED_MAX_IT" and len(norms) == control.max_it + 1
+        assert norms.max() > 1e4 * norms[0]
+    # the committed state is untouched by the failed try
+    assert float(platens.top.value) == lam
+    assert np.array_equal(problem.u.x.array, u)

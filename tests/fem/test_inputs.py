@@ -98,15 +98,9 @@ def test_the_yield_surface_is_the_limit(setup, model):
 @pytest.mark.mpi
 def test_a_bad_initial_stress_on_one_rank_is_refused_on_all():
     """mpirun -n 2: the bad rows sit on the last rank only; both ranks raise, nobody hangs."""
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
+    from mpi_run import mpirun
 
-    script = Path(__file__).resolve().parent / "parallel_inputs.py"
-    proc = subprocess.run(["timeout", "120", "mpirun", "-n", "2", sys.executable, str(script)],
-                          capture_output=True, text=True, env=dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1"))
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    proc = mpirun(2, "parallel_inputs.py")
     lines = sorted(line.split(" ", 2) for line in proc.stdout.splitlines() if line[:2] in ("0 ", "1 "))
     assert [(r, c) for r, c, _ in lines] == [(r, c) for r in "01" for c in ("nan", "shape", "tension")]
     assert all(rest.startswith("refused: initial_stress") for *_, rest in lines), lines

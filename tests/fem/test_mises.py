@@ -1,18 +1,13 @@
 """A second law plugged into `PlasticityProblem` (von Mises, linear hardening), checked against
 closed forms on one and two ranks (`mises_cases.py`), and its consistent tangent by finite
 differences."""
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fenics_granular.material.mises import MisesLaw
 
-HERE = Path(__file__).resolve().parent
+from mpi_run import mpirun_json
 
 
 def test_tangent_is_the_derivative_of_the_stress():
@@ -36,10 +31,7 @@ def test_tangent_is_the_derivative_of_the_stress():
 
 
 def _cases(n, out):
-    cmd = ["timeout", "300", "mpirun", "-n", str(n), sys.executable, str(HERE / "mises_cases.py"), str(out)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ))
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return json.loads(Path(out).read_text())
+    return mpirun_json(n, "mises_cases.py", out, timeout=300)
 
 
 @pytest.mark.mpi

@@ -1,23 +1,15 @@
 """mpirun -n 2 equals -n 1 to 1e-8 relative; the quadrature layout holds with ghost cells."""
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-HERE = Path(__file__).resolve().parent
+from mpi_run import mpirun_json
+
 pytestmark = [pytest.mark.mpi, pytest.mark.dolfinx]
 
 
 def _run(n, out):
-    cmd = ["timeout", "120", "mpirun", "-n", str(n), sys.executable, str(HERE / "parallel_checks.py"), str(out)]
-    env = dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1")
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return json.loads(Path(out).read_text())
+    return mpirun_json(n, "parallel_checks.py", out)
 
 
 def test_two_ranks_equal_one(tmp_path):

@@ -20,8 +20,9 @@ states obey Mohr–Coulomb with sin φ = `plane_strain_sin_phi(μ, β)` and Kp =
   plastic flow is isochoric and σzz the in-plane mean, so Mises is Tresca with k = σy/√3).  A
   stress singularity at the footing's edge, and a second law through the same interface.
 
-Each run returns the load–displacement history, the plateau against the closed form, and
-Newton's effort.  `increments="varying"` halves and grows the displacement increment at fixed
+Each run returns the load–displacement history, the plateau against the closed form, Newton's
+effort, and the ellipticity of the tangent at the end (`det_min`: the cone with β < μ is past
+loss of ellipticity at collapse, by ∝ (μ − β)²; associative perfect plasticity sits on it).  `increments="varying"` halves and grows the displacement increment at fixed
 dt = 1 (the loop of issue 12 that the old dt-scaled predictor broke); "proportional" takes
 equal increments.
 """
@@ -306,7 +307,23 @@ def _load_loop(problem, set_boundary, measure, travel, steps, kind, closed, info
             its.append(res.iterations)
             history.append((d, measure()))
     wall = time.perf_counter() - t0
-    return _summary(history, its, failed, closed, wall, info)
+    return _summary(history, its, failed, closed, wall, {**info, "det_min": _ellipticity(problem)})
+
+
+def _ellipticity(problem):
+    """min over the yielding points of min_n det A(n) / max_n det A(n) at the last committed
+    step (acoustic tensor of the consistent tangent): < 0 means the rate problem has lost
+    ellipticity there — a band is admissible and the discrete solution depends on the mesh."""
+    from mpi4py import MPI
+
+    from ..analysis.acoustic import localization
+
+    upd = problem.committed
+    fields = problem.point_fields(upd)
+    # flowing: on the cone (granular regime 1; the apex has no tangent) or a Mises point's flow
+    plastic = fields["regime"] == 1 if "regime" in fields else fields["plastic"] > 0
+    det = localization(upd.tangent[plastic])["det_min"] if plastic.any() else np.array([np.inf])
+    return float(problem.comm.allreduce(float(np.min(det)), op=MPI.MIN))
 
 
 def _summary(history, its, failed, closed, wall, info):
@@ -326,13 +343,14 @@ PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
 
 
 def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
-    """Error of the plateau against the closed form next to the run time, per mesh (rank 0
-    prints through `say`)."""
+    """Error of the plateau against the closed form next to the run time, per mesh, and the
+    ellipticity at the end (`_ellipticity`: < 0 past loss of ellipticity); rank 0 prints
+    through `say`."""
     from mpi4py import MPI
 
     rank0 = MPI.COMM_WORLD.rank == 0
     header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} {'steps':>5s} " \
-             f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s}"
+             f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
     if rank0:
         say(header)
     for name, kw in BENCH:
@@ -343,5 +361,6 @@ def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
                 if rank0:
                     loop = kind + (" bt" if kw.get("petsc_options") else "")
                     say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} {r['steps']:5d} "
-                        f"{r['mean_iterations']:5.2f} {r['max_iterations']:3d} {r['failed_steps']:6d} {r['wall_time_s']:7.2f}")
+                        f"{r['mean_iterations']:5.2f} {r['max_iterations']:3d} {r['failed_steps']:6d} {r['wall_time_s']:7.2f} "
+                        f"{r['det_min']:+9.1e}")
     return 0

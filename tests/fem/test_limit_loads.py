@@ -73,3 +73,18 @@ def test_punch_depends_on_e_only_through_the_settlement(punches):
     a, b = np.array(soft["history"]), np.array(stiff["history"])
     assert np.allclose(a[:, 0], 100.0 * b[:, 0], rtol=1e-12)
     assert np.abs(a[:, 1] - b[:, 1]).max() <= 1e-8
+
+
+def test_the_non_associative_plateau_has_lost_ellipticity(punches):
+    """At collapse a perfectly plastic cone with β < μ is past Rudnicki–Rice's bifurcation
+    (h = 0 < h_crit): det A(n) of the consistent tangent is negative for some band normal at
+    the yielding points, by an amount that scales as (μ − β)² (the leading term of h_crit);
+    associative perfect plasticity (the von Mises punch) sits on the boundary, det = 0.  The
+    closed forms hold either way.  The bench's failed steps on fine meshes come with this
+    (README "Limit loads")."""
+    det = {beta: _run("cavity", beta=beta)[0]["det_min"] for beta in (0.5, 0.8, 0.95)}
+    assert all(d < 0.0 for d in det.values()), det
+    for beta in (0.8, 0.95):
+        expected = ((1.0 - beta) / 0.5) ** 2                   # (μ − β)² against β = 0.5
+        assert det[beta] / det[0.5] == pytest.approx(expected, rel=0.25), det
+    assert abs(punches[0.05]["det_min"]) <= 1e-10, punches[0.05]["det_min"]

@@ -15,6 +15,10 @@ class LockingWarning(UserWarning):
     """A displacement space that locks under plastic flow (linear triangles)."""
 
 
+class OptionWarning(UserWarning):
+    """A PETSc option PETSc did not read, next to one it did (a misspelled name)."""
+
+
 def require(name, value, ok, allowed):
     """Raise `ParameterError` naming `name`, `value` and the `allowed` range unless `ok`."""
     if not ok:

@@ -5,7 +5,13 @@ Defaults: Newton with a full step (``newtonls`` + ``basic`` line search), direct
 mat_/mg_`` entries already in the global PETSc options database (e.g. from
 ``petsc4py.init(sys.argv)`` or `options_from_argv`) < the `petsc_options` dict (scene file).
 They are written under the problem's own prefix, read by ``setFromOptions`` and removed again,
-so two problems never see each other's options.
+so two problems never see each other's options.  A name PETSc did not read there but that is
+close to one it did (``snes_linesarch_type``) is reported by an `OptionWarning` naming both:
+petsc4py 3.18 cannot ask which options were used, so ``setFromOptions`` runs with PETSc's
+``-help`` on and the names it prints are the ones read (`_read_names`).  Only ``snes_``/``ksp_``/
+``pc_`` names are checked — ``mat_`` and ``mg_`` ones are read later, at the factorisation or the
+multigrid set-up — and only near misses, so an option the chosen types simply ignore (``ksp_rtol``
+with ``preonly``) or one read at solve time (``snes_view``) is not reported.
 
 GMRES + GAMG: ``{"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-12}``.  The rigid-body
 modes are always attached as near-nullspace; with GAMG the default Chebyshev smoother met an
@@ -14,13 +20,22 @@ widened (`GAMG_DEFAULTS`) unless the user sets it.
 """
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import difflib
 import itertools
+import os
+import re
+import sys
+import tempfile
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from petsc4py import PETSc
 
+from ..errors import OptionWarning, ParameterError
 from . import compat
 
 if TYPE_CHECKING:
@@ -44,6 +59,7 @@ DEFAULTS = {
 }
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
 PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_")
+CHECKED = ("snes_", "ksp_", "pc_")          # read in setFromOptions (mat_, mg_: later)
 _counter = itertools.count()
 
 
@@ -103,17 +119,60 @@ def _configure(obj, options, prefix, after=None):
     for k, v in options.items():
         db[prefix + k] = _petsc_value(v)
     try:
-        obj.setFromOptions()
-        if after is not None:
-            after()
+        read = _read_names(obj, prefix, after)
     except PETSc.Error as e:          # e.g. an unknown type: named here, not as a PETSc traceback
-        from ..errors import ParameterError
         raise ParameterError(f"petsc_options = {dict(options)!r} is not allowed: PETSc refused them in "
                              f"setFromOptions (error code {e.ierr}); expected option names and values PETSc "
                              "knows, e.g. snes_linesearch_type = bt") from None
     finally:
         for k in options:
             db.delValue(prefix + k)
+    _warn_misspelled(options, read)
+
+
+def _read_names(obj, prefix, after=None):
+    """Run obj.setFromOptions() (and `after`) with PETSc's -help on; the option names (without
+    `prefix`) PETSc read, from the help text rank 0 prints — captured at the file descriptor
+    and at sys.stdout, so nothing reaches the terminal — and broadcast to the other ranks."""
+    db = PETSc.Options()
+    db["help"] = ""
+    _flush()
+    saved = os.dup(1)
+    try:
+        with tempfile.TemporaryFile(mode="w+") as f:
+            os.dup2(f.fileno(), 1)
+            try:            # petsc4py may print through Python's sys.stdout instead of C's
+                with contextlib.redirect_stdout(f):
+                    obj.setFromOptions()
+                    if after is not None:
+                        after()
+            finally:
+                _flush()            # PETSc prints through C stdio: its buffer must reach the file
+                os.dup2(saved, 1)
+            f.seek(0)
+            text = f.read()
+    finally:
+        os.close(saved)
+        db.delValue("help")
+    comm = obj.getComm().tompi4py()
+    names = set(re.findall("-" + re.escape(prefix) + r"([A-Za-z0-9_]+)", text)) if comm.rank == 0 else None
+    return comm.bcast(names, root=0)
+
+
+def _flush():
+    """Flush Python's and C's stdout buffers."""
+    sys.stdout.flush()
+    ctypes.CDLL(None).fflush(None)
+
+
+def _warn_misspelled(options, read):
+    """`OptionWarning` for each checked option not read whose name is close to one that was."""
+    for k in options:
+        if k.startswith(CHECKED) and k not in read:
+            near = difflib.get_close_matches(k, sorted(read), n=1, cutoff=0.85)
+            if near:
+                warnings.warn(f"PETSc option {k!r} was not read: did you mean {near[0]!r}? (it is ignored as "
+                              "written)", OptionWarning, stacklevel=5)
 
 
 def _petsc_value(v):
@@ -165,8 +224,6 @@ def check_constrained(problem: PlasticityProblem, modes: PETSc.NullSpace) -> Non
     """Refuse Dirichlet conditions that leave a rigid-body motion free (the stiffness matrix
     would be singular at every step): the rigid `modes` restricted to the Dirichlet dofs must be
     linearly independent.  Raises `ParameterError` naming what is free."""
-    from ..errors import ParameterError
-
     vecs = modes.getVecs()
     on_bc, b = [], vecs[0].duplicate()
     for m in vecs:

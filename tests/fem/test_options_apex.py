@@ -1,9 +1,12 @@
 """PETSc options pass through (dict, command-line style, global database) per problem prefix;
 apex points get the documented Jacobian-only stiffness."""
+import warnings
+
 import numpy as np
 import pytest
 from petsc4py import PETSc
 
+from fenics_granular.errors import OptionWarning
 from fenics_granular.fem import snes
 from fenics_granular.fem.constitutive import IN_PLANE
 from fenics_granular.material.return_map import APEX
@@ -37,6 +40,25 @@ def test_options_reach_each_problem_only():
     assert b.snes.getTolerances()[0] == pytest.approx(1e-10)
     # the problem's prefixed entries are removed again from the global database
     assert not [k for k in db.getAll() if k.startswith(a.snes.getOptionsPrefix())]
+
+
+def test_a_misspelled_option_is_named_with_the_one_meant():
+    """PETSc ignores an option it does not know; the problem names it next to the option PETSc
+    read under a close name — and stays silent about correct names, about options the chosen
+    types ignore (ksp_rtol with preonly), options read at solve time (snes_view) and mat_ options
+    (read at the factorisation)."""
+    with pytest.warns(OptionWarning) as record:
+        _, problem, _ = build(sand(), h=40e-3, petsc_options={"snes_linesarch_type": "bt", "snes_maxit": 3})
+    text = " ".join(str(w.message) for w in record)
+    assert "'snes_linesarch_type'" in text and "'snes_linesearch_type'" in text
+    assert "'snes_maxit'" in text and "'snes_max_it'" in text
+    assert problem.snes.getTolerances()[3] == 25                 # ignored indeed, as PETSc does
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OptionWarning)
+        _, problem, _ = build(sand(), h=40e-3, petsc_options={
+            "snes_linesearch_type": "bt", "snes_max_it": 3, "ksp_rtol": 1e-3, "snes_view": "",
+            "mat_mumps_icntl_14": 50})
+    assert problem.snes.getTolerances()[3] == 3
 
 
 def test_apex_stiffness_in_jacobian_only():

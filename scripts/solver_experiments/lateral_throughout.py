@@ -13,13 +13,14 @@ import sys
 
 from mpi4py import MPI
 
-import fenics_granular.fem.problem as P
 from fenics_granular.cli import main
 from fenics_granular.scenes.plane_strain import run as R
 from fenics_granular.scenes.plane_strain.loading import Loading
 
-STATS = {"tries": 0, "iterations": 0, "failed_iterations": 0}
-orig_advance, orig_solve = R.PlaneStrainRun.advance, P.PlasticityProblem.solve
+from tries import count_tries
+
+STATS = count_tries()
+orig_advance = R.PlaneStrainRun.advance
 
 
 def advance(self):
@@ -31,17 +32,8 @@ def advance(self):
     return ok
 
 
-def solve(self, dt, *a, **k):
-    r = orig_solve(self, dt, *a, **k)
-    STATS["tries"] += 1
-    STATS["iterations"] += r.iterations
-    STATS["failed_iterations"] += 0 if r.converged else r.iterations
-    return r
-
-
 R.PlaneStrainRun.advance = advance
 Loading.resume_axial = lambda self, t: False
-P.PlasticityProblem.solve = solve
 
 MODEL = ["--model", sys.argv[3]] if len(sys.argv) > 3 else []
 main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])

@@ -11,14 +11,14 @@ import sys
 
 from mpi4py import MPI
 
-import fenics_granular.fem.problem as P
 from fenics_granular.cli import main
 from fenics_granular.stepping import step_control as S
 
+from tries import count_tries
+
 POLICY, HOLD = sys.argv[3], 3
-STATS = {"tries": 0, "iterations": 0, "failed_iterations": 0}
+STATS = count_tries()
 orig_init, orig_failed, orig_succeeded = S.StepControl.__post_init__, S.StepControl.failed, S.StepControl.succeeded
-orig_solve = P.PlasticityProblem.solve
 
 
 def post_init(self):
@@ -42,16 +42,7 @@ def succeeded(self, iterations):
         self.dt *= 0.7
 
 
-def solve(self, dt, *a, **k):
-    r = orig_solve(self, dt, *a, **k)
-    STATS["tries"] += 1
-    STATS["iterations"] += r.iterations
-    STATS["failed_iterations"] += 0 if r.converged else r.iterations
-    return r
-
-
 S.StepControl.__post_init__, S.StepControl.failed, S.StepControl.succeeded = post_init, failed, succeeded
-P.PlasticityProblem.solve = solve
 
 
 MODEL = ["--model", sys.argv[4]] if len(sys.argv) > 4 else []

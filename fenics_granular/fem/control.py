@@ -33,6 +33,7 @@ from petsc4py import PETSc
 import dolfinx.fem
 import dolfinx.fem.petsc
 
+from ..errors import require
 from . import compat
 
 if TYPE_CHECKING:
@@ -79,6 +80,11 @@ class IndirectControl:
         return float(self.l.comm.tompi4py().allreduce(np.dot(self.l.array_r, np.asarray(u)[:n])))
 
     # -- step bookkeeping -------------------------------------------------------------------
+    def check_target(self) -> None:
+        """Refuse a target that is not a finite number (`problem.solve` asks before it starts)."""
+        require("IndirectControl.target", self.target, isinstance(self.target, (int, float, np.floating))
+                and np.isfinite(self.target), "a finite number (m): the prescribed l·u of the step")
+
     def ratio(self) -> float | None:
         """(target − c_n)/(c_n − c_{n−1}): the data ratio of the predictor (None: no increment)."""
         if self._dc_last == 0.0:

@@ -21,9 +21,10 @@ from ..errors import LockingWarning, ParameterError, require
 from . import compat
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Iterable
+    from collections.abc import Callable, Iterable, Sequence
 
     import numpy.typing as npt
+    from petsc4py import PETSc
 
     import dolfinx.fem
 
@@ -136,6 +137,17 @@ def check_admissible(comm: MPI.Comm, given: np.ndarray, returned: np.ndarray, co
             f"the elastic domain of its law (a zero-strain step returns it to {_row(r)} Pa; {count} of {total} "
             "Gauss points are outside); expected a stress on or inside the yield surface, e.g. compressive "
             "for a cohesionless cone")
+
+
+def check_boundary_data(data: Sequence[PETSc.Vec]) -> None:
+    """Refuse non-finite boundary data before a step: (g, f) of `predictor.BoundaryData` — the
+    Dirichlet values and the external load vector.  Their norms are global, so every rank
+    raises together; a NaN there would otherwise surface as DIVERGED_FNORM_NAN at every step
+    size and be cut back as if Newton had failed."""
+    for (name, unit), v in zip((("Dirichlet values", "m"), ("loads (tractions, body force)", "N/m")), data):
+        norm = v.norm()
+        require(f"norm of the {name}", norm, np.isfinite(norm),
+                f"a finite number ({unit}): a NaN or inf was set in a DirichletBC's value or a load")
 
 
 def _require_all(comm: MPI.Comm, name: str, value, ok: bool, allowed: str) -> None:

@@ -197,12 +197,16 @@ class PlasticityProblem(PlasticEquations):
                 "a finite number > 0 (s): the step's length in the material's time")
         mode = {True: "auto", False: "none"}.get(predictor, predictor)
         require("predictor", predictor, mode in PREDICTORS, f"one of {PREDICTORS} (or True/False)")
+        data = self.loads.now()
+        inputs.check_boundary_data(data)
+        if control is not None:
+            control.check_target()
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
         self._tangent_pending = None
         t0 = time.perf_counter()
         self._set_force_scale(self._start_step())
-        kind = self._predict(mode, control)
+        kind = self._predict(mode, control, data)
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
         compat.petsc_vec(self.u).copy(self._x)
@@ -233,9 +237,10 @@ class PlasticityProblem(PlasticEquations):
         self.tolerance = max(self.atol, self.rtol * f_ref)
         self.snes.setTolerances(atol=self.tolerance)
 
-    def _predict(self, mode, control):
-        """Initial guess of u (and of the control's parameter); returns what was done."""
-        self._data = None if control is not None else self.loads.now()
+    def _predict(self, mode, control, data):
+        """Initial guess of u (and of the control's parameter) from the boundary data `data`
+        (`BoundaryData.now()`); returns what was done."""
+        self._data = None if control is not None else data
         if mode == "none":
             return "none"
         s = control.ratio() if control is not None else self.loads.ratio(self._data)

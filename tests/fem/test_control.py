@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import ufl
 
+from fenics_granular.errors import ParameterError
 from fenics_granular.fem import LEFT, RIGHT
 from fenics_granular.fem.control import IndirectControl
 
@@ -77,3 +78,13 @@ def test_a_diverging_bordered_iteration_stops_like_snes(divtol):
     # the committed state is untouched by the failed try
     assert float(platens.top.value) == lam
     assert np.array_equal(problem.u.x.array, u)
+
+
+@pytest.mark.parametrize("target", [None, float("nan")])
+def test_a_missing_or_non_finite_target_is_named(target):
+    sample, problem, platens = build(sand("rate-dependent"), h=40e-3)
+    control = IndirectControl(problem, platens.top, _widening(sample, problem))
+    control.target = target
+    with pytest.raises(ParameterError, match=r"^IndirectControl.target = (None|nan) is not allowed"):
+        problem.solve(0.1, control=control)
+    assert np.array_equal(problem.u.x.array, problem.committed_displacement)

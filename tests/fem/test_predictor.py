@@ -3,6 +3,9 @@ loading take a tangent solve, bad dt and unconstrained bodies are refused by nam
 loop does not grow the memory."""
 import numpy as np
 import pytest
+from petsc4py import PETSc
+
+import dolfinx.fem
 
 from fenics_granular.errors import ParameterError
 
@@ -107,3 +110,37 @@ def test_a_long_load_loop_keeps_its_memory():
     for k in range(300):
         cycle(k)
     assert _resident_mb() - before < 3.0, (before, _resident_mb())
+
+
+@pytest.mark.parametrize("where", ["dirichlet", "traction"])
+def test_non_finite_boundary_data_is_named_and_changes_nothing(where):
+    """A NaN in a Dirichlet value or a load would make every step size fail as
+    DIVERGED_FNORM_NAN and be cut back as if Newton had failed; it is refused by name before
+    the step starts, and the next step with finite data goes on from the committed state."""
+    import ufl
+
+    from fenics_granular.fem import PlasticityProblem, displacement_space, platen_bcs
+    from fenics_granular.fem.mesh import rectangle_sample
+
+    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    V = displacement_space(sample.mesh)
+    platens = platen_bcs(V, sample)
+    pressure = dolfinx.fem.Constant(sample.mesh, PETSc.ScalarType(-105e3))
+    n = ufl.FacetNormal(sample.mesh)
+    ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
+    problem = PlasticityProblem(V, sand(), platens.bcs, [(pressure * n, ds)],
+                                initial_stress=[-105e3, -105e3, -105e3, 0.0])
+    platens.top.value = -1e-4
+    assert problem.solve(0.1).converged
+    problem.commit()
+    u0, s0 = problem.committed_displacement, problem.state.stress.copy()
+    if where == "dirichlet":
+        platens.top.value, match = float("nan"), r"^norm of the Dirichlet values = nan is not allowed"
+    else:
+        pressure.value, match = float("inf"), r"^norm of the loads \(tractions, body force\) = (nan|inf) is not"
+    with pytest.raises(ParameterError, match=match):
+        problem.solve(0.1)
+    assert np.array_equal(problem.committed_displacement, u0)
+    assert np.array_equal(problem.state.stress, s0)
+    platens.top.value, pressure.value = -2e-4, -105e3
+    assert problem.solve(0.1).converged

@@ -133,40 +133,61 @@ def _configure(obj, options, prefix, after=None):
 def _read_names(obj, prefix, after=None):
     """Run obj.setFromOptions() (and `after`) with PETSc's -help on; the option names (without
     `prefix`) PETSc read, from the help text rank 0 prints — captured at the file descriptor
-    and at sys.stdout, so nothing reaches the terminal — and broadcast to the other ranks."""
+    and at sys.stdout, so nothing reaches the terminal — and broadcast to the other ranks
+    (None, and no check, where there is no stdout to capture)."""
     db = PETSc.Options()
+    asked = db.hasName("help")              # the user's own -help stays on
     db["help"] = ""
+    try:
+        text = _captured(obj.setFromOptions, after)
+    finally:
+        if not asked:
+            db.delValue("help")
+    comm = obj.getComm().tompi4py()
+    names = None
+    if comm.rank == 0 and text is not None:
+        names = set(re.findall("-" + re.escape(prefix) + r"([A-Za-z0-9_]+)", text))
+    return comm.bcast(names, root=0)
+
+
+def _captured(*calls):
+    """Call each of `calls` (None skipped) with stdout going to a temporary file; its text, or
+    None when fd 1 cannot be redirected (then the calls run as they are)."""
+    calls = [c for c in calls if c is not None]
     _flush()
-    saved = os.dup(1)
+    try:
+        saved = os.dup(1)
+    except OSError:
+        for call in calls:
+            call()
+        return None
     try:
         with tempfile.TemporaryFile(mode="w+") as f:
             os.dup2(f.fileno(), 1)
             try:            # petsc4py may print through Python's sys.stdout instead of C's
                 with contextlib.redirect_stdout(f):
-                    obj.setFromOptions()
-                    if after is not None:
-                        after()
+                    for call in calls:
+                        call()
             finally:
                 _flush()            # PETSc prints through C stdio: its buffer must reach the file
                 os.dup2(saved, 1)
             f.seek(0)
-            text = f.read()
+            return f.read()
     finally:
         os.close(saved)
-        db.delValue("help")
-    comm = obj.getComm().tompi4py()
-    names = set(re.findall("-" + re.escape(prefix) + r"([A-Za-z0-9_]+)", text)) if comm.rank == 0 else None
-    return comm.bcast(names, root=0)
 
 
 def _flush():
     """Flush Python's and C's stdout buffers."""
-    sys.stdout.flush()
+    if sys.stdout is not None:
+        sys.stdout.flush()
     ctypes.CDLL(None).fflush(None)
 
 
 def _warn_misspelled(options, read):
     """`OptionWarning` for each checked option not read whose name is close to one that was."""
+    if read is None:
+        return
     for k in options:
         if k.startswith(CHECKED) and k not in read:
             near = difflib.get_close_matches(k, sorted(read), n=1, cutoff=0.85)

@@ -134,15 +134,16 @@ def _read_names(obj, prefix, after=None):
     """Run obj.setFromOptions() (and `after`) with PETSc's -help on; the option names (without
     `prefix`) PETSc read, from the help text rank 0 prints — captured at the file descriptor
     and at sys.stdout, so nothing reaches the terminal — and broadcast to the other ranks
-    (None, and no check, where there is no stdout to capture)."""
+    (None, and no check, where there is no stdout to capture or the user asked for -help)."""
     db = PETSc.Options()
-    asked = db.hasName("help")              # the user's own -help stays on
+    if db.hasName("help"):                  # the user asked for PETSc's help: it is theirs to read
+        _captured(obj.setFromOptions, after, capture=False)
+        return None
     db["help"] = ""
     try:
         text = _captured(obj.setFromOptions, after)
     finally:
-        if not asked:
-            db.delValue("help")
+        db.delValue("help")
     comm = obj.getComm().tompi4py()
     names = None
     if comm.rank == 0 and text is not None:
@@ -150,14 +151,16 @@ def _read_names(obj, prefix, after=None):
     return comm.bcast(names, root=0)
 
 
-def _captured(*calls):
+def _captured(*calls, capture=True):
     """Call each of `calls` (None skipped) with stdout going to a temporary file; its text, or
-    None when fd 1 cannot be redirected (then the calls run as they are)."""
+    None when fd 1 cannot be redirected or `capture` is off (then the calls run as they are)."""
     calls = [c for c in calls if c is not None]
     _flush()
     try:
-        saved = os.dup(1)
+        saved = os.dup(1) if capture else None
     except OSError:
+        saved = None
+    if saved is None:
         for call in calls:
             call()
         return None

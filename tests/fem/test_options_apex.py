@@ -61,6 +61,20 @@ def test_a_misspelled_option_is_named_with_the_one_meant():
     assert problem.snes.getTolerances()[3] == 3
 
 
+def test_a_users_own_help_is_printed_not_swallowed(capfd):
+    """With -help in the options database the user wants PETSc's help text: the problem leaves
+    it on the terminal and does no check of its own."""
+    db = PETSc.Options()
+    db["help"] = ""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", OptionWarning)
+            build(sand(), h=40e-3, petsc_options={"snes_linesarch_type": "bt"})
+    finally:
+        db.delValue("help")
+    assert "snes_linesearch_type" in capfd.readouterr().out
+
+
 def test_apex_stiffness_in_jacobian_only():
     mat = sand()
     _, problem, _ = build(mat, h=40e-3, apex_stiffness=1e-6)

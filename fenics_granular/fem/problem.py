@@ -197,6 +197,7 @@ class PlasticityProblem(PlasticEquations):
                 "a finite number > 0 (s): the step's length in the material's time")
         mode = {True: "auto", False: "none"}.get(predictor, predictor)
         require("predictor", predictor, mode in PREDICTORS, f"one of {PREDICTORS} (or True/False)")
+        t0 = time.perf_counter()
         data = self.loads.now()
         inputs.check_boundary_data(data)
         if control is not None:
@@ -204,7 +205,6 @@ class PlasticityProblem(PlasticEquations):
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
         self._tangent_pending = None
-        t0 = time.perf_counter()
         self._set_force_scale(self._start_step())
         kind = self._predict(mode, control, data)
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)

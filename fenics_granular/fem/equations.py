@@ -29,10 +29,14 @@ from .constitutive import IN_PLANE, LawPoints
 from .quadrature import QuadratureRule, default_degree
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Callable, Iterable, Sequence
+
+    import numpy.typing as npt
 
     import dolfinx.mesh
 
+    from ..material.law import Law
+    from ..material.params import Material
     from .constitutive import Merged
 
 SQRT2 = np.sqrt(2.0)
@@ -53,8 +57,11 @@ class PlasticEquations:
     """The fields, forms and one evaluation of `PlasticityProblem` (see there for the
     arguments; this base checks and binds them)."""
 
-    def __init__(self, V, law, bcs, tractions, body_force, initial_stress, zones, quadrature_degree,
-                 apex_stiffness):
+    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material, bcs: Iterable[compat.DirichletBC],
+                 tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]], body_force: ufl.core.expr.Expr | None,
+                 initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None,
+                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]], quadrature_degree: int | None,
+                 apex_stiffness: float) -> None:
         require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
         inputs.check_space(V)
         tractions = inputs.check_loads(tractions, body_force)

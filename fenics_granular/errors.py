@@ -25,8 +25,8 @@ def require(name, value, ok, allowed):
         raise ParameterError(f"{name} = {value!r} is not allowed; expected {allowed}")
 
 
-def require_finite(name, value):
-    require(name, value, isinstance(value, (int, float)) and math.isfinite(value), "a finite number")
+def require_finite(name, value, allowed="a finite number"):
+    require(name, value, isinstance(value, (int, float)) and math.isfinite(value), allowed)
 
 
 def require_positive(name, value):

@@ -33,7 +33,7 @@ from petsc4py import PETSc
 import dolfinx.fem
 import dolfinx.fem.petsc
 
-from ..errors import require
+from ..errors import require_finite
 from . import compat
 
 if TYPE_CHECKING:
@@ -82,8 +82,7 @@ class IndirectControl:
     # -- step bookkeeping -------------------------------------------------------------------
     def check_target(self) -> None:
         """Refuse a target that is not a finite number (`problem.solve` asks before it starts)."""
-        require("IndirectControl.target", self.target, isinstance(self.target, (int, float, np.floating))
-                and np.isfinite(self.target), "a finite number (m): the prescribed l·u of the step")
+        require_finite("IndirectControl.target", self.target, "a finite number (m): the prescribed l·u of the step")
 
     def ratio(self) -> float | None:
         """(target − c_n)/(c_n − c_{n−1}): the data ratio of the predictor (None: no increment)."""

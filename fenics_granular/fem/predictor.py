@@ -45,7 +45,7 @@ class BoundaryData:
     gigabytes."""
 
     def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec) -> None:
-        self.bcs, self.template = bcs, template
+        self.bcs = bcs
         self.form = None if external is None else dolfinx.fem.form(external)
         self._now, self._diff, self.committed = _pair(template), _pair(template), _pair(template)
         self._increment = _pair(template)

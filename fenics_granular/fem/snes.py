@@ -135,13 +135,18 @@ def _read_names(obj, prefix, after=None):
     `prefix`) PETSc read, from the help text rank 0 prints — captured at the file descriptor
     and at sys.stdout, so nothing reaches the terminal — and broadcast to the other ranks
     (None, and no check, where there is no stdout to capture or the user asked for -help)."""
+    def configure():
+        obj.setFromOptions()
+        if after is not None:
+            after()
+
     db = PETSc.Options()
     if db.hasName("help"):                  # the user asked for PETSc's help: it is theirs to read
-        _captured(obj.setFromOptions, after, capture=False)
+        configure()
         return None
     db["help"] = ""
     try:
-        text = _captured(obj.setFromOptions, after)
+        text = _captured(configure)
     finally:
         db.delValue("help")
     comm = obj.getComm().tompi4py()
@@ -151,26 +156,21 @@ def _read_names(obj, prefix, after=None):
     return comm.bcast(names, root=0)
 
 
-def _captured(*calls, capture=True):
-    """Call each of `calls` (None skipped) with stdout going to a temporary file; its text, or
-    None when fd 1 cannot be redirected or `capture` is off (then the calls run as they are)."""
-    calls = [c for c in calls if c is not None]
+def _captured(call):
+    """call() with stdout going to a temporary file; its text, or None when fd 1 cannot be
+    redirected (then it runs as it is)."""
     _flush()
     try:
-        saved = os.dup(1) if capture else None
+        saved = os.dup(1)
     except OSError:
-        saved = None
-    if saved is None:
-        for call in calls:
-            call()
+        call()
         return None
     try:
         with tempfile.TemporaryFile(mode="w+") as f:
             os.dup2(f.fileno(), 1)
             try:            # petsc4py may print through Python's sys.stdout instead of C's
                 with contextlib.redirect_stdout(f):
-                    for call in calls:
-                        call()
+                    call()
             finally:
                 _flush()            # PETSc prints through C stdio: its buffer must reach the file
                 os.dup2(saved, 1)

@@ -22,9 +22,9 @@ states obey Mohr–Coulomb with sin φ = `plane_strain_sin_phi(μ, β)` and Kp =
 
 Each run returns the load–displacement history, the plateau against the closed form, Newton's
 effort, and the ellipticity of the tangent at the end (`det_min`: the cone with β < μ is past
-loss of ellipticity at collapse, by ∝ (μ − β)²; associative perfect plasticity sits on it).  `increments="varying"` halves and grows the displacement increment at fixed
-dt = 1 (the loop of issue 12 that the old dt-scaled predictor broke); "proportional" takes
-equal increments.
+loss of ellipticity at collapse, by ∝ (μ − β)²; associative perfect plasticity sits on it).
+`increments="varying"` halves and grows the displacement increment at fixed dt = 1 (the loop
+of issue 12 that the old dt-scaled predictor broke); "proportional" takes equal increments.
 """
 from __future__ import annotations
 
@@ -35,6 +35,7 @@ import numpy as np
 
 from ..material import Material, TableDilatancy
 from ..material.laws import plane_strain_sin_phi
+from ..material.return_map import CONE
 
 INNER, OUTER, BOTTOM_SYM, LEFT_SYM = 1, 2, 3, 4          # cavity facet groups
 WALL, BASE, FAR, SURFACE = 1, 2, 3, 4                    # wall facet groups
@@ -319,9 +320,8 @@ def _ellipticity(problem):
     from ..analysis.acoustic import localization
 
     upd = problem.committed
-    fields = problem.point_fields(upd)
-    # flowing: on the cone (granular regime 1; the apex has no tangent) or a Mises point's flow
-    plastic = fields["regime"] == 1 if "regime" in fields else fields["plastic"] > 0
+    # flowing: on the cone (granular; the apex has no tangent) or a Mises point's flow
+    plastic = upd.fields["regime"] == CONE if "regime" in upd.fields else upd.fields["plastic"] > 0
     det = localization(upd.tangent[plastic])["det_min"] if plastic.any() else np.array([np.inf])
     return float(problem.comm.allreduce(float(np.min(det)), op=MPI.MIN))
 

@@ -212,9 +212,9 @@ class PlasticityProblem(PlasticEquations):
         compat.petsc_vec(self.u).copy(self._x)
         self._scale_pending = True                # widened once more at the predicted state
         reason, its, lin = self._iterate(control)
+        if not self._seen(self._x):               # the state below must be that of the last x
+            self._timed("constitutive", self._constitutive, self._x)
         total = time.perf_counter() - t0
-        if not self._seen(self._x):
-            self._constitutive(self._x)
         ok = (reason > 0 and self._failures == 0 and self.trial is not None and all(np.isfinite(self._norms)))
         times = dict(self._times)
         times["solve"] = total - sum(times.values())

@@ -78,3 +78,41 @@ def test_elastic_step_smooth_closed_form_rough_stiffer():
     expect = SIGMA_A - mat.E / (1 - mat.nu ** 2) * d_eps
     assert abs(smooth - expect) <= 1e-10 * abs(expect)
     assert rough < smooth - 1e-3 * (expect - SIGMA_A)
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("model", ["rate-dependent", "rate-independent"])
+def test_unloading_and_reloading_match_the_driver(model):
+    """A user's own loop that reverses the platen: load to 2 %, unload 0.5 %, reload to 3 % in
+    equal steps at a fixed dt.  Every step equals the material-point driver on the same axial
+    strain path; the unloading is elastic (no point flows, Δσyy = E/(1 − ν²) Δεyy exactly), and
+    the reloading flows again before it regains the unloading point's stress in the rate-dependent
+    model (μ̄ falls back to μ̄l while the flow stops), at it in the rate-independent one."""
+    mat = sand(model)
+    d, dt = 1e-3, 0.05
+    path = [k * d for k in range(1, 21)] + [0.02 - k * d for k in range(1, 6)] \
+        + [0.015 + k * d for k in range(1, 16)]
+    sample, problem, platens = build(mat)
+    axial, regimes = [], []
+    for eps in path:
+        platens.top.value = -eps * sample.height
+        res = problem.solve(dt)
+        assert res.converged, (eps, res.reason_name)
+        problem.commit()
+        axial.append(problem.reaction(platens.top_facets, 1) / sample.width)
+        regimes.append(problem.current.regime.copy())
+    state = driver.State.initial(1, 4, stress=np.array([SIGMA_R, SIGMA_A, SIGMA_R, 0.0]))
+    updates, _ = driver.mixed_control(mat, state, np.zeros(4), [-e for e in path], dt, [0], [SIGMA_R])
+    ref = np.array([u.stress[0][1] for u in updates])
+    assert np.abs(np.array(axial) - ref).max() <= 1e-8 * np.abs(ref).max()
+    unload = slice(20, 25)
+    assert all((r == 0).all() for r in regimes[unload]) and (regimes[19] != 0).all()
+    slope = np.diff(axial[19:25]) / d                   # stress change per unit unloading strain
+    assert np.allclose(slope, mat.E / (1 - mat.nu ** 2), rtol=1e-9)
+    back = 29                                           # the reloading step back at 2 %
+    assert path[back] == pytest.approx(path[19], rel=1e-12)
+    first_flow = next(k for k in range(25, len(path)) if (regimes[k] != 0).all())
+    if model == "rate-dependent":
+        assert first_flow <= back and abs(axial[back]) < (1 - 1e-3) * abs(axial[19])   # −0.35 %
+    else:                    # the yield surface is met at the end of that step (up to round-off)
+        assert first_flow in (back, back + 1) and axial[back] == pytest.approx(axial[19], rel=1e-8)

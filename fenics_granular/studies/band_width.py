@@ -32,7 +32,8 @@ MODELS = ("rate-dependent", "rate-independent")
 RHO = 1650.0                 # kg/m³, dense masonry sand (an assumption: only for c = √(G/ρ))
 TIMEOUT = {4.0: 3600, 2.0: 7200, 1.0: 4 * 3600, 0.5: 12 * 3600}     # s per run
 COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg", "band_angle_at_onset_deg",
-           "acoustic_band_angle_deg", "band_dominant_share", "localization_axial_strain", "peak_sigma1_sigma3",
+           "acoustic_band_angle_deg", "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg",
+           "band_dominant_share", "localization_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final", "mean_newton_iterations",
            "cut_backs", "wall_time_s", "reason")
 
@@ -63,12 +64,13 @@ def run(args):
 
 
 def band_row(model, h, runs):
-    """The refinement study's row of one run, with the dominant segment's share and the
-    localization strain."""
+    """The refinement study's row of one run, with the dominant segment's share, the
+    localization strain and the band and acoustic angles at localization."""
     r = refinement_row(model, h, runs[model, h], runs)
     s = runs[model, h]["summary"] or {}
-    r["band_dominant_share"] = _num(s.get("band_dominant_share"))
-    r["localization_axial_strain"] = _num(s.get("localization_axial_strain"))
+    for key in ("band_dominant_share", "localization_axial_strain", "band_angle_at_localization_deg",
+                "acoustic_band_angle_at_localization_deg"):
+        r[key] = _num(s.get(key))
     return r
 
 

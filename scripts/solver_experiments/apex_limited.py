@@ -1,0 +1,80 @@
+"""Newton whose step is shortened where it would send many Gauss points to the cone's apex.
+
+At the onset of localization a full Newton step from a good extrapolation sends hundreds of
+points to the apex (README "Why the band phase fails"): their stress vanishes and the next
+residual is 10⁵–10⁸.  Here, before a step x + α dx is taken, the laws are evaluated there (no
+assembly) and α is halved (up to HALVINGS times) while the apex points would grow by more than
+LIMIT × all points.  LIMIT = 1e9 is plain Newton (it follows SNES's history).  Prints the tries,
+halvings and law evaluations at the end.  An experiment, not part of the plugin: it replaces a
+private method of `PlasticityProblem`.
+
+    PYTHONPATH=. mpirun -n 2 python3 scripts/solver_experiments/apex_limited.py MESH_MM OUT_DIR LIMIT [MODEL]
+"""
+import sys
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import fenics_granular.fem.problem as P
+from fenics_granular.cli import main
+from fenics_granular.material.return_map import APEX
+from tries import count_tries
+
+LIMIT, HALVINGS = float(sys.argv[3]), 4
+STATS = {"halvings": 0, "law_evaluations": 0}
+R = PETSc.SNES.ConvergedReason
+
+
+def apex_count(problem, x):
+    problem._constitutive(x)
+    STATS["law_evaluations"] += 1
+    if problem.trial is None:
+        return np.inf
+    return problem.comm.allreduce(int(np.count_nonzero(problem.current.regime == APEX)))
+
+
+def iterate(self, control):
+    if control is not None:
+        return orig_iterate(self, control)
+    x, dx = self._x, self._x.duplicate()
+    ksp, max_it = self.linear_solver, int(self.options.get("snes_max_it", 25))
+    total = self.comm.allreduce(self.rule.size)
+    try:
+        for it in range(max_it + 1):
+            norm = self.residual(x).norm()
+            if not np.isfinite(norm):
+                self._norms.append(float("nan"))
+                return R.DIVERGED_FNORM_NAN, it, it
+            self._norms.append(float(norm))
+            if norm <= self.tolerance and it > 0:
+                return R.CONVERGED_FNORM_ABS, it, it
+            if it == max_it:
+                return R.DIVERGED_MAX_IT, it, it
+            if norm > 1e4 * max(self._norms[0], self.tolerance) and norm > self.force_scale:
+                return R.DIVERGED_DTOL, it, it
+            now = int(self.comm.allreduce(int(np.count_nonzero(self.current.regime == APEX))))
+            ksp.setOperators(self.jacobian(x))
+            ksp.solve(self._b, dx)            # the residual at x, left there by residual()
+            dx.scale(-1.0)
+            lam = 1.0
+            x.axpy(lam, dx)
+            if LIMIT < 1e9:
+                while apex_count(self, x) > now + LIMIT * total and lam > 0.5 ** HALVINGS:
+                    x.axpy(-0.5 * lam, dx)
+                    lam *= 0.5
+                    STATS["halvings"] += 1
+    except PETSc.Error:
+        return R.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
+    finally:
+        dx.destroy()
+
+
+orig_iterate = P.PlasticityProblem._iterate
+P.PlasticityProblem._iterate = iterate
+TRIES = count_tries()
+
+MODEL = ["--model", sys.argv[4]] if len(sys.argv) > 4 else []
+main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])
+if MPI.COMM_WORLD.rank == 0:
+    print({**TRIES, **STATS})

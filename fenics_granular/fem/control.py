@@ -33,7 +33,7 @@ from petsc4py import PETSc
 import dolfinx.fem
 import dolfinx.fem.petsc
 
-from ..errors import require_finite
+from ..errors import require, require_finite
 from . import compat
 
 if TYPE_CHECKING:
@@ -62,6 +62,9 @@ class IndirectControl:
 
     def __init__(self, problem: PlasticityProblem, constant: dolfinx.fem.Constant, functional: ufl.Form) -> None:
         self.problem, self.constant = problem, constant
+        require("IndirectControl constant", f"Constant({float(constant.value):g})",
+                _moves_dirichlet_values(problem, constant),
+                "the Constant of one of the problem's Dirichlet conditions (λ is a prescribed displacement)")
         self.l = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(functional))
         self.l.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.target = None
@@ -133,7 +136,7 @@ class IndirectControl:
                 ksp.setOperators(problem.jacobian(x))
                 ksp.solve(b, a)
                 a.scale(-1.0)
-                self._unit_lifting(problem, w)
+                self._unit_lifting(problem, w, db)
                 ksp.solve(w, db)
                 dlam = (self.target - self.l.dot(x) - self.l.dot(a)) / self.l.dot(db)
                 x.axpy(1.0, a)
@@ -143,10 +146,34 @@ class IndirectControl:
             for v in (a, w, db):
                 v.destroy()
 
-    def _unit_lifting(self, problem, w):
-        """w = −∂r/∂λ: the lifting of a unit value of `constant` (the other Dirichlet values are
-        0 here: platens and pins; a non-zero one would need its own unit field)."""
+    def _unit_lifting(self, problem, w, work):
+        """w = −∂r/∂λ: the lifting of the Dirichlet values at λ = 1 minus that at λ = 0 (the
+        residual is affine in λ; the difference takes out any other non-zero Dirichlet value).
+        `work` is overwritten."""
         lam = float(self.constant.value)
-        self.constant.value = 1.0
-        problem.lift_dirichlet(w)
-        self.constant.value = lam
+        try:
+            self.constant.value = 1.0
+            problem.lift_dirichlet(w)
+            self.constant.value = 0.0
+            w.axpy(-1.0, problem.lift_dirichlet(work))
+        finally:
+            self.constant.value = lam
+
+
+def _moves_dirichlet_values(problem, constant):
+    """True when a change of `constant` changes some Dirichlet value of `problem` (a norm over
+    all ranks, so every rank gives the same answer)."""
+    lam = float(constant.value)
+    g = [compat.petsc_vec(problem.u).duplicate() for _ in range(2)]
+    try:
+        for v, value in zip(g, (lam, lam + 1.0)):
+            with v.localForm() as local:
+                local.set(0.0)
+            constant.value = value
+            compat.set_bc(v, problem.bcs)
+        g[1].axpy(-1.0, g[0])
+        return g[1].norm() > 0.0
+    finally:
+        constant.value = lam
+        for v in g:
+            v.destroy()

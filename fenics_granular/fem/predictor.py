@@ -44,15 +44,24 @@ class BoundaryData:
     dropped Vec of 2 000 dofs, for ever), so a new Vec per step would grow a long run by
     gigabytes."""
 
-    def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec) -> None:
+    def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec,
+                 displacement: PETSc.Vec | None = None) -> None:
+        """`displacement`: the committed one (default: 0); its values on the Dirichlet dofs are
+        the committed g, whatever values the conditions hold already: a first step that also
+        carries u to data set before the problem was made (a platen's initial offset) must not
+        make the next step's extrapolation repeat that move."""
         self.bcs = bcs
         self.form = None if external is None else dolfinx.fem.form(external)
         self._now, self._diff, self.committed = _pair(template), _pair(template), _pair(template)
         self._increment = _pair(template)
         self.has_increment = False     # Δd of the last committed step known (not before the first)
-        self.now()
-        for src, dst in zip(self._now, self.committed):
-            src.copy(dst)
+        g, f = self.now()
+        f.copy(self.committed[1])
+        mismatch = self._diff[0]       # g − u on the Dirichlet dofs, 0 elsewhere
+        with mismatch.localForm() as local:
+            local.set(0.0)
+        compat.set_bc(mismatch, bcs, displacement)
+        self.committed[0].waxpy(-1.0, mismatch, g)
 
     def now(self) -> tuple[PETSc.Vec, PETSc.Vec]:
         """(g, f) at the present values of the Dirichlet data and loads (the object's own

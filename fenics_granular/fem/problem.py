@@ -112,7 +112,7 @@ class PlasticityProblem(PlasticEquations):
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
         self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
-        self.loads = BoundaryData(self.bcs, self._external, self._b)
+        self.loads = BoundaryData(self.bcs, self._external, self._b, compat.petsc_vec(self.u))
         self._u_committed = self.u.x.array.copy()
         self._du_last, self._dt_last = None, 1.0
         self._norms, self._data = [], None

@@ -6,6 +6,9 @@ smooth platens, the top moved at a constant axial strain rate; pseudo-time, unit
 from dataclasses import replace
 
 import numpy as np
+from petsc4py import PETSc
+
+import dolfinx.fem
 
 from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
                                  platen_bcs, rectangle_sample)
@@ -21,14 +24,20 @@ def sand(model="rate-dependent"):
                     dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
-def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, **kw):
+def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, **kw):
     """(sample, problem, platens) of the 80 × 140 mm sample with element size `h` [m]: smooth (or
     `rough`) platens, SIGMA_R as a pressure on the sides, the consolidated initial stress
     [σr, σa, σr, 0]; weak = factor on mu_l/mu_u in a disc of radius 12 mm at mid-height of the
-    left side (None: homogeneous).  Other keywords go to `PlasticityProblem`."""
+    left side (None: homogeneous); offset [m]: both platens' uy set to it before the problem is
+    made (a rigid lift of the sample, the bottom held there: a second non-zero Dirichlet value).
+    Other keywords go to `PlasticityProblem`."""
     sample = rectangle_sample(h=h, quads=quads)
     V = displacement_space(sample.mesh, degree)
     platens = platen_bcs(V, sample, rough=rough)
+    if offset:
+        bottom = dolfinx.fem.locate_dofs_topological(V.sub(1), 1, platens.bottom_facets)
+        platens.bcs[0] = dolfinx.fem.dirichletbc(PETSc.ScalarType(offset), bottom, V.sub(1))
+        platens.top.value = offset
     _, tractions = lateral_pressure(sample, -SIGMA_R)
     zones = []
     if weak is not None:
@@ -39,12 +48,13 @@ def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, **kw):
     return sample, problem, platens
 
 
-def run(sample, problem, platens, axial_strain, n_steps, on_step=None):
-    """Load in n_steps equal steps to `axial_strain` (> 0 compression) over unit time."""
+def run(sample, problem, platens, axial_strain, n_steps, on_step=None, offset=0.0):
+    """Load in n_steps equal steps to `axial_strain` (> 0 compression) over unit time (the top
+    from `offset`, build's)."""
     dt = 1.0 / n_steps
     history = []
     for k in range(1, n_steps + 1):
-        platens.top.value = -axial_strain * k / n_steps * sample.height
+        platens.top.value = offset - axial_strain * k / n_steps * sample.height
         res = problem.solve(dt)
         assert res.converged, (k, res.reason_name, res.return_map_failures, res.residual_norms)
         problem.commit()

@@ -6,6 +6,9 @@ quadratic convergence (the augmented system is solved exactly)."""
 import numpy as np
 import pytest
 import ufl
+from petsc4py import PETSc
+
+import dolfinx.fem
 
 from fenics_granular.errors import ParameterError
 from fenics_granular.fem import LEFT, RIGHT
@@ -20,15 +23,18 @@ def _widening(sample, problem):
     return v[0] / sample.height * ds(RIGHT) - v[0] / sample.height * ds(LEFT)
 
 
-@pytest.mark.parametrize("model", ["rate-dependent", "no-dilatancy"])
-def test_prescribed_expansion_recovers_the_displacement_controlled_step(model):
-    sample, problem, platens = build(sand(model), h=20e-3, weak=0.9)
+@pytest.mark.parametrize("model,offset", [("rate-dependent", 0.0), ("no-dilatancy", 0.0), ("rate-dependent", 1e-3)])
+def test_prescribed_expansion_recovers_the_displacement_controlled_step(model, offset):
+    """offset: the sample lifted 1 mm, its bottom held there — a second non-zero Dirichlet
+    value, which ∂r/∂λ must leave out (it did not: the tail went linear, 7e-8 after 3 iterations
+    where the unlifted sample reaches 2e-10)."""
+    sample, problem, platens = build(sand(model), h=20e-3, weak=0.9, offset=offset)
     control = IndirectControl(problem, platens.top, _widening(sample, problem))
     n, strain = 20, 0.03
-    run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit())
+    run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit(), offset=offset)
     assert problem.committed.regime.max() >= 1                 # plastic points take part
     # the next step under displacement control: its expansion and platen value
-    lam_ref = -strain * (n + 1) / n * sample.height
+    lam_ref = offset - strain * (n + 1) / n * sample.height
     platens.top.value = lam_ref
     ref = problem.solve(1.0 / n)
     assert ref.converged
@@ -88,3 +94,15 @@ def test_a_missing_or_non_finite_target_is_named(target):
     with pytest.raises(ParameterError, match=r"^IndirectControl.target = (None|nan) is not allowed"):
         problem.solve(0.1, control=control)
     assert np.array_equal(problem.u.x.array, problem.committed_displacement)
+
+
+def test_a_constant_that_sets_no_dirichlet_value_is_refused():
+    """λ must be a prescribed displacement: a Constant that no Dirichlet condition holds (here a
+    fresh one, as a load's would be) gives ∂r/∂λ = 0 and a division by zero in the first
+    iteration; it is named when the control is made."""
+    sample, problem, platens = build(sand("rate-dependent"), h=40e-3)
+    stray = dolfinx.fem.Constant(sample.mesh, PETSc.ScalarType(105e3))
+    with pytest.raises(ParameterError, match=r"^IndirectControl constant = 'Constant\(105000\)' is not allowed"):
+        IndirectControl(problem, stray, _widening(sample, problem))
+    assert float(stray.value) == 105e3
+    IndirectControl(problem, platens.top, _widening(sample, problem))      # the platen's is accepted

@@ -144,3 +144,26 @@ def test_non_finite_boundary_data_is_named_and_changes_nothing(where):
     assert np.array_equal(problem.state.stress, s0)
     platens.top.value, pressure.value = -2e-4, -105e3
     assert problem.solve(0.1).converged
+
+
+def test_dirichlet_data_set_before_the_problem_are_not_extrapolated_again():
+    """Both platens lifted 1 mm before the problem is made (u = 0 there): the first step carries
+    the sample up and loads it, so the second one's data change is of a new kind (a tangent
+    solve) and the later ones extrapolate only the loading.  (Taking the data present at
+    construction as committed, the second step repeated the 1 mm lift and diverged.)  Every
+    step is the unlifted sample's plus the rigid lift, in as many Newton iterations (±1)."""
+    lift = 1e-3
+    runs = []
+    for offset in (0.0, lift):
+        sample, problem, platens = build(sand(), weak=0.8, offset=offset)
+        history = run(sample, problem, platens, 0.012, 6, offset=offset)
+        runs.append((problem, [(r.iterations, r.predictor) for r in history]))
+    (ref, ref_steps), (lifted, steps) = runs
+    assert [p for _, p in steps] == ["tangent", "tangent"] + ["extrapolate"] * 4
+    assert [p for _, p in ref_steps] == ["tangent"] + ["extrapolate"] * 5
+    assert all(abs(a[0] - b[0]) <= 1 for a, b in zip(steps, ref_steps))
+    du = (lifted.u.x.array - ref.u.x.array).reshape(-1, 2)
+    scale = np.abs(ref.u.x.array).max()
+    assert np.abs(du[:, 0]).max() <= 1e-9 * scale and np.abs(du[:, 1] - lift).max() <= 1e-9 * scale
+    stress = np.abs(ref.committed.stress).max()
+    assert np.abs(lifted.committed.stress - ref.committed.stress).max() <= 1e-8 * stress

@@ -11,7 +11,9 @@ elsewhere), and f, the external force vector (tractions and body force) — at t
 commits.  `ratio()` compares the new increment with the last one:
 
     Δd = s·Δd_last  →  s          (extrapolate: u0 = u_n + s·Δu_last)
-    Δd = 0          →  0          (relaxation: u0 = u_n)
+    Δd = 0          →  0          (a hold: u0 = u_n on its first step; on the next ones the
+                                   problem extrapolates the hold's own motion over dt — creep
+                                   under a held load keeps moving, relaxation barely does)
     otherwise       →  None       (no extrapolation fits: one tangent solve instead)
 
 Each of g and f is compared on its own (they have different units); both must give the same s.
@@ -102,6 +104,11 @@ class BoundaryData:
         if max(s) - min(s) > PROPORTIONAL * max(1.0, max(abs(v) for v in s)):
             return None
         return float(np.mean(s))
+
+    @property
+    def holding(self) -> bool:
+        """True when the last committed step left the data unchanged (a hold)."""
+        return self.has_increment and max(v.norm() for v in self._increment) == 0.0
 
     def commit(self, data: Sequence[PETSc.Vec] | None = None) -> None:
         """The data `data` (default: now) becomes the committed one; its change the increment."""

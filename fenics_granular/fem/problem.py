@@ -24,7 +24,8 @@ non-associative tangent is not symmetric).  The Jacobian form uses that tangent 
 Choices, and why:
 - The initial guess follows the loading, not dt (`fem.predictor`): the last increment scaled
   by the ratio of the boundary-data increments, the committed state when the data did not
-  change (relaxation), one linear solve with the committed tangent otherwise.
+  change (the first step of a hold), the hold's own motion scaled by dt on its later steps
+  (creep under a held load), one linear solve with the committed tangent otherwise.
 - P2 displacement by default: plastic flow ties εv to εs at every Gauss point; P1 triangles
   have about as many such constraints as dofs and lock.
 - Degenerate points (the law's `degenerate` mask, e.g. the apex σ = 0 of a cohesionless cone,
@@ -71,7 +72,8 @@ PREDICTORS = ("auto", "tangent", "none")
 class StepResult:
     """Outcome of one `solve(dt)`.  residual_norms: residual 2-norm per iteration, the initial
     one first [N/m]; reason: SNES converged reason (> 0 converged) and its name; force_scale:
-    ‖f_int‖ at the start [N/m]; predictor: "extrapolate", "relax", "tangent" or "none";
+    ‖f_int‖ at the start [N/m]; predictor: "extrapolate", "relax", "hold", "tangent" or
+    "none";
     times [s]: constitutive (strain evaluation + laws), assembly, solve (the rest)."""
 
     converged: bool
@@ -247,8 +249,11 @@ class PlasticityProblem(PlasticEquations):
         if mode == "auto" and s is not None and (s == 0.0 or self._du_last is not None):
             if control is not None:
                 control.predict(s)
-            if s == 0.0:
+            if s == 0.0 and not (control is None and self.loads.holding):
                 return "relax"
+            if s == 0.0:             # a hold after a hold: its motion goes on at its rate
+                self.u.x.array[:] += self.dt / self._dt_last * self._du_last
+                return "hold"
             self.u.x.array[:] += s * self._du_last
             return "extrapolate"
         if control is not None:      # no bordered tangent predictor: start from the committed step

@@ -19,7 +19,7 @@ from petsc4py import PETSc
 import fenics_granular.fem.problem as P
 from fenics_granular.cli import main
 from fenics_granular.material.return_map import APEX
-from tries import count_tries
+from tries import count_tries, stop_reason
 
 LIMIT, HALVINGS = float(sys.argv[3]), 4
 STATS = {"halvings": 0, "law_evaluations": 0}
@@ -42,17 +42,9 @@ def iterate(self, control):
     total = self.comm.allreduce(self.rule.size)
     try:
         for it in range(max_it + 1):
-            norm = self.residual(x).norm()
-            if not np.isfinite(norm):
-                self._norms.append(float("nan"))
-                return R.DIVERGED_FNORM_NAN, it, it
-            self._norms.append(float(norm))
-            if norm <= self.tolerance and it > 0:
-                return R.CONVERGED_FNORM_ABS, it, it
-            if it == max_it:
-                return R.DIVERGED_MAX_IT, it, it
-            if norm > 1e4 * max(self._norms[0], self.tolerance) and norm > self.force_scale:
-                return R.DIVERGED_DTOL, it, it
+            reason = stop_reason(self, it, self.residual(x).norm(), max_it)
+            if reason is not None:
+                return reason, it, it
             now = int(self.comm.allreduce(int(np.count_nonzero(self.current.regime == APEX))))
             ksp.setOperators(self.jacobian(x))
             ksp.solve(self._b, dx)            # the residual at x, left there by residual()

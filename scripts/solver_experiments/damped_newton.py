@@ -15,6 +15,7 @@ from petsc4py import PETSc
 
 import fenics_granular.fem.problem as P
 from fenics_granular.cli import main
+from tries import stop_reason
 
 GROW, LATE, HALVINGS = float(sys.argv[3]), int(sys.argv[4]), 4
 STATS = {"backtracks": 0, "evals": 0}
@@ -39,16 +40,9 @@ def iterate(self, control):
                 norm = self.residual(x).norm()
                 STATS["evals"] += 1
                 STATS["backtracks"] += 1
-            if not np.isfinite(norm):
-                self._norms.append(float("nan"))
-                return R.DIVERGED_FNORM_NAN, it, it
-            self._norms.append(float(norm))
-            if norm <= self.tolerance and it > 0:
-                return R.CONVERGED_FNORM_ABS, it, it
-            if it == max_it:
-                return R.DIVERGED_MAX_IT, it, it
-            if prev is not None and norm > 1e4 * max(self._norms[0], self.tolerance) and norm > self.force_scale:
-                return R.DIVERGED_DTOL, it, it
+            reason = stop_reason(self, it, norm, max_it)
+            if reason is not None:
+                return reason, it, it
             ksp.setOperators(self.jacobian(x))
             ksp.solve(self._b, dx)            # the residual at x, left there by residual()
             dx.scale(-1.0)

@@ -1,5 +1,7 @@
 """Count every `PlasticityProblem.solve` of a run — accepted and failed tries — for the
 experiment scripts of this folder: `STATS = count_tries()` before the run, print it after."""
+import numpy as np
+
 import fenics_granular.fem.problem as P
 
 
@@ -18,3 +20,21 @@ def count_tries():
 
     P.PlasticityProblem.solve = solve
     return stats
+
+
+def stop_reason(problem, it, norm, max_it):
+    """The SNES-like tests of the experiments' own Newton loops on ‖r‖ = `norm` at iteration
+    `it` (the norm is appended to the problem's log): a PETSc reason, or None to go on."""
+    from petsc4py import PETSc
+    R = PETSc.SNES.ConvergedReason
+    if not np.isfinite(norm):
+        problem._norms.append(float("nan"))
+        return R.DIVERGED_FNORM_NAN
+    problem._norms.append(float(norm))
+    if norm <= problem.tolerance and it > 0:
+        return R.CONVERGED_FNORM_ABS
+    if it == max_it:
+        return R.DIVERGED_MAX_IT
+    if it > 0 and norm > 1e4 * max(problem._norms[0], problem.tolerance) and norm > problem.force_scale:
+        return R.DIVERGED_DTOL
+    return None

@@ -13,13 +13,10 @@ private method of `PlasticityProblem`.
 import sys
 
 import numpy as np
-from mpi4py import MPI
 from petsc4py import PETSc
 
-import fenics_granular.fem.problem as P
-from fenics_granular.cli import main
 from fenics_granular.material.return_map import APEX
-from tries import count_tries, stop_reason
+from tries import run_with, stop_reason
 
 LIMIT, HALVINGS = float(sys.argv[3]), 4
 STATS = {"halvings": 0, "law_evaluations": 0}
@@ -34,9 +31,7 @@ def apex_count(problem, x):
     return problem.comm.allreduce(int(np.count_nonzero(problem.current.regime == APEX)))
 
 
-def iterate(self, control):
-    if control is not None:
-        return orig_iterate(self, control)
+def iterate(self):
     x, dx = self._x, self._x.duplicate()
     ksp, max_it = self.linear_solver, int(self.options.get("snes_max_it", 25))
     total = self.comm.allreduce(self.rule.size)
@@ -62,11 +57,5 @@ def iterate(self, control):
         dx.destroy()
 
 
-orig_iterate = P.PlasticityProblem._iterate
-P.PlasticityProblem._iterate = iterate
-TRIES = count_tries()
 
-MODEL = ["--model", sys.argv[4]] if len(sys.argv) > 4 else []
-main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])
-if MPI.COMM_WORLD.rank == 0:
-    print({**TRIES, **STATS})
+run_with(iterate, sys.argv[1], sys.argv[2], sys.argv[4] if len(sys.argv) > 4 else None, (STATS,))

@@ -10,21 +10,16 @@ of the plugin: it replaces a private method of `PlasticityProblem`.
 import sys
 
 import numpy as np
-from mpi4py import MPI
 from petsc4py import PETSc
 
-import fenics_granular.fem.problem as P
-from fenics_granular.cli import main
-from tries import stop_reason
+from tries import run_with, stop_reason
 
 GROW, LATE, HALVINGS = float(sys.argv[3]), int(sys.argv[4]), 4
 STATS = {"backtracks": 0, "evals": 0}
 R = PETSc.SNES.ConvergedReason
 
 
-def iterate(self, control):
-    if control is not None:
-        return orig_iterate(self, control)
+def iterate(self):
     x, dx = self._x, self._x.duplicate()
     ksp, max_it = self.linear_solver, int(self.options.get("snes_max_it", 25))
     prev = None
@@ -54,11 +49,5 @@ def iterate(self, control):
         dx.destroy()
 
 
-orig_iterate = P.PlasticityProblem._iterate
-P.PlasticityProblem._iterate = iterate
 
-
-MODEL = ["--model", sys.argv[5]] if len(sys.argv) > 5 else []
-main(["plane-strain", "--out", sys.argv[2], "--mesh-size", sys.argv[1], "--quiet", *MODEL])
-if MPI.COMM_WORLD.rank == 0:
-    print(STATS)
+run_with(iterate, sys.argv[1], sys.argv[2], sys.argv[5] if len(sys.argv) > 5 else None, (STATS,))

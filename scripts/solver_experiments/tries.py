@@ -38,3 +38,19 @@ def stop_reason(problem, it, norm, max_it):
     if it > 0 and norm > 1e4 * max(problem._norms[0], problem.tolerance) and norm > problem.force_scale:
         return R.DIVERGED_DTOL
     return None
+
+
+def run_with(iterate, mesh_mm, out, model=None, stats=()):
+    """The default plane-strain scene at `mesh_mm` into `out` with `iterate(problem)` as the
+    Newton loop of every step without an `IndirectControl` (those keep the plugin's), counting
+    the tries; prints them and the dicts `stats` at the end (rank 0)."""
+    from mpi4py import MPI
+
+    from fenics_granular.cli import main
+    orig = P.PlasticityProblem._iterate
+    P.PlasticityProblem._iterate = lambda self, control: (orig(self, control) if control is not None
+                                                          else iterate(self))
+    tries = count_tries()
+    main(["plane-strain", "--out", out, "--mesh-size", mesh_mm, "--quiet", *(["--model", model] if model else [])])
+    if MPI.COMM_WORLD.rank == 0:
+        print({k: v for d in (tries, *stats) for k, v in d.items()})

@@ -72,8 +72,7 @@ PREDICTORS = ("auto", "tangent", "none")
 class StepResult:
     """Outcome of one `solve(dt)`.  residual_norms: residual 2-norm per iteration, the initial
     one first [N/m]; reason: SNES converged reason (> 0 converged) and its name; force_scale:
-    ‖f_int‖ at the start [N/m]; predictor: "extrapolate", "relax", "hold", "tangent" or
-    "none";
+    ‖f_int‖ at the start [N/m]; predictor: "extrapolate", "relax", "hold", "tangent" or "none";
     times [s]: constitutive (strain evaluation + laws), assembly, solve (the rest)."""
 
     converged: bool

@@ -342,22 +342,25 @@ BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3)] + \
 PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
 
 
-def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying")):
+def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5):
     """Error of the plateau against the closed form next to the run time, per mesh, and the
     ellipticity at the end (`_ellipticity`: < 0 past loss of ellipticity); rank 0 prints
-    through `say`."""
+    through `say`.  `beta`: the dilatancy of the two cone problems (μ = 1; β → μ is the
+    associative limit, where det A at collapse → 0)."""
     from mpi4py import MPI
 
     rank0 = MPI.COMM_WORLD.rank == 0
     header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} {'steps':>5s} " \
              f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
     if rank0:
+        say(f"cylinder and wall: cone μ = 1, β = {beta:g}; punch: von Mises")
         say(header)
     for name, kw in BENCH:
         # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of them
         for E in E_over_p[:1] if name == "punch" else E_over_p:
             for kind in kinds:
-                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **kw)
+                cone_beta = {} if name == "punch" else {"beta": beta}
+                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_beta, **kw)
                 if rank0:
                     loop = kind + (" bt" if kw.get("petsc_options") else "")
                     say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} {r['steps']:5d} "

@@ -112,7 +112,9 @@ def figure(rows, slopes, path):
         h = [r["h_mm"] for r in ok]
         ax[0].loglog(h, [r["band_width_mm"] for r in ok], "o-", c=f"C{k}", label=f"{m} (~h^{slopes[m]:.2f})")
         ax[1].semilogx(h, [r["band_angle_deg"] for r in ok], "o-", c=f"C{k}", label=f"{m}: at the end")
-        ax[1].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}", label=f"{m}: nucleating")
+        ax[1].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}", label=f"{m}: at onset")
+        ax[1].semilogx(h, [r["band_angle_at_localization_deg"] for r in ok], "^-.", c=f"C{k}",
+                       label=f"{m}: at localization")
         ax[1].semilogx(h, [r["acoustic_band_angle_deg"] for r in ok], ":", c=f"C{k}", label=f"{m}: acoustic")
     ax[0].set(xlabel="h [mm]", ylabel="band width [mm]")
     ax[1].axhspan(60, 66, color="0.9", label="experiment 63 ± 3°")

@@ -88,3 +88,14 @@ def test_the_non_associative_plateau_has_lost_ellipticity(punches):
         expected = ((1.0 - beta) / 0.5) ** 2                   # (μ − β)² against β = 0.5
         assert det[beta] / det[0.5] == pytest.approx(expected, rel=0.25), det
     assert abs(punches[0.05]["det_min"]) <= 1e-10, punches[0.05]["det_min"]
+
+
+@pytest.mark.parametrize("E_over_p", [1e3, 1e5])
+def test_near_associative_cylinder_collapses_on_a_fine_mesh_without_a_failed_step(E_over_p):
+    """The 2.5 mm cylinder under increments that halve and double at fixed dt: with β = 0.5 it
+    fails 90 steps on its plateau (loss of ellipticity, bench), with β = 0.95 (det A ≈ −7·10⁻⁵
+    at collapse) none, in about two Newton iterations a step, and its plateau is 0.01 % from
+    the closed form (bench limit-loads --beta 0.95)."""
+    out = ll.cavity(h=2.5e-3, beta=0.95, E_over_p=E_over_p, kind="varying", steps=30)
+    assert out["failed_steps"] == 0 and out["max_iterations"] <= 6, out
+    assert abs(out["error"]) <= 1e-3 and out["last_change"] <= 1e-3, out

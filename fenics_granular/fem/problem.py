@@ -248,9 +248,10 @@ class PlasticityProblem(PlasticEquations):
         if mode == "auto" and s is not None and (s == 0.0 or self._du_last is not None):
             if control is not None:
                 control.predict(s)
-            if s == 0.0 and not (control is None and self.loads.holding):
-                return "relax"
-            if s == 0.0:             # a hold after a hold: its motion goes on at its rate
+            if s == 0.0:
+                if control is not None or not self.loads.holding:
+                    return "relax"
+                # a hold after a hold: its motion goes on at its rate
                 self.u.x.array[:] += self.dt / self._dt_last * self._du_last
                 return "hold"
             self.u.x.array[:] += s * self._du_last

@@ -16,11 +16,10 @@ import numpy as np
 from petsc4py import PETSc
 
 from fenics_granular.material.return_map import APEX
-from tries import run_with, stop_reason
+from tries import R, run_with, stop_reason
 
 LIMIT, HALVINGS = float(sys.argv[3]), 4
 STATS = {"halvings": 0, "law_evaluations": 0}
-R = PETSc.SNES.ConvergedReason
 
 
 def apex_count(problem, x):
@@ -55,7 +54,6 @@ def iterate(self):
         return R.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
     finally:
         dx.destroy()
-
 
 
 run_with(iterate, sys.argv[1], sys.argv[2], sys.argv[4] if len(sys.argv) > 4 else None, (STATS,))

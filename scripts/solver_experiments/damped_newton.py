@@ -12,11 +12,10 @@ import sys
 import numpy as np
 from petsc4py import PETSc
 
-from tries import run_with, stop_reason
+from tries import R, run_with, stop_reason
 
 GROW, LATE, HALVINGS = float(sys.argv[3]), int(sys.argv[4]), 4
 STATS = {"backtracks": 0, "evals": 0}
-R = PETSc.SNES.ConvergedReason
 
 
 def iterate(self):
@@ -47,7 +46,6 @@ def iterate(self):
         return R.DIVERGED_LINEAR_SOLVE, len(self._norms), 0
     finally:
         dx.destroy()
-
 
 
 run_with(iterate, sys.argv[1], sys.argv[2], sys.argv[5] if len(sys.argv) > 5 else None, (STATS,))

@@ -1,8 +1,11 @@
 """Count every `PlasticityProblem.solve` of a run — accepted and failed tries — for the
 experiment scripts of this folder: `STATS = count_tries()` before the run, print it after."""
 import numpy as np
+from petsc4py import PETSc
 
 import fenics_granular.fem.problem as P
+
+R = PETSc.SNES.ConvergedReason
 
 
 def count_tries():
@@ -25,8 +28,6 @@ def count_tries():
 def stop_reason(problem, it, norm, max_it):
     """The SNES-like tests of the experiments' own Newton loops on ‖r‖ = `norm` at iteration
     `it` (the norm is appended to the problem's log): a PETSc reason, or None to go on."""
-    from petsc4py import PETSc
-    R = PETSc.SNES.ConvergedReason
     if not np.isfinite(norm):
         problem._norms.append(float("nan"))
         return R.DIVERGED_FNORM_NAN

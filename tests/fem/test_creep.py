@@ -12,9 +12,9 @@ import ufl
 from petsc4py import PETSc
 
 import dolfinx.fem
-import dolfinx.mesh
 
-from fenics_granular.fem import BOTTOM, TOP, PlasticityProblem, displacement_space, lateral_pressure, rectangle_sample
+from fenics_granular.fem import (TOP, PlasticityProblem, displacement_space, lateral_pressure, platen_bcs,
+                                 rectangle_sample)
 
 from compression import SIGMA_A, SIGMA_R, sand
 
@@ -26,11 +26,8 @@ def load_controlled(mat, h=20e-3):
     the corner (0, 0) pinned, the top face loaded by a traction, consolidated start."""
     sample = rectangle_sample(h=h)
     mesh, V = sample.mesh, displacement_space(sample.mesh)
-    bottom = dolfinx.fem.locate_dofs_topological(V.sub(1), 1, sample.facet_tags.find(BOTTOM))
-    corner = dolfinx.mesh.locate_entities_boundary(mesh, 0, lambda x: np.isclose(x[0], 0) & np.isclose(x[1], 0))
-    pin = dolfinx.fem.locate_dofs_topological(V.sub(0), 0, corner)
-    zero = PETSc.ScalarType(0.0)
-    bcs = [dolfinx.fem.dirichletbc(zero, bottom, V.sub(1)), dolfinx.fem.dirichletbc(zero, pin, V.sub(0))]
+    bottom, _, pin = platen_bcs(V, sample).bcs                # the top's uy is left free
+    bcs = [bottom, pin]
     sigma_a = dolfinx.fem.Constant(mesh, PETSc.ScalarType(SIGMA_A))
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=sample.facet_tags)
     _, sides = lateral_pressure(sample, -SIGMA_R)

@@ -116,3 +116,41 @@ def test_unloading_and_reloading_match_the_driver(model):
         assert first_flow <= back and abs(axial[back]) < (1 - 1e-3) * abs(axial[19])   # −0.35 %
     else:                    # the yield surface is met at the end of that step (up to round-off)
         assert first_flow in (back, back + 1) and axial[back] == pytest.approx(axial[19], rel=1e-8)
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("model", ["rate-dependent", "rate-independent"])
+def test_simple_shear_matches_the_law_at_a_point(model):
+    """Simple shear u = (γ y, 0) on the whole boundary of a sample at p0 = −100 kPa, through
+    yield (γ ≈ 0.4 %) to γ = 2 %: every Gauss point carries the law's own response to the strain
+    [0, 0, 0, √2 γ/2], step by step (the dilatant flow is held by the boundary, so p grows).
+    The compression tests have no shear strain: this one fails for a wrong shear factor in the
+    strain, the stress or the tangent's shear rows."""
+    import dolfinx.fem
+    from dolfinx.mesh import exterior_facet_indices
+
+    from fenics_granular.fem import PlasticityProblem, displacement_space, rectangle_sample
+
+    mat, p0, steps = sand(model), -100e3, 20
+    sample = rectangle_sample(h=20e-3)
+    mesh = sample.mesh
+    V = displacement_space(mesh)
+    mesh.topology.create_connectivity(1, 2)
+    dofs = dolfinx.fem.locate_dofs_topological(V, 1, exterior_facet_indices(mesh.topology))
+    g = dolfinx.fem.Function(V)
+    problem = PlasticityProblem(V, mat, [dolfinx.fem.dirichletbc(g, dofs)], initial_stress=[p0, p0, p0, 0.0])
+    state = mat.law.initial_state(1, 4, [p0, p0, p0, 0.0])
+    regimes = set()
+    for k in range(1, steps + 1):
+        gamma = 0.02 * k / steps
+        g.interpolate(lambda x: np.vstack([gamma * x[1], 0.0 * x[0]]))
+        res = problem.solve(1.0 / steps)
+        assert res.converged, (k, res.reason_name)
+        problem.commit()
+        ref = mat.law.evaluate(np.array([[0.0, 0.0, 0.0, np.sqrt(2.0) * gamma / 2]]), state, 1.0 / steps)
+        state.commit(ref)
+        got = problem.state.stress
+        assert np.abs(got - ref.stress).max() <= 1e-8 * np.abs(ref.stress).max(), k
+        assert np.abs(problem.state.eps_s - ref.eps_s).max() <= 1e-8 * max(ref.eps_s.max(), 1e-12), k
+        regimes.add(int(ref.regime[0]))
+    assert regimes == {0, 1} and ref.stress[0, 0] < 1.2 * p0      # elastic, then flowing; p rises

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from fenics_granular.material import triaxial_calibration
+from fenics_granular.material import TableDilatancy, triaxial_calibration
 from fenics_granular.material.driver import plane_strain, triaxial
 from fenics_granular.material.laws import plane_strain_sin_phi
 
@@ -71,13 +71,15 @@ def test_local_and_global_newton_budgets(runs):
         assert max(r[-1] for r in h["local_residuals"] if r) <= 1e-12
 
 
-def test_plane_strain_limit_state_matches_the_closed_form():
-    # long plane-strain path with constant β (no-dilatancy, rate-independent): μ = μ̄l,
-    # the limit σ1/σ3 = (1 + sin φps)/(1 − sin φps)
-    mat = triaxial_calibration("no-dilatancy").with_model("no-dilatancy")
+@pytest.mark.parametrize("beta", [0.0, 0.3])
+def test_plane_strain_limit_state_matches_the_closed_form(beta):
+    # a long plane-strain path, rate-independent, with constant β (a flat dilatancy table; β = 0
+    # is the no-dilatancy cone): μ = μ̄l + β, and the steady flow, εzz held at 0 by the plastic
+    # strain alone, stops at σ1/σ3 = (1 + sin φps)/(1 − sin φps) with sin φps(μ, β)
     from dataclasses import replace
-    mat = replace(mat, mu_u=mat.mu_l)
+    mat = triaxial_calibration("rate-independent")
+    mat = replace(mat, mu_u=mat.mu_l, dilatancy=TableDilatancy((0.0, 1.0), (beta, beta)))
     h = plane_strain(mat, axial_rate=1.0, axial_strain=0.5, n_steps=200)
-    s = plane_strain_sin_phi(mat.mu_l, 0.0)
+    s = plane_strain_sin_phi(mat.mu_l + beta, beta)
     np.testing.assert_allclose(h["sigma1_sigma3"][-1], (1 + s) / (1 - s), rtol=1e-6)
     assert np.abs(h["strain"][:, 2]).max() == 0.0

@@ -120,24 +120,24 @@ def run(mutant, tree):
 
 
 def copy_tree(tree):
-    """The project's files (tracked and untracked, not ignored) as they are now, into `tree`:
-    not the whole folder, which holds the Debian 13 chroot and run outputs."""
-    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
-                            capture_output=True, text=True).stdout.splitlines()
-    for rel in listed:
-        src = ROOT / rel
-        if src.is_file():
-            dst = tree / rel
-            dst.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dst)
+    """What the tests need (the package, the tests, the committed meshes) into `tree`: not the
+    whole checkout, whose .chroot/ (the Debian 13 root, with its bind mounts) and run outputs
+    would fill the disk."""
+    skip = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
+    for name in ("fenics_granular", "tests", "meshes"):
+        shutil.copytree(ROOT / name, tree / name, ignore=skip)
+    shutil.copy2(ROOT / "pyproject.toml", tree / "pyproject.toml")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--only", help="run the mutants whose label contains this text")
+    ap.add_argument("--skip", action="append", default=[], help="leave out the mutants whose label "
+                    "contains this text (repeatable)")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     args = ap.parse_args(argv)
-    chosen = [m for m in MUTANTS if args.only is None or args.only in m[0]]
+    chosen = [m for m in MUTANTS if (args.only is None or args.only in m[0])
+              and not any(s in m[0] for s in args.skip)]
     if args.list:
         for m in chosen:
             print(f"{m[0]}  ({m[1]}; tests {' '.join(m[4])})")

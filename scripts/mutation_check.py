@@ -120,13 +120,14 @@ def run(mutant, tree):
 
 
 def copy_tree(tree):
-    """What the tests need (the package, the tests, the committed meshes) into `tree`: not the
-    whole checkout, whose .chroot/ (the Debian 13 root, with its bind mounts) and run outputs
-    would fill the disk."""
+    """The project's folders and top-level files into `tree` (a failing test must fail on the
+    mutant, not on a missing file): not the whole checkout, whose .chroot/ (the Debian 13 root,
+    with its bind mounts) and run outputs would fill the disk."""
     skip = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
-    for name in ("fenics_granular", "tests", "meshes"):
+    for name in ("fenics_granular", "tests", "meshes", "demos", "scripts", "docs", "docker"):
         shutil.copytree(ROOT / name, tree / name, ignore=skip)
-    shutil.copy2(ROOT / "pyproject.toml", tree / "pyproject.toml")
+    for name in ("pyproject.toml", "Makefile", "README.md"):
+        shutil.copy2(ROOT / name, tree / name)
 
 
 def main(argv=None):

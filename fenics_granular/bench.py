@@ -22,7 +22,7 @@ failed steps.
 
 Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
        mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"
-       python3 -m fenics_granular bench limit-loads [--beta 0.95]
+       python3 -m fenics_granular bench limit-loads [--beta 0.95] [--scheme implex]
 """
 import shlex
 import time
@@ -48,6 +48,9 @@ def add_arguments(parser):
     parser.add_argument("--degree", type=int, default=2, help="displacement degree (default 2)")
     parser.add_argument("--beta", type=float, default=0.5,
                         help="dilatancy β of the cone problems (limit-loads; friction μ = 1; default 0.5)")
+    parser.add_argument("--scheme", choices=("implicit", "implex"), default="implicit",
+                        help="integration of the cone problems (limit-loads): backward Euler in the Newton "
+                             "loop, or IMPL-EX (material.Implex); default implicit")
     parser.add_argument("--petsc", default="", metavar="OPTIONS",
                         help='PETSc options for the Newton solver, e.g. "-ksp_type gmres -pc_type gamg"')
 
@@ -189,7 +192,7 @@ def _say_blas(say):
 def limit_loads(args):
     from .studies.limit_loads import bench
 
-    return bench(print, beta=args.beta)
+    return bench(print, beta=args.beta, scheme=args.scheme)
 
 
 def _plastic_steps(problem, platens, sample, args, say, events):

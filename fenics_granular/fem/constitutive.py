@@ -85,6 +85,13 @@ class LawPoints:
         for z, part in zip(self.zones, trial.parts):
             z.state.commit(part)
 
+    def follow_loading(self, ratio: float | None, dt: float, last_dt: float) -> None:
+        """Tell every zone's law the step's loading ratio (`Law.follow_loading`)."""
+        for z in self.zones:
+            follow = getattr(z.law, "follow_loading", None)     # optional for a law not derived from Law
+            if follow is not None:
+                follow(ratio, dt, last_dt)
+
     # -- committed state as flat arrays over all points (checkpoints) -----------------------
     def state_arrays(self) -> dict[str, np.ndarray]:
         """{name: (N, ...) array} of every zone's committed state, merged by name."""
@@ -157,10 +164,11 @@ class Merged:
 
     @property
     def tangent(self) -> np.ndarray:
-        """dσ/dε (N, 4, 4) of every point (built on first access)."""
+        """The laws' material dσ/dε (N, 4, 4) of every point (built on first access)."""
         if self._tangent is None:
-            self._tangent = merge([{"t": p.tangent} for p in self._parts],
-                                  [z.idx for z in self._points.zones], self._points.rule.size)["t"]
+            zones = self._points.zones
+            self._tangent = merge([{"t": _material_tangent(z.law, p)} for z, p in zip(zones, self._parts)],
+                                  [z.idx for z in zones], self._points.rule.size)["t"]
         return self._tangent
 
     def __getattr__(self, name: str) -> np.ndarray:
@@ -168,6 +176,12 @@ class Merged:
         if name in fields:
             return fields[name]
         raise AttributeError(name)
+
+
+def _material_tangent(law, response):
+    """`Law.material_tangent`, or the response's tangent for a law without the method."""
+    method = getattr(law, "material_tangent", None)
+    return response.tangent if method is None else method(response)
 
 
 def merge(dicts: Sequence[Mapping[str, npt.ArrayLike]], indices: Sequence[np.ndarray | None],

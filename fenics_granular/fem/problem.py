@@ -242,9 +242,10 @@ class PlasticityProblem(PlasticEquations):
         """Initial guess of u (and of the control's parameter) from the boundary data `data`
         (`BoundaryData.now()`); returns what was done."""
         self._data = None if control is not None else data
+        s = control.ratio() if control is not None else self.loads.ratio(self._data)
+        self.points.follow_loading(s, self.dt, self._dt_last)
         if mode == "none":
             return "none"
-        s = control.ratio() if control is not None else self.loads.ratio(self._data)
         if mode == "auto" and s is not None and (s == 0.0 or self._du_last is not None):
             if control is not None:
                 control.predict(s)

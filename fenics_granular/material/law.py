@@ -129,6 +129,17 @@ class Law(ABC):
         """Per-point output arrays (N,) by name (for cell averages, XDMF)."""
         return response.fields()
 
+    def material_tangent(self, response: Response | Update) -> np.ndarray:
+        """dσ/dε of the material (N, ncomp, ncomp) for analysis (loss of ellipticity): the
+        response's tangent, unless the law hands the Jacobian another one (`implex.Implex`)."""
+        return response.tangent
+
+    def follow_loading(self, ratio: float | None, dt: float, last_dt: float) -> None:
+        """Told before each step's evaluations: `ratio` = this step's boundary-data increment
+        over the last one (None: not proportional or unknown; 0: unchanged), dt and the last
+        step's dt.  Laws that extrapolate their state in time (`implex.Implex`) use it;
+        others ignore it."""
+
     def degenerate(self, response: Response | Update) -> np.ndarray | None:
         """Mask of points whose tangent is singular (or None): the Jacobian keeps a small
         fraction of `elastic_tangent` there; the residual stays exact."""

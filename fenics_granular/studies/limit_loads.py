@@ -33,7 +33,8 @@ import time
 
 import numpy as np
 
-from ..material import Material, TableDilatancy
+from ..errors import require
+from ..material import Implex, Material, TableDilatancy
 from ..material.laws import plane_strain_sin_phi
 from ..material.return_map import CONE
 
@@ -42,6 +43,7 @@ WALL, BASE, FAR, SURFACE = 1, 2, 3, 4                    # wall facet groups
 FOOT, FREE, AXIS = 5, 6, 7                               # punch facet groups (also BASE, FAR)
 PATTERN = (1.0, 1.0, 0.5, 0.5, 2.0, 1.0, 0.25, 2.0, 1.5, 0.5)   # "varying": increment factors
 BT = {"snes_linesearch_type": "bt"}    # the punch's Newton overshoots at its edge's first yield
+SCHEMES = ("implicit", "implex")       # the cone's integration: backward Euler, or IMPL-EX
 
 
 def cone(E, mu=1.0, beta=0.0, nu=0.3):
@@ -50,6 +52,13 @@ def cone(E, mu=1.0, beta=0.0, nu=0.3):
     table = TableDilatancy(eps_s=(0.0, 1.0), beta=(beta, beta), source="constant")
     return Material(E=E, nu=nu, mu_l=mu - beta, mu_u=mu - beta, rate_star=1.0, dilatancy=table,
                     model="rate-independent")
+
+
+def cone_law(E, mu, beta, scheme):
+    """The `cone` as the problem's law: its backward-Euler law ("implicit") or `Implex` of it."""
+    require("scheme", scheme, scheme in SCHEMES, f"one of {SCHEMES}")
+    law = cone(E, mu, beta).law
+    return Implex(law) if scheme == "implex" else law
 
 
 def passive_coefficient(mu, beta):
@@ -85,10 +94,12 @@ def _annulus(a, b, h):
 
 
 def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, steps=30,
-           kind="proportional", stretch=8.0, law=None, closed=None, petsc_options=None, comm=None):
+           kind="proportional", stretch=8.0, law=None, closed=None, petsc_options=None, comm=None,
+           scheme="implicit"):
     """Expand the cavity of a thick cylinder to `stretch` × the elastic radial displacement at
     collapse; returns a dict (see `_summary`).  Lengths [m], pressures [Pa].  `law`: another
-    law than the cone (with isotropic K, G, e.g. `MisesLaw`) and its collapse `closed` = p_a/p_b."""
+    law than the cone (with isotropic K, G, e.g. `MisesLaw`) and its collapse `closed` = p_a/p_b;
+    `scheme`: the cone's integration (`SCHEMES`)."""
     import dolfinx.fem
     import ufl
     from mpi4py import MPI
@@ -107,7 +118,7 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     bcs = [dolfinx.fem.dirichletbc(g, inner), _fixed(V, facets, 1, BOTTOM_SYM, zero), _fixed(V, facets, 0, LEFT_SYM, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
-    mat = law or cone(E_over_p * p_b, mu, beta)
+    mat = law or cone_law(E_over_p * p_b, mu, beta, scheme)
     problem = PlasticityProblem(V, mat, bcs, [(-p_b * n, ds(OUTER))], initial_stress=[-p_b, -p_b, -p_b, 0.0],
                                 petsc_options=petsc_options)
     if law is None:
@@ -126,7 +137,8 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
         return problem.virtual_work(w) / arc / p_b
 
     return _load_loop(problem, set_delta, pressure_ratio, stretch * u_el, steps, kind, closed,
-                      {"problem": "cavity", "h_m": h, "E_over_p": E_over_p, "mu": mu, "beta": beta})
+                      {"problem": "cavity", "h_m": h, "E_over_p": E_over_p, "mu": mu, "beta": beta,
+                       "scheme": scheme})
 
 
 def _fixed(V, facets, sub, tag, value):
@@ -172,9 +184,10 @@ def _block(L, H, h):
 
 
 def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3, q=20e3, steps=30,
-                kind="proportional", stretch=30.0, petsc_options=None, comm=None):
+                kind="proportional", stretch=30.0, petsc_options=None, comm=None, scheme="implicit"):
     """Move a smooth wall (x = 0) away from the soil; returns a dict (see `_summary`) with the
-    thrust over Rankine's.  E = E_over_p × the mean vertical stress; lengths [m], γ [N/m³]."""
+    thrust over Rankine's.  E = E_over_p × the mean vertical stress; lengths [m], γ [N/m³];
+    `scheme`: the cone's integration (`SCHEMES`)."""
     import dolfinx.fem
     import ufl
     from mpi4py import MPI
@@ -191,7 +204,7 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
     bcs = [_fixed(V, facets, 0, WALL, wall), _fixed(V, facets, 1, BASE, zero), _fixed(V, facets, 0, FAR, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     sv_mean = q + 0.5 * gamma * H
-    mat = cone(E_over_p * sv_mean, mu, beta)
+    mat = cone_law(E_over_p * sv_mean, mu, beta, scheme)
     kp = passive_coefficient(mu, beta)
     k0 = 1.0 - float(plane_strain_sin_phi(mu, beta))          # Jaky: between Ka and 1, below yield
 
@@ -216,7 +229,7 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
 
     return _load_loop(problem, set_travel, thrust_ratio, stretch * u_el, steps, kind, 1.0,
                       {"problem": "active_wall", "h_m": h, "E_over_p": E_over_p, "mu": mu, "beta": beta,
-                       "thrust_at_rest_over_rankine": at_rest / rankine})
+                       "thrust_at_rest_over_rankine": at_rest / rankine, "scheme": scheme})
 
 
 # -- Prandtl's punch -------------------------------------------------------------------------
@@ -342,24 +355,24 @@ BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3)] + \
 PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
 
 
-def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5):
+def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5, scheme="implicit"):
     """Error of the plateau against the closed form next to the run time, per mesh, and the
     ellipticity at the end (`_ellipticity`: < 0 past loss of ellipticity); rank 0 prints
     through `say`.  `beta`: the dilatancy of the two cone problems (μ = 1; β → μ is the
-    associative limit, where det A at collapse → 0)."""
+    associative limit, where det A at collapse → 0); `scheme`: their integration (`SCHEMES`)."""
     from mpi4py import MPI
 
     rank0 = MPI.COMM_WORLD.rank == 0
     header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} {'steps':>5s} " \
              f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
     if rank0:
-        say(f"cylinder and wall: cone μ = 1, β = {beta:g}; punch: von Mises")
+        say(f"cylinder and wall: cone μ = 1, β = {beta:g}, {scheme}; punch: von Mises")
         say(header)
     for name, kw in BENCH:
         # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of them
         for E in E_over_p[:1] if name == "punch" else E_over_p:
             for kind in kinds:
-                cone_beta = {} if name == "punch" else {"beta": beta}
+                cone_beta = {} if name == "punch" else {"beta": beta, "scheme": scheme}
                 r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_beta, **kw)
                 if rank0:
                     loop = kind + (" bt" if kw.get("petsc_options") else "")

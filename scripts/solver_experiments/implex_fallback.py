@@ -1,4 +1,4 @@
-"""Backward Euler, with an IMPL-EX step (`implex_law.Implex`) where Newton fails instead of a
+"""Backward Euler, with an IMPL-EX step (`material.Implex`) where Newton fails instead of a
 cut-back.
 
 The question: IMPL-EX never fails but lags the band (README "IMPL-EX"); backward Euler is
@@ -20,8 +20,8 @@ from mpi4py import MPI
 
 import fenics_granular.fem.problem as P
 from fenics_granular.cli import main
+from fenics_granular.material import Implex
 
-from implex_law import Implex
 from tries import count_tries
 
 STATS = {"fallbacks": 0, "fallback_iterations": 0, "fallback_failed": 0}

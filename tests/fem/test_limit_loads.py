@@ -6,6 +6,7 @@ and soft materials and for a load loop that changes its increment at fixed dt; P
 import numpy as np
 import pytest
 
+from fenics_granular.errors import ParameterError
 from fenics_granular.studies import limit_loads as ll
 
 pytestmark = pytest.mark.dolfinx
@@ -99,3 +100,34 @@ def test_near_associative_cylinder_collapses_on_a_fine_mesh_without_a_failed_ste
     out = ll.cavity(h=2.5e-3, beta=0.95, E_over_p=E_over_p, kind="varying", steps=30)
     assert out["failed_steps"] == 0 and out["max_iterations"] <= 6, out
     assert abs(out["error"]) <= 1e-3 and out["last_change"] <= 1e-3, out
+
+
+
+FINE = ((ll.cavity, 2.5e-3), (ll.active_wall, 0.0625))
+
+
+@pytest.fixture(scope="module")
+def implicit_plateaus():
+    """Backward Euler under equal increments on the fine meshes (the wall with one halved step);
+    the plateau does not depend on E/|p| (statically determinate)."""
+    return [fn(h=h, E_over_p=1e3, kind="proportional")["plateau"] for fn, h in FINE]
+
+
+@pytest.mark.parametrize("E_over_p", [1e3, 1e5])
+def test_implex_reaches_the_non_associative_plateaus_of_the_fine_meshes(E_over_p, implicit_plateaus):
+    """μ = 1, β = 0.5 on the fine meshes where backward Euler's Newton cannot settle (README
+    "Limit loads": the 2.5 mm cylinder under varying increments fails 90 steps, the 62.5 mm wall
+    36 and its plateau moves by 2.5 %): integrated by IMPL-EX (`material.Implex`, Δλ
+    extrapolated by the problem's data ratio) no step fails, at most 3 Newton iterations a step,
+    and each plateau is backward Euler's under equal increments to 1e-3, as varying and equal
+    increments agree on the coarse meshes."""
+    for (fn, h), plateau in zip(FINE, implicit_plateaus):
+        implex = fn(h=h, E_over_p=E_over_p, kind="varying", scheme="implex")
+        assert implex["failed_steps"] == 0 and implex["max_iterations"] <= 3, implex
+        assert abs(implex["plateau"] / plateau - 1.0) <= 1e-3, (implex, plateau)
+        assert abs(implex["error"]) <= 0.03 and implex["last_change"] <= 1e-3, implex
+
+
+def test_a_bad_scheme_is_named():
+    with pytest.raises(ParameterError, match="scheme = 'explicit'"):
+        ll.cavity(h=10e-3, scheme="explicit")

@@ -1,25 +1,30 @@
 """IMPL-EX integration of the granular cone (Oliver, Huespe & Cante 2008, CMAME 197: 1865):
 the global equations see an explicit stress, the state advances by the implicit return map.
 
-Within a step the plastic multiplier is extrapolated from the last one, Δλ̃ = ε̇s,n Δt (the
-committed rate times this step's dt), and every point keeps last step's regime:
+    law = Implex(material.law)          # any GranularLaw; PlasticityProblem(V, law, ...)
+
+Within a step the plastic multiplier is extrapolated from the last one, Δλ̃ = Δλn·s, with s
+the ratio of this step's boundary-data increment to the last one (`follow_loading`, which
+`PlasticityProblem.solve` calls), or dt/dt_n where the data do not say (a hold, a first step);
+every point keeps last step's regime:
 
     elastic last step   σ̃ = σtr,                               dσ̃/dε = C
-    flowing last step   s̃ = str (1 − θ), p̃ = ptr − K β(εs,n + Δλ̃) Δλ̃,  θ = 3GΔλ̃/qtr,
+    flowing last step   s̃ = str (1 − θ), p̃ = ptr − K β(εs,n + Δλ̃) Δλ̃,  θ = min(3GΔλ̃/qtr, 1),
                         dσ̃/dε = C − 2Gθ (I_dev − n̂⊗n̂)         (symmetric, positive definite)
-    θ >= 1 or p̃ >= 0    σ̃ = 0 (the apex), degenerate
 
-So the tangent never softens and no point switches regime inside a step: the global Newton
-solves a well-posed, nearly linear problem (only n̂ of the trial stress is nonlinear) even
-where the implicit tangent has lost ellipticity.  At commit the backward-Euler return map
-(`return_map`) at the converged strain gives the state (stress, εs, εv, rate), so the
-state stays on the cone; the explicit stress has a first-order error in dt that does not
-accumulate (the next step starts from the implicit state).  `fields` and the material tangent
-(for the acoustic analysis) are the implicit ones; `implex_gap` per point is
-‖σ̃ − σ‖ / ‖σ‖, the scheme's error indicator.
+(θ = 1: s̃ = 0, no shear stiffness; such points are `degenerate`).  So the Jacobian never
+softens and no point switches regime inside a step: Newton solves a well-posed, nearly linear
+problem (only n̂ of the trial stress is nonlinear) where the implicit tangent has lost
+ellipticity.  At commit the backward-Euler return map at the converged strain gives the state
+(stress, εs, εv, rate), which stays on the cone; the equilibrium of the next step starts from
+it, so the explicit stress's error, first order in the step, does not accumulate.
 
-An experiment (`implex.py` runs the scene with it), not part of the plugin: README "Solver
-variants" has the measured cost and error against the backward-Euler default.
+Where it pays: collapse loads of the non-associative cone (README "Limit loads": no failed step
+where backward Euler's Newton cannot settle; in steady flow the extrapolation is exact, so the
+plateau is backward Euler's).  Where it does not: the onset of a band, which it delays by steps
+(README "IMPL-EX": the plane-strain peak +5 % at the nominal step), so the scenes keep backward
+Euler.  `fields` and `material_tangent` (for the acoustic analysis) are the implicit ones, and
+`implex_gap` per point is ‖σ̃ − σ‖/‖σ‖, the scheme's error indicator.
 """
 from __future__ import annotations
 
@@ -28,12 +33,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fenics_granular.material.law import Law, LawState
-from fenics_granular.material.tensors import SQRT32, dev_projector, elastic_matrix, identity
+from ..errors import ParameterError, require
+from .law import Law, LawState
+from .tensors import SQRT32, dev_projector, elastic_matrix, identity
 
 if TYPE_CHECKING:
-    from fenics_granular.material.granular import GranularLaw
-    from fenics_granular.material.return_map import Update
+    from .granular import GranularLaw
+    from .return_map import Update
 
 
 class ImplexState(LawState):
@@ -66,15 +72,25 @@ class Implex(Law):
     """`law` (a `material.granular.GranularLaw`) integrated by IMPL-EX (module docstring)."""
 
     def __init__(self, law: GranularLaw) -> None:
+        if not all(hasattr(law, a) for a in ("K", "G", "beta_law")) or {"eps_s", "rate"} - set(law.history):
+            raise ParameterError(f"law = {law!r} is not allowed for Implex; expected a granular cone law "
+                                 "(material.granular: K, G, beta_law and the history eps_s, rate)")
         self.base = law
         self.ncomp, self.history = law.ncomp, law.history
         self.K, self.G, self.beta_law = law.K, law.G, law.beta_law
+        self.scale = 1.0          # Δλ̃ = ε̇s,n Δt · scale (`follow_loading`)
 
     def __repr__(self) -> str:
         return f"Implex({self.base!r})"
 
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
         return self.base.elastic_tangent(ncomp)
+
+    def follow_loading(self, ratio: float | None, dt: float, last_dt: float) -> None:
+        """Extrapolate this step's Δλ by `ratio` (boundary-data increment over the last one),
+        or by dt/last_dt where `ratio` is None or 0 (no data change to follow: the material's
+        own time goes on)."""
+        self.scale = ratio * last_dt / dt if ratio else 1.0
 
     def initial_state(self, n, ncomp, stress=None) -> ImplexState:
         base = self.base.initial_state(n, ncomp, stress)
@@ -84,6 +100,9 @@ class Implex(Law):
         """The explicit response at `strain` (N, nc) from `state` over `dt` [s]; `guess` unused
         (nothing is iterated)."""
         strain = np.asarray(strain, dtype=float)
+        require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
+        if not np.isfinite(strain).all():
+            raise ParameterError("strain is not finite; expected finite numbers")
         n, nc = strain.shape
         K, G = self.K, self.G
         C = elastic_matrix(K, G, nc)
@@ -92,7 +111,7 @@ class Implex(Law):
         p_tr = sig[:, :3].mean(axis=1)
         s_tr = sig - p_tr[:, None] * one
         q_tr = SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
-        dl = state.rate * dt
+        dl = state.rate * dt * self.scale
         flow = dl > 0
         theta = np.zeros(n)
         theta[flow] = 3.0 * G * dl[flow] / np.maximum(q_tr[flow], 1e-300)
@@ -121,3 +140,4 @@ class Implex(Law):
     def material_tangent(self, response: ImplexResponse) -> np.ndarray:
         """The implicit (backward-Euler consistent) tangent: what the acoustic analysis reads."""
         return response.implicit.tangent
+

@@ -31,3 +31,13 @@ def test_two_ranks_equal_one(tmp_path):
     # the check is not trivial: a plastic, heterogeneous state
     assert one["plastic_fraction"] > 0.5
     assert np.ptp(c1[:, 4]) > 0.1 * np.abs(c1[:, 4]).max()
+
+
+def test_implex_two_ranks_equal_one(tmp_path):
+    """IMPL-EX's extrapolation takes the data ratio from global norms: the same path on any
+    rank count (the β = 0.5 cylinder under varying increments)."""
+    one, two = (mpirun_json(n, "implex_parallel.py", tmp_path / f"{n}.json") for n in (1, 2))
+    assert (one["ranks"], two["ranks"]) == (1, 2) and one["failed"] == two["failed"] == 0
+    assert one["mean_iterations"] == two["mean_iterations"]
+    h1, h2 = np.array(one["history"]), np.array(two["history"])
+    assert np.abs(h1 - h2).max() <= 1e-10 * np.abs(h1).max()

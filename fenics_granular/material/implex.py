@@ -56,11 +56,17 @@ class ImplexResponse:
     def __init__(self, law, strain, state, dt, stress, tangent, apex):
         self._law, self._state, self._dt = law, state, dt
         self.strain, self.stress, self.tangent, self.degenerate = strain, stress, tangent, apex
-        self.failed = 0
 
     @cached_property
     def implicit(self) -> Update:
         return self._law.evaluate(self.strain, self._state, self._dt)
+
+    @property
+    def failed(self) -> int:
+        """Points whose implicit return map did not converge: a step must not be committed
+        with them, so the problem asks at every evaluation (the map then is the one commit
+        takes; its tangent stays unbuilt)."""
+        return self.implicit.failed
 
     def __getattr__(self, name):          # history and fields: the implicit ones
         if name.startswith("_") or name == "implicit":

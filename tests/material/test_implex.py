@@ -109,3 +109,21 @@ def test_what_implex_refuses_is_named():
         law.evaluate(np.zeros((1, 4)), state, 0.0)
     with pytest.raises(ParameterError, match="strain is not finite"):
         law.evaluate(np.full((1, 4), np.nan), state, 1.0)
+
+
+def test_a_failed_implicit_map_is_the_responses_failure(path, monkeypatch):
+    """The problem reads `failed` at every evaluation and cuts the step: it must be the implicit
+    map's count (the state commit would take), not the explicit stage's (which cannot fail)."""
+    mat, strain, dt = path
+    law = Implex(mat.law)
+    state = replay(mat.law, strain[:20], dt)
+    assert law.evaluate(strain[20:21], state, dt).failed == 0
+    evaluate = type(mat.law).evaluate
+
+    def failing(self, *args, **kwargs):
+        upd = evaluate(self, *args, **kwargs)
+        upd.failed = 1
+        return upd
+
+    monkeypatch.setattr(type(mat.law), "evaluate", failing)
+    assert law.evaluate(strain[20:21], state, dt).failed == 1

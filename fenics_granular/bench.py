@@ -27,6 +27,8 @@ Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N
 import shlex
 import time
 
+from .studies.limit_loads import SCHEMES      # numpy only at import (dolfinx inside its functions)
+
 BENCHMARKS = {}   # name -> function(args)
 
 
@@ -48,7 +50,7 @@ def add_arguments(parser):
     parser.add_argument("--degree", type=int, default=2, help="displacement degree (default 2)")
     parser.add_argument("--beta", type=float, default=0.5,
                         help="dilatancy β of the cone problems (limit-loads; friction μ = 1; default 0.5)")
-    parser.add_argument("--scheme", choices=("implicit", "implex"), default="implicit",
+    parser.add_argument("--scheme", choices=SCHEMES, default="implicit",
                         help="integration of the cone problems (limit-loads): backward Euler in the Newton "
                              "loop, or IMPL-EX (material.Implex); default implicit")
     parser.add_argument("--petsc", default="", metavar="OPTIONS",

@@ -80,7 +80,7 @@ MUTANTS = [
      "internal if external is None else internal - external", "internal if external is None else internal + external",
      [T_PATCH]),
     ("IMPL-EX tangent without the n̂⊗n̂ term", MAT + "implex.py",
-     "soft = dev_projector(nc)[None] - nhat[:, :, None] * nhat[:, None, :]", "soft = dev_projector(nc)[None]",
+     "soft = dev[None] - nhat[:, :, None] * nhat[:, None, :]", "soft = dev[None]",
      [T_MAT]),
     ("IMPL-EX extrapolation not scaled by the loading", MAT + "implex.py",
      "dl = state.rate * dt * self.scale", "dl = state.rate * dt", [T_MAT]),

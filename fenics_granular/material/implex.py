@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import ParameterError, require
 from .law import Law, LawState
-from .tensors import SQRT32, dev_projector, elastic_matrix, identity
+from .tensors import SQRT32, dev_projector, deviator, elastic_matrix, identity, mean, norm
 
 if TYPE_CHECKING:
     from .granular import GranularLaw
@@ -113,10 +113,9 @@ class Implex(Law):
         K, G = self.K, self.G
         C = elastic_matrix(K, G, nc)
         sig = state.stress + (strain - state.strain) @ C.T
-        one = identity(nc)
-        p_tr = sig[:, :3].mean(axis=1)
-        s_tr = sig - p_tr[:, None] * one
-        q_tr = SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
+        p_tr, s_tr = mean(sig), deviator(sig)
+        size = norm(s_tr)                                   # ‖dev σtr‖; q_tr = √(3/2)‖dev σtr‖
+        q_tr = SQRT32 * size
         dl = state.rate * dt * self.scale
         flow = dl > 0
         theta = np.zeros(n)
@@ -126,11 +125,12 @@ class Implex(Law):
         # switches branch inside a step; its shear stiffness is then zero (degenerate)
         apex = theta >= 1.0
         theta = np.minimum(theta, 1.0)
-        stress = s_tr * (1.0 - theta)[:, None] + p[:, None] * one
-        nhat = s_tr / np.maximum(np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr)), 1e-300)[:, None]
-        soft = dev_projector(nc)[None] - nhat[:, :, None] * nhat[:, None, :]
+        stress = s_tr * (1.0 - theta)[:, None] + p[:, None] * identity(nc)
+        nhat = s_tr / np.maximum(size, 1e-300)[:, None]
+        dev = dev_projector(nc)
+        soft = dev[None] - nhat[:, :, None] * nhat[:, None, :]
         tangent = C[None] - (2.0 * G * theta)[:, None, None] * soft
-        tangent[apex] = C[None] - 2.0 * G * dev_projector(nc)[None]
+        tangent[apex] = C - 2.0 * G * dev
         return ImplexResponse(self.base, strain, state, dt, stress, tangent, apex)
 
     def fields(self, response: ImplexResponse) -> dict[str, np.ndarray]:

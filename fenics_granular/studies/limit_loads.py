@@ -372,8 +372,8 @@ def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5,
         # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of them
         for E in E_over_p[:1] if name == "punch" else E_over_p:
             for kind in kinds:
-                cone_beta = {} if name == "punch" else {"beta": beta, "scheme": scheme}
-                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_beta, **kw)
+                cone_kw = {} if name == "punch" else {"beta": beta, "scheme": scheme}
+                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_kw, **kw)
                 if rank0:
                     loop = kind + (" bt" if kw.get("petsc_options") else "")
                     say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} {r['steps']:5d} "

@@ -32,6 +32,7 @@ MODELS = ("rate-dependent", "rate-independent")
 RHO = 1650.0                 # kg/m³, dense masonry sand (an assumption: only for c = √(G/ρ))
 TIMEOUT = {4.0: 3600, 2.0: 7200, 1.0: 4 * 3600, 0.5: 12 * 3600}     # s per run
 COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg", "band_angle_at_onset_deg",
+           "band_angle_at_onset_ridge_deg",
            "acoustic_band_angle_deg", "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg",
            "band_dominant_share", "localization_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final", "mean_newton_iterations",
@@ -112,7 +113,10 @@ def figure(rows, slopes, path):
         h = [r["h_mm"] for r in ok]
         ax[0].loglog(h, [r["band_width_mm"] for r in ok], "o-", c=f"C{k}", label=f"{m} (~h^{slopes[m]:.2f})")
         ax[1].semilogx(h, [r["band_angle_deg"] for r in ok], "o-", c=f"C{k}", label=f"{m}: at the end")
-        ax[1].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}", label=f"{m}: at onset")
+        ax[1].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}",
+                       label=f"{m}: at onset (principal axes)")
+        ax[1].semilogx(h, [r["band_angle_at_onset_ridge_deg"] for r in ok], "D--", c=f"C{k}", mfc="none",
+                       label=f"{m}: at onset (ridge)")
         ax[1].semilogx(h, [r["band_angle_at_localization_deg"] for r in ok], "^-.", c=f"C{k}",
                        label=f"{m}: at localization")
         ax[1].semilogx(h, [r["acoustic_band_angle_deg"] for r in ok], ":", c=f"C{k}", label=f"{m}: acoustic")

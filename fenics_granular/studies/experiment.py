@@ -37,7 +37,7 @@ GAP_MAX = 0.01                           # |peak RD / peak RI - 1|, half of issu
 MU_OUT_MAX = 0.005                       # max μ̄ outside the band - μ̄l, half of its 0.01
 COLUMNS = ("stage", "model", "pseudo_duration", "eps_peak", "ok", "peak_sigma1_sigma3", "peak_gap",
            "mu_out_rise", "mu_in_rise_final", "localization_axial_strain", "band_angle_at_onset_deg",
-           "acoustic_band_angle_deg", "band_angle_deg", "dominant_share", "residual_sigma1_sigma3", "wall_time_s")
+           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg", "dominant_share", "residual_sigma1_sigma3", "wall_time_s")
 
 
 def run(args):
@@ -105,6 +105,7 @@ def measure(res, model, mu_l):
              mu_in_rise_final=s["mu_bar_in_band_final"] - mu_l,
              localization_axial_strain=loc if loc else nan,
              band_angle_at_onset_deg=_num(s["band_angle_at_onset_deg"]),
+             band_angle_at_onset_ridge_deg=_num(s.get("band_angle_at_onset_ridge_deg")),
              acoustic_band_angle_deg=_num(s["acoustic_band_angle_deg"]), band_angle_deg=_num(s["band_angle_deg"]),
              dominant_share=segs[0]["weight_fraction"] if segs else nan)
     return r

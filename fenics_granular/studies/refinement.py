@@ -16,7 +16,7 @@ from .runs import run_folder, run_plane_strain
 
 COLUMNS = ("model", "h_mm", "ok", "dofs", "cells", "wall_time_s", "mean_newton_iterations", "cut_backs",
            "peak_sigma1_sigma3", "residual_sigma1_sigma3", "l2_vs_finest", "band_angle_at_onset_deg",
-           "acoustic_band_angle_deg", "band_angle_deg", "band_width_mm",
+           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg", "band_width_mm",
            "mu_bar_in_band_final", "mu_bar_out_band_final", "reason")
 LEVELS = (16.0, 8.0, 4.0, 2.0, 1.0)   # 1 mm: rate-dependent only unless --all-fine (~30 min, 2 ranks)
 QUICK = (16.0, 8.0)
@@ -32,7 +32,8 @@ def run(args, models=MODELS):
     for r in rows:
         print(f"refinement: {r['model']:16s} h {r['h_mm']:4g} mm  {'ok ' if r['ok'] else 'FAILED'} "
               f"dofs {r['dofs']}  {r['wall_time_s']:.0f} s  peak {r['peak_sigma1_sigma3']:.3f}  "
-              f"L2 vs finest {r['l2_vs_finest']:.3g}  band at onset {r['band_angle_at_onset_deg']:.1f} deg "
+              f"L2 vs finest {r['l2_vs_finest']:.3g}  band at onset {r['band_angle_at_onset_deg']:.1f} "
+              f"(ridge {r['band_angle_at_onset_ridge_deg']:.1f}) deg "
               f"(acoustic {r['acoustic_band_angle_deg']:.1f}), at the end {r['band_angle_deg']:.1f} deg, "
               f"{r['band_width_mm']:.2f} mm  {r['reason']}", flush=True)
     slopes = {m: observed_order([r["h_mm"] for r in rows if r["model"] == m and r["ok"]],
@@ -64,6 +65,7 @@ def row(model, h, res, runs):
             "cut_backs": s.get("cut_backs", 0), "peak_sigma1_sigma3": s.get("peak_sigma1_sigma3", nan),
             "residual_sigma1_sigma3": s.get("residual_sigma1_sigma3", nan), "l2_vs_finest": l2,
             "band_angle_at_onset_deg": _num(s.get("band_angle_at_onset_deg")),
+            "band_angle_at_onset_ridge_deg": _num(s.get("band_angle_at_onset_ridge_deg")),
             "acoustic_band_angle_deg": _num(s.get("acoustic_band_angle_deg")),
             "band_angle_deg": _num(s.get("band_angle_deg")), "band_width_mm": 1e3 * _num(s.get("band_width_m")),
             "mu_bar_in_band_final": _num(s.get("mu_bar_in_band_final")),

@@ -2,30 +2,9 @@
 import numpy as np
 import pytest
 
-from fenics_granular.analysis.band import (analyse, fit_segments, gather_cells, in_band, incipient_angle,
-                                          incipient_rays)
+from fenics_granular.analysis.band import analyse, fit_segments, gather_cells, in_band
 
-W, H, h = 0.08, 0.14, 0.002
-
-
-def cells(seed=0):
-    """Jittered grid of 'cells' over the 80 × 140 mm sample (areas h², jitter h/3)."""
-    rng = np.random.default_rng(seed)
-    x, y = np.meshgrid(np.arange(h / 2, W, h), np.arange(h / 2, H, h))
-    xy = np.stack([x.ravel(), y.ravel()], axis=1) + rng.uniform(-h / 3, h / 3, (x.size, 2))
-    return xy, np.full(len(xy), h * h)
-
-
-def band_rate(xy, point, inclination_deg, width=0.006, lo=None, hi=None):
-    """Gaussian-profile rate across a line; optionally limited along it to [lo, hi] (m)."""
-    t = np.radians(inclination_deg)
-    d = xy - np.asarray(point)
-    across = d @ np.array([-np.sin(t), np.cos(t)])
-    along = d @ np.array([np.cos(t), np.sin(t)])
-    r = np.exp(-(across / (width / 2)) ** 2)
-    if lo is not None:
-        r *= (along >= lo) & (along <= hi)
-    return r
+from synthetic_fields import H, W, band_rate, cells, h
 
 
 @pytest.mark.parametrize("angle", [63.0, 117.0, 55.3, 40.0])
@@ -91,29 +70,3 @@ def test_result_independent_of_cell_order():
         g = gather_cells(None, xy[p], area[p], rate[p])
         reports.append(analyse(g[0], g[1], g[2], g[2], g[2], h).as_dict())
     assert reports[0] == reports[1]
-
-
-@pytest.mark.parametrize("seed", [0, 1])
-def test_incipient_rays_read_the_nucleating_band_not_the_far_field(seed):
-    """A diffuse precursor (rate raised by 30 % over noise of 2 %) along rays at ±56° from a
-    nucleus on the left side that turn to ±63° beyond 45 mm — as on the fine meshes, where the
-    band curves into the platens' diamond.  The rays within 40 mm give 56° within 1°, each with
-    half of the excess; a straight fit of the whole pattern is pulled towards the far 63°."""
-    xy, area = cells(seed)
-    rng = np.random.default_rng(seed)
-    nucleus = np.array([0.0, 0.07])
-    near = np.linalg.norm(xy - nucleus, axis=1) < 0.045
-    rate = 1.0 + 0.02 * rng.standard_normal(len(xy))
-    for sign in (1.0, -1.0):
-        bend = nucleus + 0.045 * np.array([np.cos(np.radians(56.0)), sign * np.sin(np.radians(56.0))])
-        rate += 0.3 * band_rate(xy, nucleus, 90.0 - sign * 34.0) * near
-        rate += 0.3 * band_rate(xy, bend, 90.0 - sign * 27.0, lo=0.0, hi=0.1) * ~near
-    rays = incipient_rays(xy, area, rate, nucleus, 0.009, 0.04, h)
-    assert len(rays) == 2
-    assert [a for a, _ in rays] == pytest.approx([56.0, 56.0], abs=1.0)
-    assert [w for _, w in rays] == pytest.approx([0.5, 0.5], abs=0.1)
-    assert incipient_angle(rays) == pytest.approx(56.0, abs=1.0)
-    excess = area * np.clip(rate - rate.mean(), 0.0, None)
-    whole = fit_segments(xy, area, excess, h, max_segments=1)[0]
-    assert whole.acute_deg > 57.0
-    assert np.isnan(incipient_angle([]))

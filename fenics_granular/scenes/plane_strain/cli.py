@@ -20,7 +20,7 @@ from ...material.params import MODELS
 from ...stepping import SteppingError
 from .setup import PlaneStrainSetup
 
-PRINTED = ("model", "band_angle_at_onset_deg", "acoustic_band_angle_deg", "band_angle_at_localization_deg",
+PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_at_localization_deg",
            "acoustic_band_angle_at_localization_deg", "band_angle_deg",
            "band_dominant_share", "band_dominant_chord_fraction",
            "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis import band as band_analysis
+from ...analysis import band as band_analysis, nucleation
 from ...analysis.acoustic import localization
 from ...material.return_map import CONE
 
@@ -47,10 +47,12 @@ class Measures:
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
 
     def incipient(self, fields, acoustic):
-        """`analysis.band.incipient_rays` over the `onset_annulus`, identical on every rank."""
+        """Both readings of `analysis.nucleation` over the `onset_annulus`, identical on every
+        rank: {"incipient_rays": principal axes, "ridge_rays": the ridge model}."""
         xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids, self.specimen.areas,
                                                     fields["rate"])
-        return band_analysis.incipient_rays(xy, area, rate, *self.onset_annulus(acoustic), self.setup.h)
+        args = (xy, area, rate, *self.onset_annulus(acoustic), self.setup.h)
+        return {"incipient_rays": nucleation.incipient_rays(*args), "ridge_rays": nucleation.ridge_rays(*args)}
 
     def onset_annulus(self, acoustic):
         """(nucleus [m], r_inner, r_outer [m]) of the nucleating-band fit: the weak disc's centre

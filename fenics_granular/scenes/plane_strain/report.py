@@ -14,7 +14,7 @@ import json
 import numpy as np
 
 from ... import files
-from ...analysis.band import incipient_angle
+from ...analysis.nucleation import incipient_angle
 from ...memory import peak_memory_per_rank
 from ...tables import read_csv
 from .frames import CELL_FIELDS, read_frames
@@ -70,6 +70,10 @@ def band_summary(tracked, band, setup):
         "band_angle_at_onset_deg": (incipient_angle(onset["incipient_rays"])
                                     if loc and onset and onset["incipient_rays"] else None),
         "band_onset_rays": onset["incipient_rays"] if loc and onset else None,
+        # the same band read by the ridge model (analysis.nucleation; older checkpoints lack it)
+        "band_angle_at_onset_ridge_deg": (incipient_angle(onset["ridge_rays"])
+                                          if loc and onset and onset.get("ridge_rays") else None),
+        "band_onset_ridge_rays": onset.get("ridge_rays") if loc and onset else None,
         "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
         "acoustic_band_angle_deg": matching_conjugate(tracked.get("onset_band") or onset, loc or measured),
         "acoustic_band_onset": tracked.get("onset_band"),

@@ -17,7 +17,7 @@ class Tracker:
     taken from the band's Gauss points at the first step from onset on that has band cells
     (`onset_band`), else at the point of minimal det A.  At that onset step the incipient band
     is measured too: the rays of raised shear rate around the imperfection (`incipient`, a
-    callable returning `analysis.band.incipient_rays`), i.e. the band as it nucleates, which is
+    callable returning both readings of `analysis.nucleation`), i.e. the band as it nucleates, which is
     what the acoustic tensor predicts; the band that later carries the deformation can turn
     (on the 80 mm wide sample it curves into the platens' diamond, see README)."""
 
@@ -26,7 +26,7 @@ class Tracker:
 
     def update(self, step, ea, acoustic, band, setup, incipient):
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
-            self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, "incipient_rays": incipient()}
+            self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, **incipient()}
         if self.d["onset"] is not None and self.d.get("onset_band") is None and acoustic["n_points"] > 0:
             self.d["onset_band"] = {"step": step, "axial_strain": ea, **acoustic}
         out_rate = band.rate_out_band if np.isfinite(band.rate_out_band) else 0.0

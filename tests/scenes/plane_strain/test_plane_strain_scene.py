@@ -20,14 +20,17 @@ pytestmark = [pytest.mark.dolfinx]
 
 # Measured 2026-12-16 on Debian 12 (dolfinx 0.5.2) on the committed meshes, one rank (two ranks
 # agree to 1e-12); the same numbers as the README's in-memory gmsh 4.8 meshes.  Ratios are pinned
-# to 1 %, angles (band at onset, acoustic prediction, band at the end) to 1°.
+# to 1 %, angles (band at onset by both readings, acoustic prediction, band at the end) to 1°.
 PINS = {
     "rate-dependent": {"peak_sigma1_sigma3": 7.3151, "residual_sigma1_sigma3": 5.2234,
-                       "band_angle_at_onset_deg": 56.76, "acoustic_band_angle_deg": 56.16, "band_angle_deg": 58.02},
+                       "band_angle_at_onset_deg": 56.76, "acoustic_band_angle_deg": 56.16, "band_angle_deg": 58.02,
+                       "band_angle_at_onset_ridge_deg": 58.54},
     "rate-independent": {"peak_sigma1_sigma3": 6.4144, "residual_sigma1_sigma3": 4.6077,
-                         "band_angle_at_onset_deg": 55.66, "acoustic_band_angle_deg": 55.44, "band_angle_deg": 53.67},
+                         "band_angle_at_onset_deg": 55.66, "acoustic_band_angle_deg": 55.44, "band_angle_deg": 53.67,
+                         "band_angle_at_onset_ridge_deg": 55.77},
     "section": {"peak_sigma1_sigma3": 7.3134, "residual_sigma1_sigma3": 5.1848,
-                "band_angle_at_onset_deg": 55.67, "acoustic_band_angle_deg": 55.70, "band_angle_deg": 54.54},
+                "band_angle_at_onset_deg": 55.67, "acoustic_band_angle_deg": 55.70, "band_angle_deg": 54.54,
+                "band_angle_at_onset_ridge_deg": 58.32},
     "snap-back": {"peak_sigma1_sigma3": 6.4126, "residual_sigma1_sigma3": 4.6361,
                   "band_angle_at_onset_deg": 55.66, "acoustic_band_angle_deg": 55.44, "band_angle_deg": 55.40},
 }
@@ -57,14 +60,16 @@ def runs(tmp_path_factory):
 def test_pinned_numbers_and_band_nucleating_at_the_acoustic_angle(runs, model):
     """Pins, and the band as it nucleates — the rays of raised shear rate around the weak disc at
     the acoustic onset step (first det A <= 0) — within 1° of the acoustic-tensor angle of the
-    band's Gauss points at onset (0.60° and 0.22° measured); onset precedes the measured
-    localization (a band needs loss of ellipticity)."""
+    band's Gauss points at onset (0.60° and 0.22° measured) by the principal axes, within 3° by
+    the ridge model (2.37° and 0.33°; the issue-15 target, README "Band at onset"); onset
+    precedes the measured localization (a band needs loss of ellipticity)."""
     s, _ = runs[model]
     assert_pinned(s, PINS[model])
     assert s["localized"]
     assert s["acoustic_onset_axial_strain"] <= s["localization_axial_strain"]
-    assert len(s["band_onset_rays"]) == 2          # up and down from the disc on the left side
+    assert len(s["band_onset_rays"]) == len(s["band_onset_ridge_rays"]) == 2   # up and down from the disc
     assert abs(s["band_angle_at_onset_deg"] - s["acoustic_band_angle_deg"]) < 1.0
+    assert abs(s["band_angle_at_onset_ridge_deg"] - s["acoustic_band_angle_deg"]) < 3.0
 
 
 def test_mu_bar_rises_in_the_band_only_when_rate_dependent(runs):
@@ -130,7 +135,8 @@ def test_two_ranks_killed_past_localization_give_the_one_rank_history(runs, tmp_
     assert len(s1["peak_memory_per_rank_MB"]) == 1 and len(s2["peak_memory_per_rank_MB"]) == 2
     assert min(s1["peak_memory_per_rank_MB"] + s2["peak_memory_per_rank_MB"]) > 50
     same_history(out1 / "history.csv", out / "history.csv", 1e-8)
-    for key in ("band_angle_deg", "band_angle_at_onset_deg", "acoustic_band_angle_deg"):
+    for key in ("band_angle_deg", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg",
+                "acoustic_band_angle_deg"):
         assert s2[key] == pytest.approx(s1[key], abs=1e-6), key
 
 
@@ -186,6 +192,7 @@ def test_section_140x40_pinned_on_one_and_two_ranks(tmp_path):
     assert s["acoustic_onset_axial_strain"] < s["localization_axial_strain"] < 125 * 0.085 / 170
     assert_pinned(s, PINS["section"])
     assert abs(s["band_angle_at_onset_deg"] - s["acoustic_band_angle_deg"]) < 1.0
+    assert abs(s["band_angle_at_onset_ridge_deg"] - s["acoustic_band_angle_deg"]) < 3.0    # 2.62° measured
     assert abs(s["band_angle_deg"] - s["acoustic_band_angle_deg"]) < 1.5
     dominant = max(s["band_segments"], key=lambda g: g["weight_fraction"])
     assert dominant["length"] >= 0.9 * 0.04 / np.cos(np.radians(dominant["acute_deg"]))   # side to side

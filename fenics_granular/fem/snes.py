@@ -2,14 +2,15 @@
 
 Defaults: Newton with a full step (``newtonls`` + ``basic`` line search), direct LU by MUMPS,
 ``snes_rtol`` 1e-10.  Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/
-mat_/mg_`` entries already in the global PETSc options database (e.g. from
+mat_/mg_/npc_`` entries already in the global PETSc options database (e.g. from
 ``petsc4py.init(sys.argv)`` or `options_from_argv`) < the `petsc_options` dict (scene file).
 They are written under the problem's own prefix, read by ``setFromOptions`` and removed again,
 so two problems never see each other's options.  A name PETSc did not read there but that is
 close to one it did (``snes_linesarch_type``) is reported by an `OptionWarning` naming both:
 petsc4py 3.18 cannot ask which options were used, so ``setFromOptions`` runs with PETSc's
 ``-help`` on and the names it prints are the ones read (`_read_names`).  Only ``snes_``/``ksp_``/
-``pc_`` names are checked — ``mat_`` and ``mg_`` ones are read later, at the factorisation or the
+``pc_``/``npc_`` names are checked (``npc_``: a nonlinear preconditioner's, e.g. ``snes_type
+ngmres`` over ``npc_snes_type newtonls``, whose KSP needs its own ``npc_ksp_``/``npc_pc_`` options) — ``mat_`` and ``mg_`` ones are read later, at the factorisation or the
 multigrid set-up — and only near misses, so an option the chosen types simply ignore (``ksp_rtol``
 with ``preonly``) or one read at solve time (``snes_view``) is not reported.
 
@@ -58,8 +59,8 @@ DEFAULTS = {
     "pc_factor_mat_solver_type": "mumps",
 }
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
-PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_")
-CHECKED = ("snes_", "ksp_", "pc_")          # read in setFromOptions (mat_, mg_: later)
+PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_")
+CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
 _counter = itertools.count()
 
 

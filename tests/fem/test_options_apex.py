@@ -42,6 +42,25 @@ def test_options_reach_each_problem_only():
     assert not [k for k in db.getAll() if k.startswith(a.snes.getOptionsPrefix())]
 
 
+def test_a_nonlinear_preconditioner_gets_its_own_options():
+    """npc_ options (here from the global database, as `-npc_...` on the command line) reach the
+    nonlinear preconditioner of the problem's SNES, its KSP included, and a near miss among
+    them is named like any other."""
+    db = PETSc.Options()
+    db["npc_snes_max_it"] = 1
+    try:
+        with pytest.warns(OptionWarning, match="'npc_snes_linesarch_type'.*'npc_snes_linesearch_type'"):
+            _, problem, _ = build(sand(), h=40e-3, petsc_options={
+                "snes_type": "ngmres", "npc_snes_type": "newtonls", "npc_ksp_type": "preonly",
+                "npc_pc_type": "lu", "npc_snes_linesarch_type": "bt"})
+    finally:
+        db.delValue("npc_snes_max_it")
+    npc = problem.snes.getNPC()
+    assert (problem.snes.getType(), npc.getType()) == ("ngmres", "newtonls")
+    assert npc.getTolerances()[3] == 1
+    assert (npc.getKSP().getType(), npc.getKSP().getPC().getType()) == ("preonly", "lu")
+
+
 def test_a_misspelled_option_is_named_with_the_one_meant():
     """PETSc ignores an option it does not know; the problem names it next to the option PETSc
     read under a close name — and stays silent about correct names, about options the chosen

@@ -14,8 +14,8 @@ Two readings, each [(acute inclination [deg], share)] sorted by share:
   (d the distance to a ray from the nucleus).  Principal axes lean towards wherever the
   background is higher (near a platen or a free side the diffuse rate is not flat) and towards
   the far end of a band that steepens; the ridge model takes the background out and fits the
-  ray itself (tests: within 0.5° on synthetic ridges over a sloping background, where the
-  principal axes are off by 1.5–4°).
+  ray itself (tests: within 0.4° on synthetic rays over sloping backgrounds, where the principal
+  axes are off by up to 6°).
 
 `incipient_angle` averages either list by share.
 """

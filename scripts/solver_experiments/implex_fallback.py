@@ -16,13 +16,9 @@ An experiment: it patches `PlasticityProblem.solve` and reaches into the problem
 import sys
 from dataclasses import replace
 
-from mpi4py import MPI
-
 import fenics_granular.fem.problem as P
-from fenics_granular.cli import main
-from fenics_granular.material import Implex
 
-from tries import count_tries
+from tries import implex_laws, run_scene_with_solve
 
 STATS = {"fallbacks": 0, "fallback_iterations": 0, "fallback_failed": 0}
 tried = P.PlasticityProblem.solve
@@ -33,14 +29,8 @@ def solve(self, dt, predictor="auto", control=None):
     if r.converged or control is not None:
         return r
     self.reject()
-    bases = [z.law for z in self.points.zones]
-    for z in self.points.zones:
-        z.law = Implex(z.law)
-    try:
+    with implex_laws(self):
         explicit = tried(self, dt, predictor)
-    finally:
-        for z, base in zip(self.points.zones, bases):
-            z.law = base
     STATS["fallbacks"] += 1
     STATS["fallback_iterations"] += explicit.iterations
     if not explicit.converged:
@@ -53,9 +43,4 @@ def solve(self, dt, predictor="auto", control=None):
     return replace(explicit, predictor="implex")
 
 
-P.PlasticityProblem.solve = solve
-TRIES = count_tries()
-code = main(["plane-strain", *sys.argv[1:]])
-if MPI.COMM_WORLD.rank == 0:
-    print({**TRIES, **STATS})
-sys.exit(code)
+run_scene_with_solve(solve, STATS, sys.argv[1:])

@@ -13,13 +13,9 @@ An experiment: it patches `PlasticityProblem.solve` and reaches into the problem
 """
 import sys
 
-from mpi4py import MPI
-
 import fenics_granular.fem.problem as P
-from fenics_granular.cli import main
-from fenics_granular.material import Implex
 
-from tries import count_tries
+from tries import implex_laws, run_scene_with_solve
 
 STATS = {"rescues_tried": 0, "rescued": 0, "implex_failed": 0, "rescue_iterations": 0}
 tried = P.PlasticityProblem.solve
@@ -27,14 +23,8 @@ tried = P.PlasticityProblem.solve
 
 def implex_guess(self, dt):
     """The IMPL-EX solution of this step (dof values), or None."""
-    bases = [z.law for z in self.points.zones]
-    for z in self.points.zones:
-        z.law = Implex(z.law)
-    try:
+    with implex_laws(self):
         explicit = tried(self, dt)
-    finally:
-        for z, base in zip(self.points.zones, bases):
-            z.law = base
     STATS["rescue_iterations"] += explicit.iterations
     u = self.u.x.array.copy() if explicit.converged else None
     self.reject()
@@ -70,9 +60,4 @@ def solve(self, dt, predictor="auto", control=None):
     return r
 
 
-P.PlasticityProblem.solve = solve
-TRIES = count_tries()
-code = main(["plane-strain", *sys.argv[1:]])
-if MPI.COMM_WORLD.rank == 0:
-    print({**TRIES, **STATS})
-sys.exit(code)
+run_scene_with_solve(solve, STATS, sys.argv[1:])

@@ -55,3 +55,38 @@ def run_with(iterate, mesh_mm, out, model=None, stats=()):
     main(["plane-strain", "--out", out, "--mesh-size", mesh_mm, "--quiet", *(["--model", model] if model else [])])
     if MPI.COMM_WORLD.rank == 0:
         print({k: v for d in (tries, *stats) for k, v in d.items()})
+
+
+def run_scene_with_solve(solve, stats, argv):
+    """The plane-strain scene with `solve` in place of `PlasticityProblem.solve` (call the
+    original as `P.PlasticityProblem.solve` captured before this), counting the tries; `argv`
+    go to `plane-strain`; prints the counts and the dict `stats` (rank 0); exits with the run's
+    code."""
+    import sys
+
+    from mpi4py import MPI
+
+    from fenics_granular.cli import main
+    P.PlasticityProblem.solve = solve
+    tries = count_tries()
+    code = main(["plane-strain", *argv])
+    if MPI.COMM_WORLD.rank == 0:
+        print({**tries, **stats})
+    sys.exit(code)
+
+
+class implex_laws:
+    """Every zone of `problem` with its law in the `material.Implex` form inside the block."""
+
+    def __init__(self, problem):
+        self.zones = problem.points.zones
+
+    def __enter__(self):
+        from fenics_granular.material import Implex
+        self.bases = [z.law for z in self.zones]
+        for z in self.zones:
+            z.law = Implex(z.law)
+
+    def __exit__(self, *exc):
+        for z, base in zip(self.zones, self.bases):
+            z.law = base

@@ -10,8 +10,9 @@ close to one it did (``snes_linesarch_type``) is reported by an `OptionWarning` 
 petsc4py 3.18 cannot ask which options were used, so ``setFromOptions`` runs with PETSc's
 ``-help`` on and the names it prints are the ones read (`_read_names`).  Only ``snes_``/``ksp_``/
 ``pc_``/``npc_`` names are checked (``npc_``: a nonlinear preconditioner's, e.g. ``snes_type
-ngmres`` over ``npc_snes_type newtonls``, whose KSP needs its own ``npc_ksp_``/``npc_pc_`` options) — ``mat_`` and ``mg_`` ones are read later, at the factorisation or the
-multigrid set-up — and only near misses, so an option the chosen types simply ignore (``ksp_rtol``
+ngmres`` over ``npc_snes_type newtonls``, whose KSP needs its own ``npc_ksp_``/``npc_pc_``
+options) — ``mat_`` and ``mg_`` ones are read later, at the factorisation or the multigrid
+set-up — and only near misses, so an option the chosen types simply ignore (``ksp_rtol``
 with ``preonly``) or one read at solve time (``snes_view``) is not reported.
 
 GMRES + GAMG: ``{"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-12}``.  The rigid-body

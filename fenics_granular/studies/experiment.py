@@ -37,7 +37,8 @@ GAP_MAX = 0.01                           # |peak RD / peak RI - 1|, half of issu
 MU_OUT_MAX = 0.005                       # max μ̄ outside the band - μ̄l, half of its 0.01
 COLUMNS = ("stage", "model", "pseudo_duration", "eps_peak", "ok", "peak_sigma1_sigma3", "peak_gap",
            "mu_out_rise", "mu_in_rise_final", "localization_axial_strain", "band_angle_at_onset_deg",
-           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg", "dominant_share", "residual_sigma1_sigma3", "wall_time_s")
+           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg", "dominant_share",
+           "residual_sigma1_sigma3", "wall_time_s")
 
 
 def run(args):

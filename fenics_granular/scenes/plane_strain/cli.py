@@ -20,8 +20,8 @@ from ...material.params import MODELS
 from ...stepping import SteppingError
 from .setup import PlaneStrainSetup
 
-PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_at_localization_deg",
-           "acoustic_band_angle_at_localization_deg", "band_angle_deg",
+PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg",
+           "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg", "band_angle_deg",
            "band_dominant_share", "band_dominant_chord_fraction",
            "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",

@@ -17,8 +17,8 @@ class Tracker:
     taken from the band's Gauss points at the first step from onset on that has band cells
     (`onset_band`), else at the point of minimal det A.  At that onset step the incipient band
     is measured too: the rays of raised shear rate around the imperfection (`incipient`, a
-    callable returning both readings of `analysis.nucleation`), i.e. the band as it nucleates, which is
-    what the acoustic tensor predicts; the band that later carries the deformation can turn
+    callable returning both readings of `analysis.nucleation`), i.e. the band as it nucleates,
+    which is what the acoustic tensor predicts; the band that later carries the deformation can turn
     (on the 80 mm wide sample it curves into the platens' diamond, see README)."""
 
     def __init__(self, d=None):

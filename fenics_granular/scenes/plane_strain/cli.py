@@ -70,7 +70,7 @@ def run(args):
     plan = None if args.compare else setup_from_args(args, args.model, args.mesh_size)
     from ...fem.snes import options_from_argv
     from .compare import compare_runs
-    from .report import json_default
+    from .report import against_experiment, json_default
     from .run import run_scene, world
 
     petsc = options_from_argv(tokens)
@@ -86,4 +86,5 @@ def run(args):
         return 3
     if comm.rank == 0:
         print(json.dumps({k: summary[k] for k in PRINTED}, indent=1, default=json_default))
+        print("\n".join(against_experiment(summary)), flush=True)
     return 0

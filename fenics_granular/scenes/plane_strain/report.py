@@ -138,3 +138,27 @@ def json_default(v):
     if isinstance(v, float) and not np.isfinite(v):
         return None
     raise TypeError(f"not JSON-able: {type(v).__name__}")
+
+
+EXPERIMENT = {"localization_axial_strain": 0.03, "band_angle_deg": 63.0}   # Mooney et al. 1998, paper §4.2
+
+
+def against_experiment(s):
+    """Lines comparing a summary `s` with the experiment of §4.2 (a dominant band at 63° when
+    εa ≈ 3 %) and its nucleating band with the acoustic (Rudnicki–Rice) prediction."""
+    if not s.get("localized"):
+        return ["against the experiment (paper §4.2): no band localized in this run"]
+    loc, angle, acoustic = s["localization_axial_strain"], s["band_angle_deg"], s["acoustic_band_angle_deg"]
+    lines = ["against the experiment (Mooney et al. 1998, paper §4.2):",
+             f"  localization at eps_a   {100 * loc:.2f} %   experiment ≈ 3 %  "
+             f"({100 * (loc - EXPERIMENT['localization_axial_strain']):+.2f} %)",
+             f"  band at the end         {angle:.1f}°    experiment 63°     ({angle - EXPERIMENT['band_angle_deg']:+.1f}°;"
+             f" dominant share {s['band_dominant_share']:.2f})"]
+    readings = [(name, s.get(key)) for name, key in (("ridge", "band_angle_at_onset_ridge_deg"),
+                                                     ("principal axes", "band_angle_at_onset_deg"))]
+    readings = [(name, v) for name, v in readings if v is not None]
+    if readings and acoustic is not None:
+        lines.append("  band as it nucleates    " + ", ".join(f"{v:.1f}° {name} ({v - acoustic:+.1f}°)"
+                                                              for name, v in readings)
+                     + f" against the acoustic {acoustic:.1f}°")
+    return lines

@@ -1,5 +1,5 @@
-"""The idealized Fig 13 table is made by its generator, and the dominant band's chord measure
-(no dolfinx)."""
+"""The idealized Fig 13 table is made by its generator, the dominant band's chord measure and
+the lines comparing a run with the experiment (no dolfinx)."""
 import re
 from pathlib import Path
 from types import SimpleNamespace
@@ -9,6 +9,7 @@ import pytest
 
 from fenics_granular.material.laws import TableDilatancy
 from fenics_granular.scenes.plane_strain.dilation import mooney_table, table_text
+from fenics_granular.scenes.plane_strain.report import against_experiment
 from fenics_granular.scenes.plane_strain.tracking import chord_fraction
 
 CSV = Path(__file__).resolve().parents[3] / "fenics_granular" / "scenes" / "plane_strain" / "dilation_mooney.csv"
@@ -51,3 +52,19 @@ def test_chord_fraction_of_a_band_across_and_halfway():
     assert chord_fraction(flat, W, H) == pytest.approx(0.5)
     other = SimpleNamespace(inclination_deg=180.0 - incl, center=(W / 2, H / 2), length=diagonal)
     assert chord_fraction(other, W, H) == pytest.approx(1.0)
+
+
+def test_a_run_is_compared_with_the_experiment_and_the_acoustic_angle():
+    """The end of the scene's output: localization and the final band against the experiment's
+    3 % and 63°, the nucleating band's two readings against the acoustic prediction, signed."""
+    s = {"localized": True, "localization_axial_strain": 0.0296, "band_angle_deg": 54.43,
+         "band_dominant_share": 0.976, "acoustic_band_angle_deg": 55.49,
+         "band_angle_at_onset_ridge_deg": 56.55, "band_angle_at_onset_deg": 58.48}
+    text = "\n".join(against_experiment(s))
+    assert "2.96 %" in text and "(-0.04 %)" in text
+    assert "54.4°" in text and "(-8.6°; dominant share 0.98)" in text
+    assert "56.5° ridge (+1.1°), 58.5° principal axes (+3.0°) against the acoustic 55.5°" in text
+    old = dict(s, band_angle_at_onset_ridge_deg=None)        # a summary from before the ridge reading
+    assert "ridge" not in "\n".join(against_experiment(old))
+    assert against_experiment({"localized": False}) == [
+        "against the experiment (paper §4.2): no band localized in this run"]

@@ -184,7 +184,8 @@ def test_section_140x40_pinned_on_one_and_two_ranks(tmp_path):
     end within 1° of the acoustic angle (0.03° and 1.2° measured).  Two ranks, up to step 125
     (past the acoustic onset and the localization at step ~109; stopped there by a kill), give
     the one-rank history to 1e-8."""
-    run(tmp_path / "one", "--scene", SECTION)
+    printed = run(tmp_path / "one", "--scene", SECTION).stdout
+    assert "against the experiment (Mooney et al. 1998, paper §4.2):" in printed
     run(tmp_path / "two", "--scene", SECTION, ranks=2, kill=("checkpoint.json", 125, 0), expect=None)
     same_history(prefix(tmp_path / "one" / "history.csv", 126), read_csv(tmp_path / "two" / "history.csv"), 1e-8)
     s = summary(tmp_path / "one")

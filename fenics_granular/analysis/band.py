@@ -120,6 +120,15 @@ def _robust_line(xy, w, center, incl, scale, iterations):
     return center, incl, spread
 
 
+def line_fit(xy, w, scale, iterations=10):
+    """(centre [m], inclination [deg, 0–180), spread [m]) of the line through the points xy
+    (N, 2) [m] with weights w: weighted principal axes, then `iterations` Tukey-weighted
+    refinements that drop points beyond `scale` [m] of the line (for a diffuse ridge, or one
+    stretch of a band, where no Hough peak is needed to start from)."""
+    center, incl, _ = _principal_axis(xy, w)
+    return _robust_line(xy, w, center, incl, scale, iterations)
+
+
 def _strip(xy, center, inclination_deg, half_width):
     t = np.radians(inclination_deg)
     normal = np.array([-np.sin(t), np.cos(t)])

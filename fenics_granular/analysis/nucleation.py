@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .band import TUKEY_CELLS, _principal_axis, _robust_line, weighted_mean
+from .band import TUKEY_CELLS, line_fit, weighted_mean
 
 ANGLE_STEP_DEG = 0.25        # grid of the ridge fit's angle, refined by a parabola
 
@@ -57,9 +57,7 @@ def incipient_rays(xy, area, rate, nucleus, r_inner, r_outer, cell_size, min_sha
     rays = []
     for sel, excess, share, _ in _quadrants(xy, area, rate, nucleus, r_inner, r_outer, min_share):
         sel = sel & (excess > 0)
-        center, incl, _ = _principal_axis(xy[sel], excess[sel])
-        _, incl, _ = _robust_line(xy[sel], excess[sel], center, incl,
-                                  max(0.25 * r_outer, TUKEY_CELLS * cell_size), 10)
+        _, incl, _ = line_fit(xy[sel], excess[sel], max(0.25 * r_outer, TUKEY_CELLS * cell_size))
         rays.append((float(min(incl, 180.0 - incl)), share))
     return sorted(rays, key=lambda ray: -ray[1])
 

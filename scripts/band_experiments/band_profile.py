@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fenics_granular.analysis.band import _principal_axis, _robust_line, in_band
+from fenics_granular.analysis.band import in_band, line_fit
 
 SHELLS = ((0.01, 0.05), (0.05, 0.09), (0.09, 0.125), (0.125, 0.17))     # m from the nucleus
 TUKEY = 0.005                                                          # m
@@ -31,8 +31,7 @@ def profile(run_dir, nucleus=(0.0, 0.0), width=0.08):
     for lo, hi in SHELLS:
         sel = band & (r > lo) & (r < hi)
         if sel.sum() >= 5:
-            c, incl, _ = _principal_axis(xy[sel], w[sel])
-            _, incl, _ = _robust_line(xy[sel], w[sel], c, incl, TUKEY, 10)
+            _, incl, _ = line_fit(xy[sel], w[sel], TUKEY)
             angles.append(((lo, hi), min(incl, 180.0 - incl)))
     edge = band & (xy[:, 0] > width - 0.03 * width)
     exit_y = float(np.sum(w[edge] * xy[edge, 1]) / np.sum(w[edge])) if edge.any() else float("nan")

@@ -149,10 +149,11 @@ def against_experiment(s):
     if not s.get("localized"):
         return ["against the experiment (paper §4.2): no band localized in this run"]
     loc, angle, acoustic = s["localization_axial_strain"], s["band_angle_deg"], s["acoustic_band_angle_deg"]
+    loc_x, angle_x = EXPERIMENT["localization_axial_strain"], EXPERIMENT["band_angle_deg"]
     lines = ["against the experiment (Mooney et al. 1998, paper §4.2):",
-             f"  localization at eps_a   {100 * loc:.2f} %   experiment ≈ 3 %  "
-             f"({100 * (loc - EXPERIMENT['localization_axial_strain']):+.2f} %)",
-             f"  band at the end         {angle:.1f}°    experiment 63°     ({angle - EXPERIMENT['band_angle_deg']:+.1f}°;"
+             f"  localization at eps_a   {100 * loc:.2f} %   experiment ≈ {100 * loc_x:g} %  "
+             f"({100 * (loc - loc_x):+.2f} %)",
+             f"  band at the end         {angle:.1f}°    experiment {angle_x:g}°     ({angle - angle_x:+.1f}°;"
              f" dominant share {s['band_dominant_share']:.2f})"]
     readings = [(name, s.get(key)) for name, key in (("ridge", "band_angle_at_onset_ridge_deg"),
                                                      ("principal axes", "band_angle_at_onset_deg"))]

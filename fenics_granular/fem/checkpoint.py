@@ -34,16 +34,33 @@ def _nodes(problem):
     return problem.V.tabulate_dof_coordinates()[:, :2], imap.size_local, problem.V.dofmap.index_map_bs
 
 
+def _field_nodes(problem):
+    """(coordinates, number owned) of the nonlocal field's nodes (None: a local problem)."""
+    if problem.field is None:
+        return None
+    V = problem.field.space
+    return V.tabulate_dof_coordinates()[:, :2], V.dofmap.index_map.size_local
+
+
 def _is_node_row(name):
     return name in ("u", "u_increment") or name.startswith("load_")
 
 
+def _is_field_row(name):
+    return name in ("field", "field_increment")
+
+
 def row_groups(arrays: Mapping[str, npt.ArrayLike]) -> dict[str, list[str]]:
     """{position key: names of its rows} of checkpoint arrays: "node_xy" — per displacement
-    node (u, its increment, the loads' data), "point_xy" — per Gauss point (state, strain)."""
-    rows = [k for k, v in arrays.items() if np.ndim(v) > 0 and k not in ("node_xy", "point_xy")]
-    return {"node_xy": [k for k in rows if _is_node_row(k)],
-            "point_xy": [k for k in rows if not _is_node_row(k)]}
+    node (u, its increment, the loads' data), "field_xy" — per node of the nonlocal field (its
+    value and increment), "point_xy" — per Gauss point (state, strain)."""
+    keys = ("node_xy", "point_xy", "field_xy")
+    rows = [k for k, v in arrays.items() if np.ndim(v) > 0 and k not in keys]
+    groups = {"node_xy": [k for k in rows if _is_node_row(k)],
+              "point_xy": [k for k in rows if not (_is_node_row(k) or _is_field_row(k))]}
+    if "field_xy" in arrays:
+        groups["field_xy"] = [k for k in rows if _is_field_row(k)]
+    return groups
 
 
 def checkpoint(problem: PlasticityProblem) -> dict[str, np.ndarray]:
@@ -52,9 +69,16 @@ def checkpoint(problem: PlasticityProblem) -> dict[str, np.ndarray]:
     xy, owned, bs = _nodes(problem)
     step = problem.step_arrays()
     out = {"point_xy": problem.rule.coordinates[:, :2].copy(), "node_xy": xy[:owned].copy()}
+    field = _field_nodes(problem)
+    if field is not None:
+        out["field_xy"] = field[0][: field[1]].copy()
     for k, v in step.items():
         v = np.asarray(v)
-        out[k] = v.reshape(-1, bs)[:owned].copy() if _is_node_row(k) else v.copy()
+        if _is_node_row(k):
+            v = v.reshape(-1, bs)[:owned]
+        elif _is_field_row(k):
+            v = v[: field[1]]
+        out[k] = v.copy()
     return out
 
 
@@ -107,6 +131,12 @@ def restore(problem: PlasticityProblem, arrays: Mapping[str, npt.ArrayLike]) -> 
     xy, owned, bs = _nodes(problem)
     at = {"point_xy": match_rows(arrays["point_xy"], problem.rule.coordinates[:, :2], "Gauss points"),
           "node_xy": match_rows(arrays["node_xy"], xy, "displacement nodes")}
+    field = _field_nodes(problem)
+    if (field is None) != ("field_xy" not in arrays):
+        raise ParameterError("checkpoint: written by a problem with" + ("out" if field else "")
+                             + " a nonlocal field; expected the same model as the run")
+    if field is not None:
+        at["field_xy"] = match_rows(arrays["field_xy"], field[0], "nonlocal field nodes")
     rows = {k: np.asarray(v) for k, v in arrays.items() if np.ndim(v) == 0}
     for where, names in row_groups(arrays).items():
         for k in names:

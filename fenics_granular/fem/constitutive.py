@@ -74,12 +74,22 @@ class LawPoints:
         else:
             self.zones = [Zone(laws[k], np.flatnonzero(pts == k), rule.size, stress0) for k in used]
 
-    def evaluate(self, strain: np.ndarray, dt: float, guess: Trial | None = None) -> Trial:
+    def evaluate(self, strain: np.ndarray, dt: float, guess: Trial | None = None,
+                 nonlocal_value: np.ndarray | None = None) -> Trial:
         """Every zone's law from its committed state to `strain` (N, 4) → `Trial`.  `guess`:
-        the previous Trial (warm start of the local solves)."""
-        parts = [z.law.evaluate(z.select(strain), z.state, dt, None if guess is None else guess.parts[k])
-                 for k, z in enumerate(self.zones)]
+        the previous Trial (warm start of the local solves); `nonlocal_value` (N,): the
+        nonlocal field at the points, passed to every zone's (nonlocal) law."""
+        parts = []
+        for k, z in enumerate(self.zones):
+            prev = None if guess is None else guess.parts[k]
+            extra = {} if nonlocal_value is None else {"nonlocal_value": z.select(nonlocal_value)}
+            parts.append(z.law.evaluate(z.select(strain), z.state, dt, prev, **extra))
         return Trial(self, parts)
+
+    @property
+    def laws(self) -> list[Law]:
+        """The laws of this rank's zones."""
+        return [z.law for z in self.zones]
 
     def commit(self, trial: Trial) -> None:
         for z, part in zip(self.zones, trial.parts):

@@ -26,6 +26,7 @@ from ..material.tensors import p_q
 from . import compat, inputs, snes as snes_setup
 from .boundary import boundary_indicator
 from .constitutive import IN_PLANE, LawPoints
+from .nonlocal_field import nonlocal_field, padded_modes
 from .quadrature import QuadratureRule, default_degree
 
 if TYPE_CHECKING:
@@ -61,7 +62,7 @@ class PlasticEquations:
                  tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]], body_force: ufl.core.expr.Expr | None,
                  initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None,
                  zones: Iterable[tuple[npt.ArrayLike, Law | Material]], quadrature_degree: int | None,
-                 apex_stiffness: float) -> None:
+                 apex_stiffness: float, nonlocal_degree: int = 1) -> None:
         require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
         inputs.check_space(V)
         tractions = inputs.check_loads(tractions, body_force)
@@ -78,12 +79,19 @@ class PlasticEquations:
         self.sigma = rule.function(3, "stress")
         self.tangent = rule.function(9, "tangent")
         self.points = LawPoints(rule, law, zones, inputs.initial_stress(self.comm, initial_stress, rule.coordinates))
+        self.field = nonlocal_field([law] + [zl for _, zl in zones], rule, nonlocal_degree)
         self._strain_expr = rule.compile(mandel_strain(self.u))
         self._build_forms(tractions, body_force)
-        self._b = dolfinx.fem.petsc.create_vector(self.F_form)
-        self._A = dolfinx.fem.petsc.create_matrix(self.J_form)
+        self._bu = dolfinx.fem.petsc.create_vector(self.F_form)
         self._rigid = snes_setup.rigid_body_modes(V)
-        self._A.setNearNullSpace(self._rigid)
+        if self.field is None:
+            self._b, self._A = self._bu, dolfinx.fem.petsc.create_matrix(self.J_form)
+            self._A.setNearNullSpace(self._rigid)
+        else:
+            self._build_field_forms()
+            self._b = dolfinx.fem.petsc.create_vector_block([self.F_form, self._F_field])
+            self._A = dolfinx.fem.petsc.create_matrix_block(self._J_blocks)
+            self._A.setNearNullSpace(padded_modes(self._rigid, self._b))
         self.dt = 1.0
         self._times, self._x_seen, self._failures = {}, None, 0
         # the committed step's response; the first is an elastic zero-increment evaluation
@@ -107,6 +115,18 @@ class PlasticEquations:
         self._f_int_form = dolfinx.fem.form(internal)
         self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
         self._reaction_forms, self._work_forms = {}, {}
+
+    def _build_field_forms(self):
+        """The field's residual row and the 2 × 2 block Jacobian (`nonlocal_field`)."""
+        f, V = self.field, self.V
+        w, de = ufl.TestFunction(f.space), ufl.TrialFunction(f.space)
+        du = ufl.TrialFunction(V)
+        j_ue, j_eu, j_ee = f.blocks(self._v, du, w, de, mandel_strain)
+        self._F_field = dolfinx.fem.form(f.residual(w))
+        self._J_blocks = [[self.J_form, dolfinx.fem.form(j_ue)],
+                          [dolfinx.fem.form(j_eu), dolfinx.fem.form(j_ee)]]
+        self._n_u = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+        self._be = dolfinx.fem.petsc.create_vector(self._F_field)
 
     # -- views of the response and the state -----------------------------------------------
     @property
@@ -133,20 +153,43 @@ class PlasticEquations:
         return {k: v.copy() for k, v in self.points.state_arrays().items()}
 
     # -- one evaluation ----------------------------------------------------------------------
+    def _unpack(self, x):
+        """u (and the field) ← the unknowns' vector x, ghosts updated."""
+        if self.field is None:
+            x.copy(compat.petsc_vec(self.u))
+        else:
+            xa, n = x.array_r, self._n_u
+            self.u.x.array[:n] = xa[:n]
+            f = self.field.function
+            f.x.array[: len(xa) - n] = xa[n:]
+            f.x.scatter_forward()
+        self.u.x.scatter_forward()
+
+    def _pack(self, x):
+        """The unknowns' vector x ← u (and the field): owned entries."""
+        if self.field is None:
+            compat.petsc_vec(self.u).copy(x)
+            return
+        xa, n = x.array, self._n_u
+        xa[:n] = self.u.x.array[:n]
+        xa[n:] = self.field.function.x.array[: len(xa) - n]
+
     def _constitutive(self, x):
         """u ← x, strains at the points, the laws, stress written; failures counted."""
-        x.copy(compat.petsc_vec(self.u))
-        self.u.x.scatter_forward()
+        self._unpack(x)
         rows = np.zeros((self.rule.size, 4))
         rows[:, IN_PLANE] = self.rule.evaluate(self._strain_expr)
+        ebar = None if self.field is None else self.field.at_points()
         try:
-            trial = self.points.evaluate(rows, self.dt, guess=self.trial)
+            trial = self.points.evaluate(rows, self.dt, guess=self.trial, nonlocal_value=ebar)
             failed = trial.failed
         except ParameterError:       # non-finite strain: a diverging Newton iterate
             trial, failed = None, 1
         self._failures = self.comm.allreduce(failed)
         if trial is not None:        # the tangent waits for the Jacobian: a step's last residual needs none
             self.points.write_stress(trial, self.sigma)
+            if self.field is not None:
+                self.field.write_source(trial.parts, self.points.zones)
         self._tangent_pending = self.trial = trial
         self._x_seen = x.array_r.copy()
 
@@ -161,18 +204,42 @@ class PlasticEquations:
         self._times[key] = self._times.get(key, 0.0) + time.perf_counter() - t
 
     def _assemble_residual(self, x, b):
+        if self.field is None:
+            self._assemble_u_residual(x, b)
+        else:
+            self._assemble_block_residual(b)
+        if self._failures:
+            b.set(np.nan)
+
+    def _assemble_u_residual(self, x, b):
         with b.localForm() as loc:
             loc.set(0.0)
         dolfinx.fem.petsc.assemble_vector(b, self.F_form)
         compat.apply_lifting(b, [self.J_form], [self.bcs], [x], -1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         compat.set_bc(b, self.bcs, x, -1.0)
-        if self._failures:
-            b.set(np.nan)
+
+    def _assemble_block_residual(self, b):
+        """[u rows; field rows] into b.  The u rows' lifting is the local one (x in u); the
+        field rows need none: the unknowns already hold the Dirichlet values (`solve`)."""
+        bu, be = self._bu, self._be
+        self._assemble_u_residual(compat.petsc_vec(self.u), bu)
+        with be.localForm() as loc:
+            loc.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(be, self._F_field)
+        # the field rows' share of moving u's Dirichlet dofs to their values (zero once there)
+        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [compat.petsc_vec(self.u)], -1.0)
+        be.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        ba, n = b.array, self._n_u
+        ba[:n] = bu.array_r
+        ba[n:] = be.array_r
 
     def _assemble_jacobian(self, A):
         A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
+        if self.field is None:
+            dolfinx.fem.petsc.assemble_matrix(A, self.J_form, self.bcs)
+        else:
+            dolfinx.fem.petsc.assemble_matrix_block(A, self._J_blocks, self.bcs)
         A.assemble()
 
     def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:
@@ -199,7 +266,10 @@ class PlasticEquations:
         fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]."""
         upd = upd or self.current
         p, q = p_q(upd.stress)
-        return {**upd.fields, "p": p, "q": q}
+        out = {**upd.fields, "p": p, "q": q}
+        if self.field is not None:
+            out[self.field.name] = self.field.at_points()
+        return out
 
     def cell_averages(self, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
         """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""

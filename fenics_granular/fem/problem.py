@@ -50,6 +50,7 @@ from petsc4py import PETSc
 
 from ..errors import require
 from . import compat, inputs, snes as snes_setup
+from .constitutive import IN_PLANE
 from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401 (importable from here as before)
 from .predictor import BoundaryData
 
@@ -103,17 +104,17 @@ class PlasticityProblem(PlasticEquations):
                  initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None = None,
                  zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (), quadrature_degree: int | None = None,
                  petsc_options: Mapping[str, str | float | bool] | None = None, options_prefix: str | None = None,
-                 apex_stiffness: float = 1e-6) -> None:
+                 apex_stiffness: float = 1e-6, nonlocal_degree: int = 1) -> None:
         super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones, quadrature_degree,
-                         apex_stiffness)
+                         apex_stiffness, nonlocal_degree)
         self.options = snes_setup.merged_options(petsc_options)
         self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
-        self._x = compat.petsc_vec(self.u).copy()
+        self._x = self._b.duplicate()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
         self.snes.setMonitor(lambda _snes, _it, norm: self._norms.append(float(norm)))
-        self.loads = BoundaryData(self.bcs, self._external, self._b, compat.petsc_vec(self.u))
+        self.loads = BoundaryData(self.bcs, self._external, self._bu, compat.petsc_vec(self.u))
         self._u_committed = self.u.x.array.copy()
         self._du_last, self._dt_last = None, 1.0
         self._norms, self._data = [], None
@@ -159,6 +160,9 @@ class PlasticityProblem(PlasticEquations):
         if self._tangent_pending is not None:
             self._timed("constitutive", self.points.write_tangent, self._tangent_pending, self.tangent,
                         self.apex_stiffness)
+            if self.field is not None:
+                self._timed("constitutive", self.field.write, self._tangent_pending.parts,
+                            self.points.zones, IN_PLANE)
             self._tangent_pending = None
         self._timed("assembly", self._assemble_jacobian, A)
 
@@ -202,6 +206,8 @@ class PlasticityProblem(PlasticEquations):
         data = self.loads.now()
         inputs.check_boundary_data(data)
         if control is not None:
+            require("control", control, self.field is None, "None with a nonlocal law (the "
+                    "indirect control handles the displacement alone)")
             control.check_target()
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
@@ -210,7 +216,7 @@ class PlasticityProblem(PlasticEquations):
         kind = self._predict(mode, control, data)
         compat.set_bc(compat.petsc_vec(self.u), self.bcs)
         self.u.x.scatter_forward()
-        compat.petsc_vec(self.u).copy(self._x)
+        self._pack(self._x)
         self._scale_pending = True                # widened once more at the predicted state
         reason, its, lin = self._iterate(control)
         if not self._seen(self._x):               # the state below must be that of the last x
@@ -227,6 +233,8 @@ class PlasticityProblem(PlasticEquations):
     def _start_step(self):
         """u ← committed, its stress into σ; returns ‖f_int‖ there."""
         self.u.x.array[:] = self._u_committed
+        if self.field is not None:
+            self.field.start()
         self.points.write_stress(self.committed_trial, self.sigma)
         return self._internal_force_norm()
 
@@ -253,31 +261,46 @@ class PlasticityProblem(PlasticEquations):
                 if control is not None or not self.loads.holding:
                     return "relax"
                 # a hold after a hold: its motion goes on at its rate
-                self.u.x.array[:] += self.dt / self._dt_last * self._du_last
+                self._extrapolate(self.dt / self._dt_last)
                 return "hold"
-            self.u.x.array[:] += s * self._du_last
+            self._extrapolate(s)
             return "extrapolate"
         if control is not None:      # no bordered tangent predictor: start from the committed step
             return "none"
         self._tangent_predictor()
         return "tangent"
 
+    def _extrapolate(self, s):
+        """u (and the field) += s times the last committed increment."""
+        self.u.x.array[:] += s * self._du_last
+        if self.field is not None:
+            self.field.extrapolate(s)
+
     def _tangent_predictor(self):
-        """u ← u − J⁻¹ r(u) with the committed stress and tangent (no law evaluation)."""
-        x = compat.petsc_vec(self.u)
+        """u (and the field) ← x − J⁻¹ r(x) with the committed stress and tangent (no law
+        evaluation)."""
+        x = compat.petsc_vec(self.u) if self.field is None else self._x
+        self._pack(x)
         b, d = self._b.duplicate(), x.duplicate()
         self._failures = 0
-        self._timed("constitutive", self.points.write_tangent, self.committed_trial, self.tangent,
-                    self.apex_stiffness)
+        self._timed("constitutive", self._write_committed)
         self._timed("assembly", self._assemble_residual, x, b)
         self._timed("assembly", self._assemble_jacobian, self._A)
         ksp = self.snes.getKSP()
         ksp.setOperators(self._A)
         ksp.solve(b, d)
         x.axpy(-1.0, d)
-        self.u.x.scatter_forward()
+        self._unpack(x)
         b.destroy()
         d.destroy()
+
+    def _write_committed(self):
+        """The committed tangent (and coupling, source) into the forms' coefficients."""
+        done = self.committed_trial
+        self.points.write_tangent(done, self.tangent, self.apex_stiffness)
+        if self.field is not None:
+            self.field.write(done.parts, self.points.zones, IN_PLANE)
+            self.field.write_source(done.parts, self.points.zones)
 
     def _iterate(self, control):
         """Newton from self._x → (reason, iterations, linear iterations)."""
@@ -301,12 +324,16 @@ class PlasticityProblem(PlasticEquations):
         self.loads.commit(self._data)
         self._du_last = self.u.x.array - self._u_committed
         self._dt_last = self.dt
+        if self.field is not None:
+            self.field.commit()
         self._u_committed[:] = self.u.x.array
         self.committed_trial, self.trial, self.last_result = self.trial, None, None
 
     def reject(self) -> None:
         """Drop the last step: displacement and stress back to the committed ones."""
         self.u.x.array[:] = self._u_committed
+        if self.field is not None:
+            self.field.start()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.trial, self.last_result = None, None
 
@@ -321,6 +348,8 @@ class PlasticityProblem(PlasticEquations):
                "committed_strain": self.points.state_arrays()["strain"].copy(),
                **{"prev_" + k: v.copy() for k, v in self._prev_state.items()}}
         out.update({"load_" + k: v for k, v in self.loads.arrays().items()})
+        if self.field is not None:
+            out.update(self.field.arrays())
         return out
 
     def load_step(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
@@ -332,12 +361,16 @@ class PlasticityProblem(PlasticEquations):
         self.points.assign_state(prev)
         self._prev_state = self._copy_state()
         dt = float(arrays["dt"])
-        trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt)
+        has = bool(arrays["has_increment"])
+        ebar = None
+        if self.field is not None:
+            self.field.load(arrays, has)
+            ebar = self.field.at_points()
+        trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt, nonlocal_value=ebar)
         self.points.commit(trial)
         self.committed_trial, self.trial, self.last_result = trial, None, None
         self._u_committed[:] = arrays["u"]
         self.u.x.array[:] = arrays["u"]
-        has = bool(arrays["has_increment"])
         self._du_last = np.array(arrays["u_increment"], dtype=float) if has else None
         self._dt_last = dt
         self.loads.load({k[5:]: v for k, v in arrays.items() if k.startswith("load_")}, has)

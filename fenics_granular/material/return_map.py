@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError, require
+from .coupling import coupling_blocks
 from .tensors import SQRT32, elastic_matrix
 
 if TYPE_CHECKING:
@@ -86,6 +87,7 @@ class Update:
     iterations: np.ndarray      # local Newton iterations per point
     residuals: list = field(default_factory=list)  # max relative |r| over points, per iteration
     failed: int = 0             # points whose local Newton did not converge
+    _coupling: object = None    # nonlocal coupling blocks (dict), or a callable that builds them
 
     @property
     def ok(self) -> bool:
@@ -103,6 +105,18 @@ class Update:
     def tangent(self, value: np.ndarray | Callable[[], np.ndarray] | None) -> None:
         self._tangent = value
 
+    @property
+    def coupling(self) -> dict | None:
+        """The gradient coupling blocks (`material.coupling`), built on first access; None for
+        the local law."""
+        if callable(self._coupling):
+            self._coupling = self._coupling()
+        return self._coupling
+
+    @coupling.setter
+    def coupling(self, value: dict | Callable[[], dict] | None) -> None:
+        self._coupling = value
+
 
 @dataclass(frozen=True)
 class _Step:
@@ -115,20 +129,25 @@ class _Step:
     mu_bar: object
     dt: float
     rate_scale: float   # 1/(Δt ε̇s*), the weight that clears Eq 2.10's pole; 0 if rate-independent
+    g: float = 0.0      # gradient modulus of `material.gradient` (0: the local law)
 
     @classmethod
-    def of(cls, mat: Material | GranularLaw, dt: float) -> _Step:
+    def of(cls, mat: Material | GranularLaw, dt: float, g: float = 0.0) -> _Step:
         scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
-        return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale)
+        return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale, g)
 
     def consistency(self, p_tr: np.ndarray, q_tr: np.ndarray, eps_s0: np.ndarray,
-                    dl: np.ndarray) -> tuple[np.ndarray, ...]:
-        """r, dr/dΔλ and the laws' values at Δλ (arrays over the points given)."""
+                    dl: np.ndarray, c0: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+        """r, dr/dΔλ and the laws' values at Δλ (arrays over the points given); `c0` =
+        g(εs,n − ε̄) adds the gradient friction c0 + gΔλ to μ (None: the local law)."""
         K, G = self.K, self.G
         b, db = self.beta(eps_s0 + dl)
         m, dm = self.mu_bar(dl / self.dt)
         dm = dm / self.dt
         mu = b + m
+        if c0 is not None:
+            mu = mu + (c0 + self.g * dl)
+            dm = dm + self.g
         p = p_tr - K * b * dl
         r = q_tr - 3.0 * G * dl + mu * p
         dr = -3.0 * G + (db + dm) * p - mu * K * (b + db * dl)
@@ -137,13 +156,15 @@ class _Step:
 
 def return_map(mat: Material | GranularLaw, state: State | LawState, strain: npt.ArrayLike, dt: float, *, tangent: bool = True,
                guess: np.ndarray | None = None, out: Update | None = None, tol: float = 1e-12,
-               maxiter: int = 30) -> Update:
+               maxiter: int = 30, gradient: tuple[np.ndarray, float] | None = None) -> Update:
     """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].
 
     `guess` (N,) optional starting Δλ per point (only its cone points are used).
     `out`: an earlier `Update` of the same shape whose tangent array is overwritten (saves
     allocating and first-touching N·ncomp² floats at every Newton iteration).
     The tangent is built lazily, on the first access of `Update.tangent`.
+    `gradient` = (ε̄ (N,), g): μ gains the gradient friction g(εs − ε̄) (`material.gradient`);
+    the `Update` then also carries its coupling blocks (lazily, `Update.coupling`).
     Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
     strain = np.asarray(strain, dtype=float)
     require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
@@ -152,30 +173,37 @@ def return_map(mat: Material | GranularLaw, state: State | LawState, strain: npt
         raise ParameterError(f"strain is not finite at {int(bad.sum())} point(s), first index "
                              f"{int(np.argmax(bad))}; expected finite numbers")
     n, nc = strain.shape
-    step = _Step.of(mat, dt)
+    ebar, g = (None, 0.0) if gradient is None else gradient
+    step = _Step.of(mat, dt, g)
     upd = Update(strain.copy(), np.empty((n, nc)), None, state.eps_s.copy(), state.eps_v.copy(),
                  np.zeros(n), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int8),
                  np.zeros(n, dtype=np.int32))
     keep = np.empty((nc + 5, n)) if tangent else None   # what the lazy tangent needs, per point
     for start in range(0, max(n, 1), BLOCK):
         sl = slice(start, min(start + BLOCK, n))
-        residuals, failed = _map_block(step, state, upd, sl, guess, keep, tol, maxiter)
+        c0 = None if ebar is None else g * (state.eps_s[sl] - ebar[sl])
+        residuals, failed = _map_block(step, state, upd, sl, guess, keep, tol, maxiter, c0)
         upd.residuals = _merge_max(upd.residuals, residuals)
         upd.failed += failed
     if tangent:
         upd.tangent = partial(_tangent, _buffer(out, n, nc), elastic_matrix(mat.K, mat.G, nc),
                               upd.regime, keep, step)
+        if ebar is not None:
+            upd.coupling = partial(coupling_blocks, keep, upd, step)
     return upd
 
 
-def _map_block(step, state, upd, sl, guess, keep, tol, maxiter):
+def _map_block(step, state, upd, sl, guess, keep, tol, maxiter, c0=None):
     """Return-map the points `sl` of `state` into the same rows of `upd` (and of `keep`, the
-    tangent's data).  Returns the block's residual history and its count of failed points."""
+    tangent's data); `c0`: the points' gradient friction at Δλ = 0 (None: local).  Returns
+    the block's residual history and its count of failed points."""
     s_tr, p_tr, q_tr = _trial(step, state.stress[sl], upd.strain[sl] - state.strain[sl], upd.stress[sl])
     eps_s0, beta, mu_bar = state.eps_s[sl], upd.beta[sl], upd.mu_bar[sl]
     beta[:] = step.beta(eps_s0)[0]
     mu_bar[:] = float(step.mu_bar(0.0)[0])
     f_tr = q_tr + (beta + mu_bar) * p_tr
+    if c0 is not None:
+        f_tr += c0 * p_tr
     plastic = f_tr > 1e-14 * (q_tr + np.abs(p_tr))
     dl_max = q_tr / (3.0 * step.G)
     apex = plastic & ((p_tr - step.K * step.beta(eps_s0 + dl_max)[0] * dl_max >= 0.0) | (q_tr <= 0.0))
@@ -186,7 +214,8 @@ def _map_block(step, state, upd, sl, guess, keep, tol, maxiter):
     linear = f_tr[cone] / (3.0 * step.G + step.K * (beta[cone] + mu_bar[cone]) * beta[cone])
     warm = state.rate[sl][cone] * step.dt if guess is None else guess[sl][cone]
     dl = np.clip(np.where(warm > 0, warm, linear), 0.0, hi)
-    its, laws, residuals, failed = _newton(step, pc, qc, e0, dl, hi, tol, maxiter)
+    its, laws, residuals, failed = _newton(step, pc, qc, e0, dl, hi, tol, maxiter,
+                                           None if c0 is None else c0[cone])
     upd.iterations[sl][cone] = its
     a = _cone_update(step, upd, sl, cone, (s_tr[cone], pc, qc, e0), dl, laws)
     if keep is not None:   # str, qtr, a, β + β'Δλ, μ and r' (see _cone_tangent)
@@ -234,7 +263,7 @@ def _trial(step, stress0, d_eps, sig):
     return s_tr, p_tr, SQRT32 * np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
 
 
-def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter):
+def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter, c0=None):
     """Newton on r(Δλ), safeguarded by bisection inside [0, hi], for the cone points of a block;
     `dl` (the start) becomes the root in place.  The arrays of the points still iterating are
     compressed only when some converge.  Returns the iterations per point, the laws at the root
@@ -244,9 +273,10 @@ def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter):
     its, root = np.full(n, maxiter, dtype=np.int32), np.empty((5, n))
     idx, lo, abs_p_tr = np.arange(n), np.zeros(n), np.abs(p_tr)
     P, Q, E, D, HI = p_tr, q_tr, eps_s0, dl.copy(), hi
+    C = c0                                     # the gradient friction at Δλ = 0 (None: local)
     residuals = []
     for it in range(1, maxiter + 1):
-        r, dr, b, db, mu, m, p = step.consistency(P, Q, E, D)
+        r, dr, b, db, mu, m, p = step.consistency(P, Q, E, D, C)
         # relative to the returned stress μ|p|, not to qtr: with stiff elasticity qtr ≫ q and a
         # qtr-relative test leaves stress errors far above the global Newton tolerance; the
         # floor is the round-off of r's cancelling terms
@@ -259,6 +289,7 @@ def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter):
             _settle(dl, root, idx.take(fin), D.take(fin), (v.take(fin) for v in (dr, b, db, mu, m)))
             r, dr, P, Q, E, D, lo, HI, idx, abs_p_tr = (
                 v.take(go) for v in (r, dr, P, Q, E, D, lo, HI, idx, abs_p_tr))
+            C = None if C is None else C.take(go)
         if len(D) == 0:
             break
         lo = np.where(r > 0, D, lo)
@@ -271,7 +302,7 @@ def _newton(step, p_tr, q_tr, eps_s0, dl, hi, tol, maxiter):
         inside = (dr < 0) & (newton > lo) & (newton < HI)
         D = np.where(inside, newton, 0.5 * (lo + HI))
     if len(D):   # not converged: the last iterate
-        _settle(dl, root, idx, D, step.consistency(P, Q, E, D)[1:6])
+        _settle(dl, root, idx, D, step.consistency(P, Q, E, D, C)[1:6])
     return its, root, residuals, len(D)
 
 

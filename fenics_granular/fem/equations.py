@@ -191,11 +191,13 @@ class PlasticEquations:
             if self.field is not None:
                 self.field.write_source(trial.parts, self.points.zones)
         self._tangent_pending = self.trial = trial
-        self._x_seen = x.array_r.copy()
+        self._x_seen, self._dt_seen = x.array_r.copy(), self.dt
 
     def _seen(self, x):
         """True on every rank when x is the iterate last evaluated (a collective decision)."""
-        same = self._x_seen is not None and np.array_equal(self._x_seen, x.array_r)
+        # the same x over the same dt from the same committed state (commit() forgets it)
+        same = (self._x_seen is not None and self.dt == self._dt_seen
+                and np.array_equal(self._x_seen, x.array_r))
         return bool(self.comm.allreduce(int(same), op=MPI.MIN))
 
     def _timed(self, key, fn, *args):

@@ -328,6 +328,7 @@ class PlasticityProblem(PlasticEquations):
             self.field.commit()
         self._u_committed[:] = self.u.x.array
         self.committed_trial, self.trial, self.last_result = self.trial, None, None
+        self._x_seen = None
 
     def reject(self) -> None:
         """Drop the last step: displacement and stress back to the committed ones."""
@@ -335,7 +336,7 @@ class PlasticityProblem(PlasticEquations):
         if self.field is not None:
             self.field.start()
         self.points.write_stress(self.committed_trial, self.sigma)
-        self.trial, self.last_result = None, None
+        self.trial, self.last_result, self._x_seen = None, None, None
 
     # -- the committed step as arrays (checkpoints) ---------------------------------------------
     def step_arrays(self) -> dict[str, np.ndarray | float | bool]:
@@ -369,6 +370,7 @@ class PlasticityProblem(PlasticEquations):
         trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt, nonlocal_value=ebar)
         self.points.commit(trial)
         self.committed_trial, self.trial, self.last_result = trial, None, None
+        self._x_seen = None
         self._u_committed[:] = arrays["u"]
         self.u.x.array[:] = arrays["u"]
         self._du_last = np.array(arrays["u_increment"], dtype=float) if has else None

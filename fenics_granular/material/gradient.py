@@ -76,6 +76,16 @@ class GradientLaw(Law):
     def degenerate(self, response: Update) -> np.ndarray:
         return self.base.degenerate(response)
 
+    @property
+    def K(self) -> float:
+        """Bulk modulus [Pa] of the base law."""
+        return self.base.K
+
+    @property
+    def G(self) -> float:
+        """Shear modulus [Pa] of the base law."""
+        return self.base.G
+
     def __repr__(self) -> str:
         return f"GradientLaw({self.base!r}, length={self.length!r}, g={self.g!r})"
 

@@ -17,6 +17,13 @@ attributes, `tangent` (N, ncomp, ncomp) dσ/dε (it may be built lazily, on firs
 `failed` (points whose local solve did not converge), `degenerate` (a bool mask of points whose
 tangent is singular, e.g. the apex of a cohesionless cone, or None) and `fields()` (per-point
 output arrays by name).  `Response` below is a plain container laws may use.
+
+A nonlocal law (one with an internal length) also has `nonlocal_variable` (the history array
+it averages, e.g. "eps_s") and `length` [m]; its `evaluate` takes `nonlocal_value` (N,), the
+averaged field at the points, and its response carries `coupling`: source (N,) (the local
+variable), d_source_d_strain (N, ncomp), d_stress_d_nonlocal (N, ncomp) [Pa] and
+d_source_d_nonlocal (N,).  `fem.PlasticityProblem` then solves for the averaged field beside
+the displacement (`fem.nonlocal_field`); `material.gradient.GradientLaw` is one such law.
 """
 from __future__ import annotations
 
@@ -93,6 +100,7 @@ class Response:
     failed: int = 0
     degenerate: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
+    coupling: dict | None = None    # a nonlocal law's blocks (`fem.nonlocal_field`), else None
 
     def __getattr__(self, name: str) -> np.ndarray:
         history = self.__dict__.get("history", {})

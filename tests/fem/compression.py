@@ -24,12 +24,13 @@ def sand(model="rate-dependent"):
                     dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
-def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, **kw):
+def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, law_of=None, **kw):
     """(sample, problem, platens) of the 80 × 140 mm sample with element size `h` [m]: smooth (or
     `rough`) platens, SIGMA_R as a pressure on the sides, the consolidated initial stress
     [σr, σa, σr, 0]; weak = factor on mu_l/mu_u in a disc of radius 12 mm at mid-height of the
     left side (None: homogeneous); offset [m]: both platens' uy set to it before the problem is
     made (a rigid lift of the sample, the bottom held there: a second non-zero Dirichlet value).
+    law_of: a function Material -> Law applied to both materials (e.g. a `GradientLaw`).
     Other keywords go to `PlasticityProblem`."""
     sample = rectangle_sample(h=h, quads=quads)
     V = displacement_space(sample.mesh, degree)
@@ -39,11 +40,11 @@ def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.
         platens.bcs[0] = dolfinx.fem.dirichletbc(PETSc.ScalarType(offset), bottom, V.sub(1))
         platens.top.value = offset
     _, tractions = lateral_pressure(sample, -SIGMA_R)
-    zones = []
+    zones, law_of = [], law_of or (lambda m: m)
     if weak is not None:
         cells = cells_in_disc(sample.mesh, (0.0, sample.height / 2), WEAK_RADIUS)
-        zones = [(cells, replace(mat, mu_l=weak * mat.mu_l, mu_u=weak * mat.mu_u))]
-    problem = PlasticityProblem(V, mat, platens.bcs, tractions, zones=zones,
+        zones = [(cells, law_of(replace(mat, mu_l=weak * mat.mu_l, mu_u=weak * mat.mu_u)))]
+    problem = PlasticityProblem(V, law_of(mat), platens.bcs, tractions, zones=zones,
                                 initial_stress=[SIGMA_R, SIGMA_A, SIGMA_R, 0.0], **kw)
     return sample, problem, platens
 

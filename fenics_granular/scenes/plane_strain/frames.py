@@ -8,7 +8,8 @@ Layout in the run's folder:
     frames/frame_00007.h5      frame 7: one dataset per field in that order, attribute time;
                                written by rank 0, atomically (temp file, fsync, rename)
     <field>.xdmf               one per field (displacement, eps_s, shear_strain_rate, mu_bar,
-                               beta, q, p): the mesh grid and a temporal collection of the frames
+                               beta, q, p; eps_s_nonlocal with an internal length): the mesh
+                               grid and a temporal collection of the frames
                                on disk, rewritten atomically after every frame
 
 Cell fields are DG0 cell averages (exact for the quadrature data), the displacement the P2
@@ -54,6 +55,9 @@ class FrameStore:
         from .figures import cell_polygons
 
         self.specimen, self.out, self.comm = specimen, out, specimen.comm
+        field = specimen.problem.field       # the internal length's ε̄, written beside the rest
+        self.cell_fields = {**CELL_FIELDS, **({field.name: field.name} if field else {})}
+        self.field_files = (DISPLACEMENT, *self.cell_fields.values())
         V = specimen.V
         self.n_nodes = V.dofmap.index_map.size_local
         nodes = V.tabulate_dof_coordinates()[: self.n_nodes, :2]
@@ -96,12 +100,12 @@ class FrameStore:
         committed displacement, then the XDMF files; returns index + 1 (collective)."""
         u = self.specimen.problem.u
         bs = self.specimen.V.dofmap.index_map_bs
-        mine = {k: np.asarray(fields[k]) for k in CELL_FIELDS}
+        mine = {k: np.asarray(fields[k]) for k in self.cell_fields}
         mine["u"] = u.x.array[: self.n_nodes * bs].reshape(self.n_nodes, bs)
         parts = self.comm.gather(mine, root=0)
         if self.comm.rank == 0:
             joined = {k: np.concatenate([p[k] for p in parts]) for k in mine}
-            data = {CELL_FIELDS[k]: joined[k][self.at_cell].reshape(-1, 1) for k in CELL_FIELDS}
+            data = {self.cell_fields[k]: joined[k][self.at_cell].reshape(-1, 1) for k in self.cell_fields}
             uv = joined["u"][self.at_node]
             data[DISPLACEMENT] = np.hstack([uv, np.zeros((len(uv), 3 - uv.shape[1]))])
             frame_path(self.out, index).parent.mkdir(parents=True, exist_ok=True)
@@ -129,7 +133,7 @@ class FrameStore:
     def write_xdmf(self):
         """Every <field>.xdmf for the frames in `times` (rank 0)."""
         mesh = self.mesh
-        for name in FIELD_FILES:
+        for name in self.field_files:
             text = xdmf_text(name, len(mesh["points"]), mesh["cells"].shape, self.times)
             files.write_atomic(self.out / f"{name}.xdmf", text)
 

@@ -3,7 +3,7 @@ default (see `scenes.schema`), and the rules between keys.  New keys belong here
 from __future__ import annotations
 
 from ...gmsh_algorithms import ALGORITHMS
-from ..schema import Cross, Key, Schema, between, ge, gt, lt
+from ..schema import OPTIONAL, Cross, Key, Schema, between, ge, gt, lt
 
 SCHEMA = Schema("plane-strain", {
     "sample": {
@@ -53,7 +53,13 @@ SCHEMA = Schema("plane-strain", {
     "output": {
         "frames": Key("integer", 17, ge(1), "XDMF frames over the test"),
     },
+    "gradient": {   # the internal length (material.gradient); absent: the paper's local law
+        "length_mm": Key("number", OPTIONAL, gt(0), "mm, the internal length ℓ"),
+        "g": Key("number", OPTIONAL, gt(0), "gradient modulus, friction per unit εs"),
+    },
 }, cross=(
+    Cross("gradient", "g", lambda t: ("g" in t["gradient"]) == ("length_mm" in t["gradient"]),
+          lambda t: "both length_mm and g, or neither (the local law)"),
     Cross("sample", "mesh_size_mm", lambda t: t["sample"]["mesh_size_mm"] <= _half_side(t),
           lambda t: f"at most half the sample's smaller side, {_half_side(t):g} mm"),
     Cross("imperfection", "center_mm", lambda t: _inside(t["imperfection"]["center_mm"], t["sample"]),

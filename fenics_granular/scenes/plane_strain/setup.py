@@ -50,6 +50,7 @@ class PlaneStrainSetup:
     frames: int
     scene_path: str
     mesh_file: str = ""         # a committed .msh (absolute path), "" = meshed in memory
+    gradient: tuple = ()        # (ℓ [m], g) of the internal length, () = the local law
 
     @classmethod
     def from_scene(cls, name_or_path="plane_strain", model=None, mesh_size_mm=None, flags=None):
@@ -75,7 +76,7 @@ class PlaneStrainSetup:
                    ld["steps"], ld["time_scale"], float(_total_time(ld)),
                    tuple(1e-3 * float(c) for c in imp["center_mm"]), 1e-3 * float(imp["radius_mm"]),
                    1e-3 * float(imp["refine_mm"]), t["band"], t["solver"], out["frames"], t["_path"],
-                   _mesh_file(s["mesh_file"], t["_path"]))
+                   _mesh_file(s["mesh_file"], t["_path"]), _gradient(t["gradient"]))
 
     def with_regularization(self, eta):
         """This setup with [solver] regularization_eta = `eta` (unchecked: see `regularized`)."""
@@ -108,6 +109,16 @@ class PlaneStrainSetup:
         eta = float(self.solver["regularization_eta"])
         return regularized(self.material, eta), None if self.weak is None else regularized(self.weak, eta)
 
+    def solved_laws(self):
+        """(law, weak law) handed to the problem: `solved_materials`, each with the internal
+        length when the scene has one (`material.gradient.GradientLaw`), else the Materials."""
+        mat, weak = self.solved_materials()
+        if not self.gradient:
+            return mat, weak
+        from ...material.gradient import GradientLaw
+        length, g = self.gradient
+        return tuple(None if m is None else GradientLaw(m.law, length, g) for m in (mat, weak))
+
     def describe(self):
         return {"scene": self.scene_path, "model": self.model, "width_m": self.width, "height_m": self.height,
                 "mesh_size_m": self.h, "degree": self.degree, "platens": "rough" if self.rough else "smooth",
@@ -115,7 +126,9 @@ class PlaneStrainSetup:
                 "time_scale": self.time_scale, "total_time": self.total_time, "axial_rate": self.axial_rate,
                 "initial_stress_Pa": self.initial_stress.tolist(),
                 "regularization_eta": float(self.solver["regularization_eta"]) if self.model == "rate-independent" else 0.0,
-                **({"mesh_file": self.mesh_file} if self.mesh_file else {})}
+                **({"mesh_file": self.mesh_file} if self.mesh_file else {}),
+                **({"gradient_length_m": self.gradient[0], "gradient_g": self.gradient[1]}
+                   if self.gradient else {})}
 
     def identity(self):
         """What defines this run, JSON-able: every field but the scene's path, the materials
@@ -130,6 +143,8 @@ class PlaneStrainSetup:
                 value = {k: v for k, v in value.items() if k not in RESTART_FREE}
             elif f.name == "mesh_file":
                 value = file_sha256(value) if value else ""
+            if f.name == "gradient" and not value:
+                continue                            # the local law: as before the option existed
             if f.name != "scene_path":
                 out[f.name] = value
         return json.loads(json.dumps(out))          # tuples -> lists, as read back from a file
@@ -155,6 +170,11 @@ def _total_time(ld):
     if ld["time_scale"] == "pseudo":
         return float(ld["pseudo_duration"])
     return ld["axial_strain"] / (ld["physical_rate_per_hour"] / 3600.0)
+
+
+def _gradient(table):
+    """(ℓ [m], g) from the [gradient] table, () without one."""
+    return (1e-3 * float(table["length_mm"]), float(table["g"])) if table else ()
 
 
 def _weak_material(mat, imp, path):

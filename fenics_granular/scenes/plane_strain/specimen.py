@@ -34,7 +34,7 @@ class Specimen:
         self.V = displacement_space(mesh, setup.degree)
         self.platens = platen_bcs(self.V, self.sample, rough=setup.rough)
         _, tractions = lateral_pressure(self.sample, -setup.sigma_r)
-        mat, weak = setup.solved_materials()
+        mat, weak = setup.solved_laws()
         zones = []
         if weak is not None:
             zones = [(cells_in_disc(mesh, setup.disc_center, setup.disc_radius), weak)]

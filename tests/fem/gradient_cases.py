@@ -1,0 +1,141 @@
+"""A user's own nonlocal law and the 1D column of the closed-form width test.
+
+`SofteningMises`: von Mises with a piecewise-linear strength, hardening H1 > 0 up to εp = ε1,
+softening H2 < 0 beyond, and the gradient friction of `material.gradient` written for q:
+yield q = S(εp) + g (εp − ε̄), associative radial return in closed form (one linear branch of
+S, or the next one if the step crosses ε1), so every block has a closed form (slope H of the
+branch):
+
+    Δεp = ⟨q_tr − S(εp,n + Δεp) − g(εp,n + Δεp − ε̄)⟩ / (3G) ... linear in Δεp on a branch,
+    dΔεp/dε = √6 G n̂ / (3G + H + g),     dΔεp/dε̄ = g / (3G + H + g),
+    dσ/dε̄ = −√6 G n̂ dΔεp/dε̄.
+
+Column: x ∈ [0, W], y ∈ [0, L], rollers on the sides (ux = 0), bottom uy = 0, top uy given: a
+uniaxial-strain column whose fields depend on y alone (exact in 2D).  σyy is uniform; with
+εxx = εzz = 0 and ν = 0, q = |σyy − σr| = A − G εp at fixed σyy, so in a softening zone
+(A − Gεp = S + (H2 + g)εp − gε̄, linearised) dεp = α + γ dε̄ with γ = g/(H2 + g + G): the
+zone that forms at the peak is `material.gradient.width_from_slope(ℓ, γ)` wide.  The column
+hardens first, so it is plastic all along when the peak is passed (the linearised problem's
+homogeneous start); the weak middle row only picks where the zone forms.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import dolfinx.fem
+import dolfinx.mesh
+
+from fenics_granular.fem import PlasticityProblem, displacement_space
+from fenics_granular.material.law import IsotropicElastic, Law, Response
+from fenics_granular.material.tensors import SQRT32, dev_projector, identity
+
+SQRT6 = np.sqrt(6.0)
+
+
+@dataclass(frozen=True)
+class SofteningMises(IsotropicElastic, Law):
+    """E, nu, sigma_y [Pa]; H1 [Pa] (hardening up to eps1), H2 [Pa] (softening beyond);
+    g [Pa] (gradient modulus); length [m] (internal length)."""
+
+    E: float
+    nu: float
+    sigma_y: float
+    H1: float
+    eps1: float
+    H2: float
+    g: float
+    length: float
+
+    history = {"eps_p": 1}
+    nonlocal_variable = "eps_p"
+
+    def strength(self, eps_p):
+        """S(εp) [Pa] and its slope."""
+        over = eps_p > self.eps1
+        s = self.sigma_y + self.H1 * np.minimum(eps_p, self.eps1) + self.H2 * np.maximum(eps_p - self.eps1, 0)
+        return s, np.where(over, self.H2, self.H1)
+
+    def _return(self, q_tr, eps_n, ebar):
+        """Δεp and the slope H of the branch it ends on."""
+        G, g = self.G, self.g
+        f = q_tr - self.strength(eps_n)[0] - g * (eps_n - ebar)
+        H = self.strength(eps_n)[1]
+        dl = np.maximum(f, 0.0) / (3.0 * G + H + g)
+        cross = (eps_n <= self.eps1) & (eps_n + dl > self.eps1)   # onto the softening branch
+        f2 = q_tr - self.sigma_y - self.H1 * self.eps1 - self.H2 * (eps_n - self.eps1) - g * (eps_n - ebar)
+        dl = np.where(cross, f2 / (3.0 * G + self.H2 + g), dl)
+        return dl, np.where(cross, self.H2, H)
+
+    def evaluate(self, strain, state, dt, guess=None, nonlocal_value=None):
+        K, G, g = self.K, self.G, self.g
+        nc = strain.shape[1]
+        one = identity(nc)
+        ebar = state.eps_p if nonlocal_value is None else nonlocal_value
+        d_eps = strain - state.strain
+        sig = state.stress + 2.0 * G * d_eps
+        sig[:, :3] += ((K - 2.0 * G / 3.0) * d_eps[:, :3].sum(axis=1))[:, None]
+        p = sig[:, :3].sum(axis=1) / 3.0
+        s_tr = sig - p[:, None] * one
+        s_norm = np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
+        dl, H = self._return(SQRT32 * s_norm, state.eps_p, ebar)
+        den = 3.0 * G + H + g
+        pl = dl > 0
+        a = np.divide(3.0 * G * dl, SQRT32 * s_norm, out=np.zeros_like(s_norm), where=pl)
+        nhat = np.divide(s_tr, s_norm[:, None], out=np.zeros_like(s_tr), where=s_norm[:, None] > 0)
+        tangent = np.broadcast_to(self.elastic_tangent(nc), (len(dl), nc, nc)).copy()
+        nn = nhat[pl, :, None] * nhat[pl, None, :]
+        tangent[pl] -= 2.0 * G * a[pl, None, None] * dev_projector(nc)
+        tangent[pl] += (2.0 * G * a[pl] - 6.0 * G * G / den[pl])[:, None, None] * nn
+        d_source = np.where(pl, g / den, 0.0)
+        coupling = {"source": state.eps_p + dl,
+                    "d_source_d_strain": np.where(pl[:, None], SQRT6 * G * nhat / den[:, None], 0.0),
+                    "d_stress_d_nonlocal": -SQRT6 * G * nhat * d_source[:, None],
+                    "d_source_d_nonlocal": d_source}
+        return Response(s_tr * (1.0 - a)[:, None] + p[:, None] * one, strain.copy(), tangent,
+                        {"eps_p": state.eps_p + dl}, coupling=coupling,
+                        extra={"plastic": pl.astype(float)})
+
+
+def column(law, n_rows, weak_law, height=1.0, width=0.02, comm=MPI.COMM_WORLD, stress0=None,
+           options=None):
+    """(problem, top Constant) of the uniaxial-strain column (module docstring), `n_rows` cells
+    high and one wide (crossed triangles), `weak_law` in the middle row (the imperfection)."""
+    mesh = dolfinx.mesh.create_rectangle(comm, [np.zeros(2), np.array([width, height])],
+                                         [1, n_rows], dolfinx.mesh.CellType.triangle,
+                                         diagonal=dolfinx.mesh.DiagonalType.crossed)
+    V = displacement_space(mesh)
+    fdim = 1
+
+    def dofs(component, marker):
+        facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, marker)
+        return dolfinx.fem.locate_dofs_topological(V.sub(component), fdim, facets)
+
+    zero = PETSc.ScalarType(0.0)
+    top = dolfinx.fem.Constant(mesh, zero)
+    sides = dofs(0, lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], width))
+    bcs = [dolfinx.fem.dirichletbc(zero, sides, V.sub(0)),
+           dolfinx.fem.dirichletbc(zero, dofs(1, lambda x: np.isclose(x[1], 0.0)), V.sub(1)),
+           dolfinx.fem.dirichletbc(top, dofs(1, lambda x: np.isclose(x[1], height)), V.sub(1))]
+    cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
+    y = dolfinx.mesh.compute_midpoints(mesh, 2, cells)[:, 1]
+    mid = cells[np.abs(y - height / 2) < height / n_rows / 2]
+    return PlasticityProblem(V, law, bcs, zones=[(mid, weak_law)], initial_stress=stress0, petsc_options=options,
+                             nonlocal_degree=2), top
+
+
+def zone_edges(y, d_eps_p):
+    """The plastic zone [y0, y1] of one increment: each edge where the linear fit through its
+    three outermost plastic points (y, Δεp) crosses zero (the profile crosses linearly)."""
+    pl = d_eps_p > 1e-12 * d_eps_p.max()
+    ys, ds = y[pl], d_eps_p[pl]
+    order = np.argsort(ys)
+    edges = []
+    for pick in (order[:3], order[-3:]):
+        slope, icpt = np.polyfit(ys[pick], ds[pick], 1)
+        edges.append(-icpt / slope)
+    return edges

@@ -15,6 +15,10 @@ class LockingWarning(UserWarning):
     """A displacement space that locks under plastic flow (linear triangles)."""
 
 
+class ResolutionWarning(UserWarning):
+    """A mesh coarser than the internal length of a nonlocal law (the band is not resolved)."""
+
+
 class OptionWarning(UserWarning):
     """A PETSc option PETSc did not read, next to one it did (a misspelled name)."""
 

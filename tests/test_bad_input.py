@@ -30,8 +30,31 @@ def drop(line):
 EMPTY = (lambda text: "")
 NOT_UTF8 = b"[material]\nE = 40.0e6 # \xe9tait\n"
 
+def gradient(table):
+    """A scene edit: append a [gradient] table with the body `table`."""
+    return lambda text: text + "\n[gradient]\n" + table + "\n"
+
+
 # plane-strain: (row, scene edit, extra arguments, message fragment)
 PLANE_STRAIN = [
+    ("[gradient] length_mm = 0", gradient("length_mm = 0.0\ng = 8.0"), [],
+     "[gradient] length_mm = 0.0 is not allowed; expected a finite number > 0 (mm, the internal length"),
+    ("[gradient] length_mm = -1", gradient("length_mm = -1.0\ng = 8.0"), [],
+     "[gradient] length_mm = -1.0 is not allowed; expected a finite number > 0"),
+    ("[gradient] length_mm = nan", gradient("length_mm = nan\ng = 8.0"), [],
+     "[gradient] length_mm = nan is not allowed; expected a finite number > 0"),
+    ("[gradient] length_mm = inf", gradient("length_mm = inf\ng = 8.0"), [],
+     "[gradient] length_mm = inf is not allowed; expected a finite number > 0"),
+    ("[gradient] g = 0", gradient("length_mm = 1.0\ng = 0.0"), [],
+     "[gradient] g = 0.0 is not allowed; expected a finite number > 0 (gradient modulus"),
+    ("[gradient] g = -8", gradient("length_mm = 1.0\ng = -8.0"), [],
+     "[gradient] g = -8.0 is not allowed; expected a finite number > 0"),
+    ("[gradient] without g", gradient("length_mm = 1.0"), [],
+     "[gradient] length_mm = 1.0 is not allowed; expected a [gradient] g beside it"),
+    ("[gradient] without length_mm", gradient("g = 8.0"), [],
+     "[gradient] g = 8.0 is not allowed; expected a [gradient] length_mm beside it"),
+    ("[gradient] misspelt key", gradient("length = 1.0\ng = 8.0"), [],
+     "[gradient] keys ['length'] are not known"),
     ("table [solvr] (misspelt)", sub("[solver]", "[solvr]"), [], "table [solvr] is not known; expected one of"),
     ("sigma_a_kPa = 'x'", sub("sigma_a_kPa = -210.0", 'sigma_a_kPa = "x"'), [],
      "[loading] sigma_a_kPa = 'x' is not allowed; expected a finite number < 0 (kPa"),

@@ -10,6 +10,7 @@ upgrade touches this file alone:
 - ``apply_lifting/set_bc(..., scale=)`` (0.5) vs ``(..., alpha=)`` (0.9);
 - the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
 - ``gmshio`` and ``XDMFFile`` imports;
+- the cell diameters (``cpp.mesh.h(mesh, ...)`` vs ``Mesh.h``);
 - what ufl raises on a value that is not an expression (``UFLException`` in 2022.2, ``ValueError`` later).
 """
 from __future__ import annotations
@@ -149,3 +150,12 @@ def geometry_dofs(mesh: dolfinx.mesh.Mesh) -> np.ndarray:
     if isinstance(dm, np.ndarray):
         return dm
     return dm.array.reshape(dm.num_nodes, -1)
+
+
+def cell_diameters(mesh: dolfinx.mesh.Mesh, cells: npt.ArrayLike) -> np.ndarray:
+    """Largest vertex distance [m] of each of `cells` (dolfinx's h)."""
+    cells = np.asarray(cells, dtype=np.int32)
+    dim = mesh.topology.dim
+    if NEW:
+        return mesh.h(dim, cells)
+    return dolfinx.cpp.mesh.h(mesh._mesh, dim, cells)

@@ -19,15 +19,17 @@ stays as it is.  Degree 1 by default: ε̄ is a smoothed plastic strain, one ord
 """
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
 import ufl
+from mpi4py import MPI
 from petsc4py import PETSc
 
 import dolfinx.fem
 
-from ..errors import ParameterError, require
+from ..errors import ParameterError, ResolutionWarning, require
 from . import compat
 from .constitutive import as_law
 
@@ -53,6 +55,7 @@ class NonlocalField:
         self._at_points = rule.compile(self.function)
         self.committed = self.function.x.array.copy()
         self.increment = None
+        check_resolution(rule, self.length)
 
     # -- forms -----------------------------------------------------------------------------
     def field_residual(self, w: ufl.Argument) -> ufl.Form:
@@ -130,6 +133,22 @@ class NonlocalField:
         self.committed[:] = arrays["field"]
         self.function.x.array[:] = self.committed
         self.increment = np.array(arrays["field_increment"], dtype=float) if has_increment else None
+
+
+RESOLVES = 1.0      # h <= RESOLVES ℓ: a band (~5ℓ wide, README "Band width") spans >= 5 cells
+
+
+def check_resolution(rule: QuadratureRule, length: float) -> float:
+    """Warn (`ResolutionWarning`) when the largest cell diameter h (its longest edge) exceeds
+    RESOLVES·ℓ; returns h [m]."""
+    sizes = compat.cell_diameters(rule.mesh, rule.cells)
+    h = rule.mesh.comm.allreduce(float(sizes.max()) if len(sizes) else 0.0, op=MPI.MAX)
+    if h > RESOLVES * length:
+        warnings.warn(f"mesh size h = {1e3 * h:.3g} mm does not resolve the internal length "
+                      f"length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x length: a band "
+                      "then spans several cells; coarser, it is as narrow as the mesh allows)",
+                      ResolutionWarning, stacklevel=4)
+    return h
 
 
 def nonlocal_field(laws, rule: QuadratureRule, degree: int = 1) -> NonlocalField | None:

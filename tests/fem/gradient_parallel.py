@@ -1,4 +1,4 @@
-"""Run under mpirun by test_gradient.py: the gradient law on the 80 × 140 mm sample with a
+"""Run under mpirun by test_gradient_problem.py: the gradient law on the 80 × 140 mm sample with a
 weak disc, past the band's onset, on N ranks.
 
     mpirun -n N python3 tests/fem/gradient_parallel.py OUT.json

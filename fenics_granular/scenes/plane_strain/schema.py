@@ -58,8 +58,10 @@ SCHEMA = Schema("plane-strain", {
         "g": Key("number", OPTIONAL, gt(0), "gradient modulus, friction per unit εs"),
     },
 }, cross=(
-    Cross("gradient", "g", lambda t: ("g" in t["gradient"]) == ("length_mm" in t["gradient"]),
-          lambda t: "both length_mm and g, or neither (the local law)"),
+    Cross("gradient", "length_mm", lambda t: "length_mm" not in t["gradient"] or "g" in t["gradient"],
+          lambda t: "a [gradient] g beside it (both, or neither: the local law)"),
+    Cross("gradient", "g", lambda t: "g" not in t["gradient"] or "length_mm" in t["gradient"],
+          lambda t: "a [gradient] length_mm beside it (both, or neither: the local law)"),
     Cross("sample", "mesh_size_mm", lambda t: t["sample"]["mesh_size_mm"] <= _half_side(t),
           lambda t: f"at most half the sample's smaller side, {_half_side(t):g} mm"),
     Cross("imperfection", "center_mm", lambda t: _inside(t["imperfection"]["center_mm"], t["sample"]),

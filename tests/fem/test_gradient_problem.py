@@ -1,11 +1,13 @@
 """The internal length in the finite-element problem (fem.nonlocal_field): the block Jacobian
 against finite differences, the local law on homogeneous states, restarts by position, one
 path on 1 and 2 ranks, and the refusals."""
+import warnings
+
 import numpy as np
 import pytest
 
 from compression import build, run, sand
-from fenics_granular.errors import ParameterError
+from fenics_granular.errors import ParameterError, ResolutionWarning
 from fenics_granular.fem.checkpoint import row_groups
 from fenics_granular.material.gradient import GradientLaw
 from gradient_parallel import gradient
@@ -119,3 +121,14 @@ def test_two_ranks_follow_the_one_rank_path(tmp_path):
     for col in range(2, c1.shape[1]):
         assert np.abs(c1[:, col] - c2[:, col]).max() <= 1e-8 * np.abs(c1[:, col]).max()
     assert np.ptp(c1[:, 2]) > 0.5 * c1[:, 2].max()        # a localized, non-trivial state
+
+
+def test_a_coarse_mesh_is_warned_with_both_sizes():
+    """The longest edge of a 40 mm Delaunay mesh (> 40 mm) against ℓ = 20 mm; h = 10 mm is
+    quiet."""
+    with pytest.warns(ResolutionWarning, match=r"mesh size h = (4\d|5\d)\.?\d* mm does not "
+                      r"resolve the internal length length = 20 mm \(expected h <= 1 x length"):
+        build(sand(), h=40e-3, law_of=gradient)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResolutionWarning)
+        build(sand(), h=10e-3, law_of=gradient)

@@ -1,17 +1,24 @@
 """Do the tests fail when the physics is wrong?  Plant one physics error at a time in a copy
-of the tree and run the tests that should catch it; print which errors survived.
+of the tree and run the tests named to catch it; print which errors survived.
 
-    /usr/bin/python3 scripts/mutation_check.py [--only SUBSTRING] [--list]
+    /usr/bin/python3 scripts/mutation_check.py [--only TEXT] [--skip TEXT] [--bench] [--list]
+                                               [--plant-failure]
 
-Each mutant is one exact text replacement in one file (the script refuses a mutant whose text
-is not found exactly once, so an edit of the source shows up here) and the test paths expected
-to kill it.  A mutant is killed when pytest fails (-x: the first failure ends it); it survives
-when every selected test passes — a gap in the suite.  The copy lives in a temporary folder;
-the working tree is never touched.  Takes a few minutes (one pytest run per mutant).
+The mutants and their expected killers are in scripts/mutants.py.  First a control run: the
+union of the selected killers on the unmutated copy.  If it fails (a flaky test, a timeout, the
+environment), the check stops with ControlRunFailed and exit code 2: a failure that is not the
+mutant's would otherwise count as a kill.  Then per mutant: its physics killers (every killer
+but the fixture test) with -x; a kill counts only when one of them fails.  Timeouts and pytest
+errors other than test failures are not kills.  If none kills it and the fixture test
+(tests/material/test_return_map_fixture.py, which pins the code's own earlier output) is among
+its killers, the fixture is run alone: such a kill counts in the score "with the fixture" only.
+`--plant-failure` plants a failing test setup in the copy, to show that the control stops the
+check.  The copy lives in a temporary folder; the working tree is never touched.
 """
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import subprocess
 import sys
@@ -19,118 +26,80 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-MAT, FEM, ANA = "fenics_granular/material/", "fenics_granular/fem/", "fenics_granular/analysis/"
-T_MAT, T_FEM, T_ANA = "tests/material", "tests/fem", "tests/analysis"
-T_PATCH = "tests/fem/test_patch.py"
+from mutants import FIXTURE, MUTANTS
 
-# (label, file, text, replacement, tests)
-MUTANTS = [
-    ("dilatancy sign in the cone's p update", MAT + "return_map.py",
-     "p = p_tr - K * b * dl\n        r = q_tr", "p = p_tr + K * b * dl\n        r = q_tr", [T_MAT]),
-    ("dilatancy sign in the returned stress", MAT + "return_map.py",
-     "p = p_tr - step.K * b * dl\n    for i", "p = p_tr + step.K * b * dl\n    for i", [T_MAT]),
-    ("2G instead of 3G in q = qtr - 3GΔλ", MAT + "return_map.py",
-     "r = q_tr - 3.0 * G * dl + mu * p", "r = q_tr - 2.0 * G * dl + mu * p", [T_MAT]),
-    ("yield test without the rate term", MAT + "return_map.py",
-     "f_tr = q_tr + (beta + mu_bar) * p_tr", "f_tr = q_tr + beta * p_tr", [T_MAT]),
-    ("plastic volume change without β", MAT + "return_map.py",
-     "upd.eps_v[sl][cone] += b * dl", "upd.eps_v[sl][cone] += dl", [T_MAT]),
-    ("rate = Δλ, not Δλ/Δt", MAT + "return_map.py",
-     "upd.rate[sl][cone] = dl / step.dt", "upd.rate[sl][cone] = dl", [T_MAT]),
-    ("consistency derivative without β'Δλ", MAT + "return_map.py",
-     "- mu * K * (b + db * dl)", "- mu * K * b", [T_MAT]),
-    ("cone tangent: d = 2G instead of 2G(1 − a)", MAT + "return_map.py",
-     "d = 2.0 * G * (1.0 - a)", "d = 2.0 * G", [T_MAT]),
-    ("cone tangent: γ and δ swapped (tangent transposed)", MAT + "return_map.py",
-     "y = (SQRT6 * G / dr * kb) * n", "y = (SQRT6 * G / dr * K * mu) * n", [T_MAT]),
-    ("apex: plastic volume change p/3K instead of p/K", MAT + "return_map.py",
-     "upd.eps_v[sl][apex] += p_tr[apex] / step.K", "upd.eps_v[sl][apex] += p_tr[apex] / (3 * step.K)",
-     [T_MAT]),
-    ("apex: εs not advanced", MAT + "return_map.py",
-     "    eps_s[apex] += dl\n", "    eps_s[apex] += 0.0 * dl\n", [T_MAT]),
-    ("elastic matrix with G instead of 2G", MAT + "tensors.py",
-     "return K * np.outer(one, one) + 2.0 * G * dev_projector(ncomp)",
-     "return K * np.outer(one, one) + G * dev_projector(ncomp)", [T_MAT]),
-    ("q = √3‖dev σ‖ instead of √(3/2)", MAT + "tensors.py",
-     "SQRT32 = np.sqrt(1.5)", "SQRT32 = np.sqrt(3.0)", [T_MAT]),
-    ("Eq 2.10 with ε̇s* in the numerator", MAT + "laws.py",
-     "return self.mu_l + jump * r / d, jump * self.rate_star / (d * d)",
-     "return self.mu_l + jump * self.rate_star / d, jump * self.rate_star / (d * d)", [T_MAT]),
-    ("Eq 2.10 derivative off by a factor 2", MAT + "laws.py",
-     "return self.mu_l + jump * r / d, jump * self.rate_star / (d * d)",
-     "return self.mu_l + jump * r / d, 2 * jump * self.rate_star / (d * d)", [T_MAT]),
-    ("Eq 2.9 peak at εs*/2", MAT + "laws.py",
-     "x = np.asarray(eps_s, dtype=float) / self.eps_star", "x = 2 * np.asarray(eps_s, dtype=float) / self.eps_star",
-     [T_MAT]),
-    ("Eq 2.9 derivative sign", MAT + "laws.py",
-     "(self.beta_star / self.eps_star) * rest * e", "-(self.beta_star / self.eps_star) * rest * e", [T_MAT]),
-    ("table slope zero (β' dropped)", MAT + "laws.py",
-     "return value, np.where(inside, slope[k], 0.0)", "return value, np.where(inside, 0.0 * slope[k], 0.0)",
-     [T_MAT]),
-    ("ψ → β by sin instead of tan", MAT + "laws.py",
-     "        return np.tan(psi)\n", "        return np.sin(psi)\n", [T_MAT, "tests/scenes"]),
-    ("plane-strain bound without the β terms", MAT + "laws.py",
-     "np.sqrt(1.0 - beta**2 / 9.0) / (1.0 - mu * beta / 9.0)", "1.0", [T_MAT]),
-    ("Mandel strain: γxy instead of √2 εxy", FEM + "equations.py",
-     "SQRT2 * e[0, 1]])", "2.0 * e[0, 1]])", [T_PATCH]),
-    ("Jacobian built from the transposed tangent", FEM + "constitutive.py",
-     "tan[sel, i, j] = T[:, a, b]", "tan[sel, i, j] = T[:, b, a]", [T_FEM]),
-    ("tractions with the wrong sign", FEM + "equations.py",
-     "internal if external is None else internal - external", "internal if external is None else internal + external",
-     [T_PATCH]),
-    ("IMPL-EX tangent without the n̂⊗n̂ term", MAT + "implex.py",
-     "soft = dev[None] - nhat[:, :, None] * nhat[:, None, :]", "soft = dev[None]",
-     [T_MAT]),
-    ("IMPL-EX extrapolation not scaled by the loading", MAT + "implex.py",
-     "dl = state.rate * dt * self.scale", "dl = state.rate * dt", [T_MAT]),
-    ("the problem does not tell the laws the data ratio", FEM + "problem.py",
-     "        self.points.follow_loading(s, self.dt, self._dt_last)\n", "", ["tests/fem/test_limit_loads.py"]),
-    ("band: μ̄ in and out of the band swapped", ANA + "band.py",
-     "avg(mu_bar, mask), avg(mu_bar, out)", "avg(mu_bar, out), avg(mu_bar, mask)", [T_ANA, "tests/scenes"]),
-    ("nucleation: the ridge fit without the background model", ANA + "nucleation.py",
-     "return v - (v @ q) @ q.T", "return v", [T_ANA]),
-    ("nucleation: the ridge's quadrant not flipped", ANA + "nucleation.py",
-     "d[sel] * flip", "d[sel]", [T_ANA]),
-    ("slope: μ̄ − μ̄l without β", "fenics_granular/scenes/slope/solver.py",
-     "np.abs(tau) / sn - beta - law.mu_l", "np.abs(tau) / sn - law.mu_l", ["tests/scenes/slope"]),
-    ("Rudnicki–Rice angle 45° + arcsin α (no ½)", ANA + "acoustic.py",
-     "theta = 45.0 + 0.5 * np.degrees(np.arcsin(alpha))", "theta = 45.0 + np.degrees(np.arcsin(alpha))",
-     [T_ANA]),
-    ("Rudnicki–Rice critical hardening without the (β − μ)² term", ANA + "acoustic.py",
-     "h_crit = ((1.0 + nu) / (9.0 * (1.0 - nu)) * (beta_r - mu_r) ** 2", "h_crit = (0.0", [T_ANA]),
-    ("Rudnicki–Rice hardening modulus without the 1/3", ANA + "acoustic.py",
-     "return -np.asarray(p) * np.asarray(dmu_deps_s) / 3.0", "return -np.asarray(p) * np.asarray(dmu_deps_s)",
-     [T_ANA]),
-    ("scene: σ1/σ3 as σr/σa", "fenics_granular/scenes/plane_strain/measures.py",
-     '"sigma1_sigma3": sa / sr}', '"sigma1_sigma3": sr / sa}', ["tests/scenes/plane_strain"]),
-    ("acoustic tensor with the normal's components swapped", ANA + "acoustic.py",
-     "np.stack([np.cos(phi), np.sin(phi)], axis=-1)", "np.stack([np.sin(phi), np.cos(phi)], axis=-1)",
-     [T_ANA, T_MAT]),
-]
+ROOT = Path(__file__).resolve().parents[1]
+TIMEOUT = 900            # s per pytest run; a timeout is never a kill
+PLANTED = '''
+
+def pytest_runtest_setup(item):   # planted by mutation_check.py --plant-failure
+    raise RuntimeError("planted failure in the copy (mutation_check.py --plant-failure)")
+'''
+
+
+class ControlRunFailed(RuntimeError):
+    """The selected tests fail on the unmutated copy: no kill could be trusted."""
+
+
+def pytest(tree, tests, exitfirst=True):
+    """(return code or "TIMEOUT", failed node ids, last summary line) of pytest on `tests`."""
+    cmd = [sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *tests]
+    if exitfirst:
+        cmd.insert(3, "-x")
+    try:
+        proc = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        return "TIMEOUT", [], f"timed out after {TIMEOUT} s"
+    failed = [m.group(1) for m in re.finditer(r"^(?:FAILED|ERROR) (\S+)", proc.stdout, re.M)]
+    lines = proc.stdout.strip().splitlines()
+    return proc.returncode, failed, lines[-1] if lines else proc.stderr[-300:]
+
+
+def killed_by(rc, failed, killers):
+    """The expected killers among the failed tests (none unless pytest reported failures)."""
+    if rc != 1:
+        return []
+    return [f for f in failed if any(f == k or f.startswith(k + "::") or f.startswith(k + "[")
+                                     for k in killers)]
+
+
+def control(tree, chosen):
+    """Run the union of the killers on the clean copy; raise ControlRunFailed if it fails."""
+    tests = sorted({k for m in chosen for k in m.killers})
+    t = time.perf_counter()
+    rc, failed, last = pytest(tree, tests, exitfirst=False)
+    secs = time.perf_counter() - t
+    if rc != 0:
+        raise ControlRunFailed(f"the selected tests fail on the unmutated copy (pytest {rc}, "
+                               f"{last}; first: {failed[:3]}): fix or deselect them first")
+    print(f"control run on the unmutated copy: {last} ({len(tests)} test paths, {secs:.0f} s)")
 
 
 def run(mutant, tree):
-    label, rel, old, new, tests = mutant
-    path = Path(tree, rel)
+    """Plant `mutant`, run its killers, restore; returns (verdict, seconds, killing tests)."""
+    path = Path(tree, mutant.file)
     text = path.read_text()
-    if text.count(old) != 1:
-        return label, "NOT FOUND", 0.0, ""
-    path.write_text(text.replace(old, new))
+    if text.count(mutant.old) != 1:
+        return "NOT FOUND", 0.0, []
+    path.write_text(text.replace(mutant.old, mutant.new))
     t = time.perf_counter()
     try:
-        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider", *tests]
-        proc = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, timeout=1800)
-        verdict = "killed" if proc.returncode == 1 else "SURVIVED" if proc.returncode == 0 else "ERROR"
-        by = next((line for line in proc.stdout.splitlines() if line.startswith(("FAILED", "ERROR"))), "")
-    except subprocess.TimeoutExpired:
-        verdict, by = "killed (timeout)", ""
+        physics = [k for k in mutant.killers if not k.startswith(FIXTURE)]
+        rc, failed, last = pytest(tree, physics) if physics else (0, [], "")
+        by = killed_by(rc, failed, physics)
+        verdict = "killed" if by else "TIMEOUT" if rc == "TIMEOUT" else "SURVIVED"
+        if not by and rc not in (0, 1, "TIMEOUT"):
+            verdict, by = "ERROR", [last]
+        if not by and len(physics) < len(mutant.killers):
+            rc, failed, _ = pytest(tree, [FIXTURE])
+            by = killed_by(rc, failed, [FIXTURE])
+            verdict = "fixture only" if by else verdict
     finally:
         path.write_text(text)
-    return label, verdict, time.perf_counter() - t, by
+    return verdict, time.perf_counter() - t, by
 
 
-def copy_tree(tree):
+def copy_tree(tree, plant_failure=False):
     """The project's folders and top-level files into `tree` (a failing test must fail on the
     mutant, not on a missing file): not the whole checkout, whose .chroot/ (the Debian 13 root,
     with its bind mounts) and run outputs would fill the disk."""
@@ -139,6 +108,24 @@ def copy_tree(tree):
         shutil.copytree(ROOT / name, tree / name, ignore=skip)
     for name in ("pyproject.toml", "Makefile", "README.md"):
         shutil.copy2(ROOT / name, tree / name)
+    if plant_failure:
+        with open(tree / "tests" / "conftest.py", "a") as f:
+            f.write(PLANTED)
+
+
+def report(results):
+    """Print the per-mutant lines and the two scores; returns the exit code."""
+    for m, (verdict, secs, by) in results:
+        print(f"{verdict:13s} {secs:6.1f} s  {m.label}", flush=True)
+        print(f"{'':23s}expected: {' '.join(m.killers)}")
+        if by:
+            print(f"{'':23s}failed:   {' '.join(by[:2])[:160]}")
+    n = len(results)
+    physics = sum(r[0] == "killed" for _, r in results)
+    fixture = sum(r[0] == "fixture only" for _, r in results)
+    print(f"{physics + fixture} of {n} mutants killed with the fixture test")
+    print(f"{physics} of {n} mutants killed without it ({FIXTURE})")
+    return 0 if physics + fixture == n else 1
 
 
 def main(argv=None):
@@ -146,25 +133,26 @@ def main(argv=None):
     ap.add_argument("--only", help="run the mutants whose label contains this text")
     ap.add_argument("--skip", action="append", default=[], help="leave out the mutants whose label "
                     "contains this text (repeatable)")
+    ap.add_argument("--bench", action="store_true", help="also the slow (bench) mutants")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--plant-failure", action="store_true",
+                    help="make every test of the copy fail (shows that the control run stops the check)")
     args = ap.parse_args(argv)
-    chosen = [m for m in MUTANTS if (args.only is None or args.only in m[0])
-              and not any(s in m[0] for s in args.skip)]
+    chosen = [m for m in MUTANTS if (args.only is None or args.only in m.label)
+              and not any(s in m.label for s in args.skip) and (args.bench or not m.bench)]
     if args.list:
         for m in chosen:
-            print(f"{m[0]}  ({m[1]}; tests {' '.join(m[4])})")
+            print(f"{m.label}  ({m.file}; killed by {' '.join(m.killers)})")
         return 0
     with tempfile.TemporaryDirectory(prefix="mutants-") as tmp:
         tree = Path(tmp, "tree")
-        copy_tree(tree)
-        results = [run(m, tree) for m in chosen]
-        for label, verdict, secs, by in results:
-            print(f"{verdict:17s} {secs:7.1f} s  {label}", flush=True)
-            if by:
-                print(f"{'':27s}{by[:150]}")
-    survived = [r for r in results if not r[1].startswith("killed")]
-    print(f"{len(results) - len(survived)} of {len(results)} mutants killed")
-    return 1 if survived else 0
+        copy_tree(tree, args.plant_failure)
+        try:
+            control(tree, chosen)
+        except ControlRunFailed as exc:
+            print(f"ControlRunFailed: {exc}", flush=True)
+            return 2
+        return report([(m, run(m, tree)) for m in chosen])
 
 
 if __name__ == "__main__":

@@ -22,3 +22,12 @@ def band_rate(xy, point, inclination_deg, width=0.006, lo=None, hi=None):
     if lo is not None:
         r *= (along >= lo) & (along <= hi)
     return r
+
+
+def top_hat(inclination_deg, length, width, seed=0):
+    """Jittered cells and the mask of a band of uniform `width` × `length` [m] through the centre."""
+    xy, area = cells(seed)
+    t = np.radians(inclination_deg)
+    d = xy - np.array([W / 2, H / 2])
+    across, along = d @ np.array([-np.sin(t), np.cos(t)]), d @ np.array([np.cos(t), np.sin(t)])
+    return xy, area, (np.abs(across) < width / 2) & (np.abs(along) < length / 2)

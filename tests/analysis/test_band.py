@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from fenics_granular.analysis.band import analyse, fit_segments, gather_cells, in_band
+from fenics_granular.analysis.band import analyse, fit_segments, in_band, weighted_mean
 
-from synthetic_fields import H, W, band_rate, cells, h
+from synthetic_fields import H, W, band_rate, cells, h, top_hat
 
 
 @pytest.mark.parametrize("angle", [63.0, 117.0, 55.3, 40.0])
@@ -16,9 +16,10 @@ def test_single_band_angle_and_width(angle):
     assert seg.inclination_deg == pytest.approx(angle, abs=1.0)
     assert seg.acute_deg == pytest.approx(min(angle, 180 - angle), abs=1.0)
     assert rep.mu_bar_in_band > rep.mu_bar_out_band
-    # in-band cells are those above 2× the mean: a band of a few mm, well under the sample
-    assert 0.002 < seg.width < 0.012
-    assert 0.01 < rep.band_fraction < 0.2
+    # the profile exp(−(d/3 mm)²) + 0.01 crosses 2× its mean m at d = 3 mm·√(−ln(2m − 0.01));
+    # the strip the fit keeps is 16–30 % narrower than that crossing (measured on these four)
+    crossing = 2 * 0.003 * np.sqrt(-np.log(2 * weighted_mean(rate, area) - 0.01))
+    assert 0.6 < seg.width / crossing < 1.0
 
 
 def test_two_crossing_segments():
@@ -61,12 +62,42 @@ def test_no_band_in_a_uniform_field():
 
 
 def test_result_independent_of_cell_order():
-    """What a different partition does: the same cells in another order give the same report."""
+    """What a different partition does: the same cells in another order, not sorted back,
+    give the same report to round-off (the sums run in another order)."""
     xy, area = cells(3)
     rate = 0.01 + band_rate(xy, (W / 2, H / 2), 58.0)
-    perm = np.random.default_rng(5).permutation(len(xy))
-    reports = []
-    for p in (np.arange(len(xy)), perm):
-        g = gather_cells(None, xy[p], area[p], rate[p])
-        reports.append(analyse(g[0], g[1], g[2], g[2], g[2], h).as_dict())
-    assert reports[0] == reports[1]
+    p = np.random.default_rng(5).permutation(len(xy))
+    a, b = (analyse(x, w, r, r, r, h) for x, w, r in ((xy, area, rate), (xy[p], area[p], rate[p])))
+    assert b.band_fraction == pytest.approx(a.band_fraction, rel=1e-12)
+    assert b.rate_in_band == pytest.approx(a.rate_in_band, rel=1e-12)
+    assert len(a.segments) == len(b.segments) >= 1
+    for s, t in zip(a.segments, b.segments):
+        assert t.inclination_deg == pytest.approx(s.inclination_deg, abs=1e-9)
+        assert (t.width, t.length) == pytest.approx((s.width, s.length), rel=1e-9)
+
+
+@pytest.mark.parametrize("angle", [30.0, 63.0, 117.0])
+def test_top_hat_band_width_length_and_averages(angle):
+    """A band of known geometry (80 × 6 mm through the centre, 2 mm jittered cells) and known
+    fields: its width to 0.4 mm and length to 1 mm (measured 0.2 mm and 0.6 mm), the band
+    fraction exact, and the in/out averages of β, μ̄ and rate exact."""
+    xy, area, band = top_hat(angle, length=0.08, width=0.006)
+    rate = np.where(band, 0.5, 0.01)
+    beta, mu_bar = np.where(band, 0.12, 0.02), np.where(band, 1.42, 1.15)
+    rep = analyse(xy, area, rate, mu_bar, beta, h)
+    seg = rep.dominant
+    assert seg.inclination_deg == pytest.approx(angle, abs=2.0)     # measured within 1.3°
+    assert seg.width == pytest.approx(0.006, abs=4e-4)
+    assert seg.length == pytest.approx(0.08, abs=1e-3)
+    assert rep.band_fraction == pytest.approx(band.mean(), rel=1e-12)
+    got = (rep.beta_in_band, rep.beta_out_band, rep.mu_bar_in_band, rep.mu_bar_out_band,
+           rep.rate_in_band, rep.rate_out_band)
+    assert got == pytest.approx((0.12, 0.02, 1.42, 1.15, 0.5, 0.01), rel=1e-12)
+
+
+def test_a_rate_at_exactly_k_times_the_mean_is_not_in_the_band():
+    """The criterion is 'exceeds k × mean': half the cells at 2, half at 0 (mean 1, k = 2)."""
+    rate = np.tile([2.0, 0.0], 50)
+    assert not in_band(rate, np.ones(100), k=2.0).any()
+    rate[0] = 2.5                                   # mean 1.005: only that cell exceeds 2.01
+    assert np.flatnonzero(in_band(rate, np.ones(100), k=2.0)).tolist() == [0]

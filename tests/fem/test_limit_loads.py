@@ -1,7 +1,8 @@
 """Collapse loads through the plugin API alone (own gmsh mesh, own boundary conditions, own
 load loop): the thick cylinder's p_a/p_b = (b/a)^((Kp − 1)/Kp) and Rankine's active thrust,
-within 3 % of the closed form, <= 6 Newton iterations per step and no failed step, for stiff
-and soft materials and for a load loop that changes its increment at fixed dt; Prandtl's punch
+within 0.5 % of the closed form, <= 6 Newton iterations per step and no failed step, for stiff
+and soft materials and for a load loop that changes its increment at fixed dt (the coarse meshes' plateaus: within 0.5 %
+of the closed form, measured 0.18–0.19 %); Prandtl's punch
 (von Mises) converging on (2 + π) σy/√3 from above as the footing's edge is refined."""
 import numpy as np
 import pytest
@@ -23,7 +24,7 @@ def _run(problem, **kw):
 @pytest.mark.parametrize("problem", ["cavity", "active_wall"])
 def test_collapse_plateau_matches_the_closed_form(problem, E_over_p):
     out, load = _run(problem, E_over_p=E_over_p)
-    assert abs(out["error"]) <= 0.03, out
+    assert abs(out["error"]) <= 0.005, out                  # measured 0.18 % (cavity), 0.19 % (wall)
     assert out["last_change"] <= 1e-3, out                  # on the plateau, not on the way up
     assert out["failed_steps"] == 0 and out["mean_iterations"] <= 6, out
     # it starts well away from the collapse load: the plateau is reached, not assumed
@@ -42,11 +43,13 @@ def test_varying_increments_at_fixed_dt_cost_what_equal_ones_cost(problem):
 
 
 def test_near_associative_cone_reaches_its_own_closed_form():
-    """μ = 1, β = 0.8: a different Kp (sin φ from `plane_strain_sin_phi`), still within 3 %."""
+    """μ = 1, β = 0.8: a different Kp (sin φ from `plane_strain_sin_phi`), within 0.5 %
+    (measured 0.18 %); the closed forms differ by 0.43 %, and so must the FE plateaus."""
     out, _ = _run("cavity", beta=0.8)
     base, _ = _run("cavity", beta=0.5)
-    assert abs(out["error"]) <= 0.03 and out["failed_steps"] == 0
-    assert out["closed_form"] > base["closed_form"] * 1.002            # the closed forms differ
+    assert abs(out["error"]) <= 0.005 and out["failed_steps"] == 0
+    assert out["closed_form"] > base["closed_form"] * 1.002
+    assert out["plateau"] > base["plateau"] * 1.002                    # measured: 1.0043
 
 
 @pytest.fixture(scope="module")

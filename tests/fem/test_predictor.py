@@ -53,6 +53,24 @@ def test_predictor_kinds(loaded):
     problem.reject()
 
 
+@pytest.mark.parametrize("s", [0.37, 1.8])
+def test_extrapolation_is_scaled_by_the_data_ratio(loaded, s):
+    """After equal steps Δ, a step of s·Δ is predicted as u_n + s·Δu_last: the ratio is s
+    (the data's own), and that start leaves a residual far below that of the committed
+    state, a whole step short (measured 1.0e-3 and 1.2e-3 of it; asserted 1e-2)."""
+    sample, problem, platens = loaded
+    top = float(platens.top.value)
+    platens.top.value = top + s * top / 6                    # the 6 steps were equal
+    assert problem.loads.ratio() == pytest.approx(s, rel=1e-9)
+    start = {}
+    for predictor in ("auto", False):
+        res = problem.solve(1.0 / 6, predictor=predictor)
+        assert res.converged
+        start[res.predictor] = res.residual_norms[0]
+        problem.reject()
+    assert start["extrapolate"] < 1e-2 * start["none"], start
+
+
 def test_first_step_uses_the_tangent():
     sample, problem, platens = build(sand(), h=40e-3)
     platens.top.value = -1e-4

@@ -93,3 +93,21 @@ def test_non_finite_strain_and_bad_dt_are_refused():
         return_map(MAT, st, strain, 0.1)
     with pytest.raises(ParameterError, match="dt = 0"):
         return_map(MAT, st, np.zeros((5, 6)), 0.0)
+
+
+@pytest.mark.parametrize("old_rate", [0.0, 10.0])
+def test_a_trial_beyond_the_static_cone_flows_whatever_the_last_rate(old_rate):
+    """At Δλ = 0 the rate is 0, so the yield test is q + (β + μ̄l) p at the trial state: a point
+    that flowed fast in the last step (μ̄(10/s) = 1.47 > μ̄l = 1.15) and whose trial lies 0.05|p|
+    beyond the static cone must flow back onto the cone of its new rate."""
+    p0, beta = -1e5, 0.27                            # β(εs*) = β* at εs = εs* = 0.02
+    st = State.initial(1, 6, stress=np.r_[[p0] * 3, [0.0] * 3])
+    st.eps_s[:], st.rate[:] = 0.02, old_rate
+    q_tr = (beta + MAT.mu_l + 0.05) * -p0            # inside the cone of μ̄(old rate) at 10/s
+    strain = np.zeros((1, 6))
+    strain[0, :2] = np.array([1.0, -1.0]) * q_tr / (2.0 * np.sqrt(3.0) * MAT.G)
+    u = return_map(MAT, st, strain, 0.01)
+    assert u.regime[0] == CONE and u.eps_s[0] > 0.02
+    p, q = p_q(u.stress)
+    mu = MAT.dilatancy(u.eps_s)[0] + MAT.mu_bar_law(u.rate)[0]
+    np.testing.assert_allclose(q + mu * p, 0.0, atol=1e-10 * abs(p0))

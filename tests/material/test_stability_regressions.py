@@ -2,6 +2,7 @@
 its check; two finite-element cases (the reference scene, and the unconfined sample whose
 documented answer is a named stepping error); and expected failures are matched by their
 message, so that a timeout, a traceback or another error never passes as one."""
+import numpy as np
 import pytest
 
 from fenics_granular.studies.cases import Outcome, run_case
@@ -55,6 +56,13 @@ def test_finite_element_case(tag):
     from fenics_granular.studies.stability_fem import fem_cases
 
     name, kind, fn, exp = next(c for c in fem_cases() if tag in c[0])
+    if tag == "reference":
+        # the case's own check admits σ1/σ3 in [1, 246]; the peak on this 16 mm mesh measured
+        # 6.837 (the finer meshes' 6.5–7.3), pinned to 2 %
+        out = fn()
+        assert out.passed and all(np.isfinite(np.asarray(a, float)).all() for a in out.arrays), out.check
+        assert max(out.arrays[1]) == pytest.approx(6.837, rel=0.02), out.check
+        return
     row = run_case(name, kind, fn, exp)
     assert row["check_passed"] and not row["nan_seen"], row
     assert row["converged"] is (exp is None), row

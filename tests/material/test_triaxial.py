@@ -7,6 +7,7 @@ import pytest
 from fenics_granular.material import TableDilatancy, triaxial_calibration
 from fenics_granular.material.driver import plane_strain, triaxial
 from fenics_granular.material.laws import plane_strain_sin_phi
+from fenics_granular.material.tensors import SQRT23, deviator, elastic_matrix, norm
 
 
 @pytest.fixture(scope="module")
@@ -40,9 +41,14 @@ def test_peak_is_beta_star_plus_mu_bar_near_eps_star(runs, rate):
 def test_plastic_volumetric_strain_tends_to_e_beta_star_eps_star(runs):
     for h in runs["rate-dependent"].values():
         np.testing.assert_allclose(h["eps_v"][-1], 0.2 * 0.05 * math.e, rtol=1e-3)
-    # Eq 2.6 holds increment by increment: dεv = β dεs
-    h = runs["rate-dependent"][1e-3]
-    np.testing.assert_allclose(np.diff(h["eps_v"]), h["beta"][1:] * np.diff(h["eps_s"]), atol=1e-12)
+    # Eq 2.6 increment by increment, dεv = β(εs) dεs, from the strains and stresses alone:
+    # Δεp = Δε − C⁻¹Δσ, dεs = √(2/3)‖dev Δεp‖, and β from Eq 2.9 at the summed εs
+    h, mat = runs["rate-dependent"][1e-3], triaxial_calibration()
+    C = elastic_matrix(mat.K, mat.G, 6)
+    d_eps_p = np.diff(h["strain"], axis=0) - np.linalg.solve(C, np.diff(h["stress"], axis=0).T).T
+    d_eps_s = SQRT23 * norm(deviator(d_eps_p))
+    beta = mat.dilatancy(h["eps_s"][0] + np.cumsum(d_eps_s))[0]
+    np.testing.assert_allclose(d_eps_p[:, :3].sum(axis=1), beta * d_eps_s, atol=1e-12)
 
 
 def test_rate_independent_has_no_rate_effect(runs):

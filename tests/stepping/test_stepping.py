@@ -39,6 +39,26 @@ def test_cut_back_then_grow_back_and_land_on_the_end():
     assert sum(dts) == pytest.approx(1.0, abs=1e-14)   # no gap, no overlap, exact end time
 
 
+class HardPatch(FakeSolver):
+    """Converges everywhere but for steps longer than dt_ok that end inside (0.3, 0.5]."""
+
+    def solve(self, t_new, dt):
+        self.pending = (t_new, dt)
+        ok = dt <= self.dt_ok or not 0.3 < t_new <= 0.5
+        return ok, 3 if ok else 25, [1.0, 1e-13], "DIVERGED_MAX_IT"
+
+
+def test_after_a_cut_back_the_step_grows_back_by_the_grow_factor():
+    """Past the hard patch every easy step is 1.5× the last one until it is nominal again."""
+    s = HardPatch(dt_ok=0.03)
+    run(s, StepControl(0.1, max_cuts=4, grow=1.5, easy_iterations=4), t_end=2.0)
+    t, dts = np.array(s.accepted).T
+    after = dts[t > 0.5 + 1e-12]
+    grown = np.minimum(1.5 * after[:-1], 0.1)
+    assert after[0] < 0.05 and after[-2] == pytest.approx(0.1, rel=1e-12)   # cut, then nominal
+    np.testing.assert_allclose(after[1:-1], grown[:-1], rtol=1e-12)   # the last lands on t_end
+
+
 def test_bounded_cuts_stop_with_a_clear_error_and_nothing_accepted():
     s = FakeSolver(dt_ok=0.1 / 2**6)
     c = StepControl(0.1, max_cuts=5)

@@ -7,6 +7,7 @@ import pytest
 
 from fenics_granular.material.mises import MisesLaw
 
+from mises_cases import E, H, NU
 from mpi_run import mpirun_json
 
 
@@ -41,7 +42,12 @@ def test_closed_forms_on_one_and_two_ranks(tmp_path):
     for run in runs:
         tau, closed = np.array(run["shear"]["tau"]), np.array(run["shear"]["closed"])
         assert np.abs(tau - closed).max() <= 1e-8 * np.abs(closed).max()     # homogeneous: exact
-        assert run["shear"]["plastic"] == 1.0 and closed[-1] > 1.2 * closed[0] * 12 / 12
+        # independent of the closed form's own expression: elastic τ = Gγ at the first step,
+        # and the plastic slope dτ/dγ = GH/(3G + H) of linear hardening in shear
+        G, d_gamma = E / (2 * (1 + NU)), 0.05 / 12
+        assert tau[0] == pytest.approx(G * d_gamma, rel=1e-8)
+        assert (tau[-1] - tau[-2]) / d_gamma == pytest.approx(G * H / (3 * G + H), rel=1e-6)
+        assert run["shear"]["plastic"] == 1.0
         cav = run["cavity"]
         assert abs(cav["error"]) <= 0.01 and cav["failed_steps"] == 0, cav
         assert cav["mean_iterations"] <= 6 and cav["last_change"] <= 1e-3, cav

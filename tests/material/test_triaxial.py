@@ -51,6 +51,15 @@ def test_plastic_volumetric_strain_tends_to_e_beta_star_eps_star(runs):
     np.testing.assert_allclose(d_eps_p[:, :3].sum(axis=1), beta * d_eps_s, atol=1e-12)
 
 
+def test_the_path_is_triaxial_compression_at_the_axial_rate(runs):
+    """The driver's path: both lateral stresses held at −25 kPa, the axial strain at rate × t."""
+    for model in runs.values():
+        for rate, h in model.items():
+            np.testing.assert_allclose(h["stress"][:, [0, 2]], -25e3, rtol=1e-9)
+            np.testing.assert_allclose(h["axial_strain"], rate * h["time"], rtol=1e-12)
+            assert np.all(np.diff(h["time"]) > 0)
+
+
 def test_rate_independent_has_no_rate_effect(runs):
     ri = runs["rate-independent"]
     finals = [h["stress_ratio"][-1] for h in ri.values()]

@@ -25,6 +25,20 @@ def test_shipped_table_is_the_generator_at_its_header_values():
     text = CSV.read_text()
     psi_peak, eps_peak, eps_decay = _header_values(text)
     assert text == table_text(psi_peak, eps_peak, eps_decay)
+    # and its rows are the header's curve, evaluated here, to their printed digits (εs to
+    # 5e-6, ψ to 5e-5 degrees)
+    rows = [line.split(",") for line in text.splitlines() if line[:1].isdigit()]
+    eps, psi = np.array(rows, dtype=float).T
+
+    def curve(e):
+        rise = psi_peak * np.sin(0.5 * np.pi * np.minimum(e / eps_peak, 1.0)) ** 2
+        return np.where(e <= eps_peak, rise, psi_peak * np.exp(-(e - eps_peak) / eps_decay))
+
+    a, b = curve(eps - 5e-6), curve(eps + 5e-6)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    inner = eps < 1.0                                               # ψ = 0 at εs = 1: critical state
+    assert len(eps) > 20 and psi[~inner].tolist() == [0.0]
+    assert np.all((psi[inner] >= lo[inner] - 5e-5) & (psi[inner] <= hi[inner] + 5e-5))
 
 
 @pytest.mark.parametrize("eps_peak", [0.012, 0.015, 0.02])

@@ -1,7 +1,10 @@
 """The triaxial subcommand writes its files and never loads dolfinx."""
+import math
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from fenics_granular.tables import read_csv
 from figure_check import assert_curves
@@ -29,7 +32,12 @@ def test_triaxial_run_writes_history_and_plots(tmp_path):
     assert r.returncode == 0, r.stderr
     h = read_csv(tmp_path / "history.csv")
     assert set(REQUIRED) <= set(h)
-    assert h["volumetric_strain"][-1] > 0 and (h["stress_ratio"] > 0).all() and (h["p"] < 0).all()
+    # the scene's calibration (§3.1) in closed form at the end of the run (εa = 0.5, β spent):
+    # q/|p| − β = Eq 2.10 at ε̇s = the axial rate (measured 6.5e-6), εv = β* εs* e (Eq 2.9's
+    # integral; measured −1.5e-3 on 200 steps, the tail past εs = 0.5 and the step)
+    steady = 0.9 + (1.6 - 0.9) * 0.04 / (0.04 + 0.0085)
+    assert h["stress_ratio"][-1] - h["beta"][-1] == pytest.approx(steady, rel=1e-4)
+    assert h["eps_v"][-1] == pytest.approx(0.2 * 0.05 * math.e, rel=3e-3)
     assert_curves(tmp_path / "triaxial.png", 2)                  # the curves of its panels, mu_bar and beta
     assert_curves(tmp_path / "fig8b_local_convergence.png", 5)   # five strain levels
 

@@ -128,8 +128,12 @@ while len(lateral) < 80 and (not lateral or lateral[-1][1] <= eps + 2 * d_eps):
         continue
     problem.commit()
     control.commit()
+    # the constraint is linear: the bordered Newton meets the prescribed expansion exactly
+    assert abs(control.value() - control.target) <= 1e-9 * abs(control.target), "target missed"
     lateral.append(("lateral", *measure()))
 low = min(p[1] for p in lateral)
 say(f"lateral control: {len(lateral)} steps; eps_a ran back from {100 * eps:.3f} % to {100 * low:.3f} % "
     f"while sigma1/sigma3 fell to {lateral[-1][2]:.3f}; Newton {result.iterations} its in the last step")
 assert low < eps - 1e-5, "no snap-back followed"
+# a snap-back softens: the stress ratio ends below the peak of the displacement-controlled path
+assert lateral[-1][2] < max(p[2] for p in path), "the stress ratio did not fall"

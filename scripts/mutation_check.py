@@ -135,8 +135,8 @@ def main(argv=None):
                     "contains this text (repeatable)")
     ap.add_argument("--bench", action="store_true", help="also the slow (bench) mutants")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
-    ap.add_argument("--plant-failure", action="store_true",
-                    help="make every test of the copy fail (shows that the control run stops the check)")
+    ap.add_argument("--plant-failure", action="store_true", help="make every test of the copy "
+                    "fail (shows that the control run stops the check)")
     args = ap.parse_args(argv)
     chosen = [m for m in MUTANTS if (args.only is None or args.only in m.label)
               and not any(s in m.label for s in args.skip) and (args.bench or not m.bench)]

@@ -25,7 +25,7 @@ def band_rate(xy, point, inclination_deg, width=0.006, lo=None, hi=None):
 
 
 def top_hat(inclination_deg, length, width, seed=0):
-    """Jittered cells and the mask of a band of uniform `width` × `length` [m] through the centre."""
+    """Jittered cells and the mask of a uniform band `width` × `length` [m] through the centre."""
     xy, area = cells(seed)
     t = np.radians(inclination_deg)
     d = xy - np.array([W / 2, H / 2])

@@ -1,8 +1,8 @@
 """Collapse loads through the plugin API alone (own gmsh mesh, own boundary conditions, own
 load loop): the thick cylinder's p_a/p_b = (b/a)^((Kp − 1)/Kp) and Rankine's active thrust,
 within 0.5 % of the closed form, <= 6 Newton iterations per step and no failed step, for stiff
-and soft materials and for a load loop that changes its increment at fixed dt (the coarse meshes' plateaus: within 0.5 %
-of the closed form, measured 0.18–0.19 %); Prandtl's punch
+and soft materials and for a load loop that changes its increment at fixed dt (coarse meshes' plateaus: within 0.5 % of
+the closed form, measured 0.18–0.19 %); Prandtl's punch
 (von Mises) converging on (2 + π) σy/√3 from above as the footing's edge is refined."""
 import numpy as np
 import pytest
@@ -24,7 +24,7 @@ def _run(problem, **kw):
 @pytest.mark.parametrize("problem", ["cavity", "active_wall"])
 def test_collapse_plateau_matches_the_closed_form(problem, E_over_p):
     out, load = _run(problem, E_over_p=E_over_p)
-    assert abs(out["error"]) <= 0.005, out                  # measured 0.18 % (cavity), 0.19 % (wall)
+    assert abs(out["error"]) <= 0.005, out        # measured 0.18 % (cavity), 0.19 % (wall)
     assert out["last_change"] <= 1e-3, out                  # on the plateau, not on the way up
     assert out["failed_steps"] == 0 and out["mean_iterations"] <= 6, out
     # it starts well away from the collapse load: the plateau is reached, not assumed

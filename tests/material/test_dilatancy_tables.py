@@ -42,7 +42,8 @@ def test_table_reads_degrees_and_holds_past_the_last_row():
 
 def _csv(tmp_path):
     path = tmp_path / "psi.csv"
-    path.write_text("# test table\neps_s,psi_deg\n" + "".join(f"{e},{p}\n" for e, p in zip(EPS_S, PSI_DEG)))
+    rows = "".join(f"{e},{p}\n" for e, p in zip(EPS_S, PSI_DEG))
+    path.write_text("# test table\neps_s,psi_deg\n" + rows)
     return path
 
 
@@ -66,7 +67,8 @@ def test_scene_table_keeps_its_mapping(tmp_path):
 
 
 def test_tan_psi_law_is_eq29_with_beta_star_tan_psi_star():
-    mat = Material.from_dict(dict(GOOD, dilatancy={"law": "tan-psi", "psi_star_deg": 9.5, "eps_star": 0.02}))
+    dil = {"law": "tan-psi", "psi_star_deg": 9.5, "eps_star": 0.02}
+    mat = Material.from_dict(dict(GOOD, dilatancy=dil))
     beta, _ = mat.dilatancy(np.array([0.02, 0.04]))
     b_star = math.tan(math.radians(9.5))
     np.testing.assert_allclose(beta, [b_star, b_star * 2.0 * math.exp(-1.0)], rtol=1e-14)

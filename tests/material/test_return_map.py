@@ -4,7 +4,8 @@ import pytest
 
 from fenics_granular.material import (APEX, CONE, ELASTIC, Eq29Dilatancy, Material, ParameterError,
                                       State, return_map)
-from fenics_granular.material.tensors import SQRT23, SQRT32, deviator, elastic_matrix, identity, norm, p_q
+from fenics_granular.material.tensors import (SQRT23, SQRT32, deviator, elastic_matrix, identity,
+                                              norm, p_q)
 
 MAT = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
 
@@ -65,7 +66,8 @@ def test_apex_returns_zero_stress_without_nan():
     assert np.all(u.stress[1:4] == 0.0) and np.all(u.tangent[1:4] == 0.0)
     np.testing.assert_allclose(u.eps_v[1], 3e-3)  # all trial elastic strain becomes plastic
     # ... so εs grows by the plastic shear strain √(2/3)‖dev Δε‖ of the whole increment
-    np.testing.assert_allclose(u.eps_s[2] - st.eps_s[2], SQRT23 * norm(deviator(strain[2])), rtol=1e-12)
+    d_eps_s = SQRT23 * norm(deviator(strain[2]))
+    np.testing.assert_allclose(u.eps_s[2] - st.eps_s[2], d_eps_s, rtol=1e-12)
     assert u.eps_s[2] > 0
     np.testing.assert_array_equal(u.stress[4], st.stress[4])
 

@@ -60,7 +60,8 @@ def test_finite_element_case(tag):
         # the case's own check admits σ1/σ3 in [1, 246]; the peak on this 16 mm mesh measured
         # 6.837 (the finer meshes' 6.5–7.3), pinned to 2 %
         out = fn()
-        assert out.passed and all(np.isfinite(np.asarray(a, float)).all() for a in out.arrays), out.check
+        finite = all(np.isfinite(np.asarray(a, float)).all() for a in out.arrays)
+        assert out.passed and finite, out.check
         assert max(out.arrays[1]) == pytest.approx(6.837, rel=0.02), out.check
         return
     row = run_case(name, kind, fn, exp)

@@ -36,7 +36,7 @@ def test_shipped_table_is_the_generator_at_its_header_values():
 
     a, b = curve(eps - 5e-6), curve(eps + 5e-6)
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    inner = eps < 1.0                                               # ψ = 0 at εs = 1: critical state
+    inner = eps < 1.0                                         # ψ = 0 at εs = 1: critical state
     assert len(eps) > 20 and psi[~inner].tolist() == [0.0]
     assert np.all((psi[inner] >= lo[inner] - 5e-5) & (psi[inner] <= hi[inner] + 5e-5))
 

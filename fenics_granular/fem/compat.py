@@ -15,6 +15,7 @@ upgrade touches this file alone:
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -47,12 +48,18 @@ _ufl_log = getattr(ufl, "log", None)
 UFL_ERRORS = (ValueError, TypeError) + ((_ufl_log.UFLException,) if hasattr(_ufl_log, "UFLException") else ())
 
 
+# where setuptools' distutils lives: it logs on the root logger itself (`logging.getLogger()`)
+_BUILD_TOOLS = tuple(f"{os.sep}{name}{os.sep}" for name in ("setuptools", "distutils"))
+
+
 class _QuietJit(logging.Filter):
-    """Drops the compiler's INFO lines: on a cold JIT cache setuptools logs every gcc command
-    line of ffcx's form compilation on the root logger (which ffcx configured at import)."""
+    """Drops the compiler's INFO lines and nothing else: on a cold JIT cache cffi builds ffcx's
+    C code through setuptools, whose distutils logs every gcc command line at INFO on the root
+    logger (and lowers its level meanwhile). A user's own records on the root logger pass."""
 
     def filter(self, record: logging.LogRecord) -> bool:
-        return record.levelno >= logging.WARNING
+        return record.levelno >= logging.WARNING or not any(
+            part in record.pathname for part in _BUILD_TOOLS)
 
 
 if not any(isinstance(f, _QuietJit) for f in logging.getLogger().filters):

@@ -8,12 +8,13 @@ FROM debian:bookworm
 # --no-install-recommends keeps the image small; then python3-h5py is needed
 # explicitly (meshio reads XDMF through it), python3-wheel for `pip install .`
 # in a venv (setuptools 66 has no bdist_wheel of its own), make for the targets,
-# libopenblas0-serial so MUMPS does not run on the reference BLAS (2.5x slower).
+# libopenblas0-serial so MUMPS does not run on the reference BLAS (2.5x slower),
+# Sphinx and MyST because the suite builds the docs.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       python3-dolfinx-real python3-gmsh python3-meshio python3-matplotlib \
       python3-pytest python3-h5py python3-venv python3-wheel openmpi-bin make \
-      libopenblas0-serial \
+      libopenblas0-serial python3-sphinx python3-myst-parser \
  && rm -rf /var/lib/apt/lists/*
 
 # Containers run as root; the last variable silences Open MPI's

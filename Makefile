@@ -12,7 +12,7 @@ export PRTE_MCA_rmaps_default_mapping_policy := :oversubscribe
 # a stray PETSC_DIR breaks `import dolfinx` on Debian
 unexport PETSC_DIR
 
-.PHONY: setup demo test bench
+.PHONY: setup demo test bench docs
 setup:
 	bash scripts/setup.sh
 
@@ -29,7 +29,12 @@ test: setup
 bench: setup
 	$(PY) -m fenics_granular bench material
 
-# Reproduction checks (issue 7); each installs what it needs and exits non-zero on failure.
+# the API reference and the guide pages (Sphinx + MyST from Debian), warnings as errors;
+# open docs/_build/html/index.html
+docs: setup
+	$(PY) -m sphinx -b html -W --keep-going docs docs/_build/html
+
+# Reproduction checks; each installs what it needs and exits non-zero on failure.
 # check-docker: build the image with a local daemon and base image, run the tests and the
 # demo in it. check-paraview: render the plane-strain shear strain with pvbatch, print the
 # PNG path. check-debian13: the test suite in a Debian 13 chroot (DEBIAN13_ROOT, default .chroot/trixie).

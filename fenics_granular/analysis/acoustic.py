@@ -6,6 +6,7 @@ Rice 1975).  In plane strain only normals in the x–y plane matter (the out-of-
 decouples), so A is 2×2 and n = (cos φ, sin φ).
 
 Angle conventions used everywhere in `fenics_granular.analysis`:
+
 - φ is the angle of the band *normal* from the +x (horizontal, lateral) axis, counter-clockwise.
 - A band *inclination* is the angle of the band plane from the horizontal, in [0°, 180°),
   counter-clockwise: inclination = (φ + 90°) mod 180°.  Its acute reading ("63° from the
@@ -133,13 +134,15 @@ def localization(tangent, scale=None, resolution_deg=2.0):
     """Minimise det A(φ) over band normals, for every point.
 
     Returns a dict of arrays over the leading point axes:
-      ``det_min``       min det A divided by `scale` (e.g. the elastic (λ + 2G)G; default: the
-                        maximum of det A over φ at that point); <= 0 means the tangent admits
-                        a band (loss of ellipticity);
-      ``phi_deg``       (..., 2) normals of the two lowest local minima (conjugate bands),
-                        NaN where det has a single minimum;
-      ``inclination_deg`` (..., 2) the corresponding band inclinations from the horizontal;
-      ``det_at``        (..., 2) normalised det A at those two minima.
+
+    - ``det_min``: min det A divided by `scale` (e.g. the elastic (λ + 2G)G; default: the
+      maximum of det A over φ at that point); <= 0 means the tangent admits a band (loss of
+      ellipticity);
+    - ``phi_deg``: (..., 2) normals of the two lowest local minima (conjugate bands) [°], NaN
+      where det has a single minimum;
+    - ``inclination_deg``: (..., 2) the corresponding band inclinations from the horizontal [°];
+    - ``det_at``: (..., 2) normalised det A at those two minima.
+
     det A(φ) is a trigonometric polynomial with harmonics 0, 2φ and 4φ, so it has at most two
     minima per 180°: they are bracketed on a `resolution_deg` grid, then refined by Newton on
     its derivative (from its Fourier coefficients) to round-off."""
@@ -184,11 +187,13 @@ def rudnicki_rice(mu, beta, N, nu):
     """Rudnicki–Rice (1975) prediction for the cone F = q + μp, Q = q + βp (q = √(3 J2)).
 
     With μ_R = μ/√3, β_R = β/√3 (their coefficients on τ̄ = √J2) and N = s_II/τ̄ the
-    intermediate principal deviatoric stress over τ̄ (tension positive):
+    intermediate principal deviatoric stress over τ̄ (tension positive)::
+
       α = [(2/3)(1+ν)(μ_R+β_R) − N(1−2ν)] / √(4−3N²),
       θ = 45° + ½ arcsin α   (band plane from the σ3 axis = from the horizontal under axial
                               compression; NaN when |α| > 1),
       h_crit/G = (1+ν)/(9(1−ν))·(β_R−μ_R)² − (1+ν)/2·(N + (β_R+μ_R)/3)².
+
     h is the slope dτ̄/dγ̄ᵖ of the yield stress at fixed pressure, γ̄ᵖ = √3 εs; for this model
     h = −p·dμ/dεs / 3 (see `hardening_modulus`)."""
     mu_r, beta_r = np.asarray(mu) / np.sqrt(3.0), np.asarray(beta) / np.sqrt(3.0)

@@ -126,10 +126,12 @@ def petsc_vec(f: dolfinx.fem.Function) -> PETSc.Vec:
 
 def apply_lifting(b: PETSc.Vec, forms: Sequence[Form], bcs: Sequence[Sequence[DirichletBC]],
                   x0: Sequence[PETSc.Vec], alpha: float) -> None:
+    """dolfinx's apply_lifting with the scale factor alpha (`scale=` in 0.5, `alpha=` in 0.9)."""
     dolfinx.fem.petsc.apply_lifting(b, forms, bcs, x0=x0, **{"alpha" if NEW else "scale": alpha})
 
 
 def set_bc(b: PETSc.Vec, bcs: Sequence[DirichletBC], x0: PETSc.Vec | None = None, alpha: float = 1.0) -> None:
+    """dolfinx's set_bc with the scale factor alpha (`scale=` in 0.5, `alpha=` in 0.9)."""
     dolfinx.fem.petsc.set_bc(b, bcs, x0, **{"alpha" if NEW else "scale": alpha})
 
 
@@ -142,10 +144,12 @@ def cell_dofs(V: dolfinx.fem.FunctionSpace) -> np.ndarray:
 
 
 def num_owned_cells(mesh: dolfinx.mesh.Mesh) -> int:
+    """The number of cells this rank owns (no ghosts)."""
     return mesh.topology.index_map(mesh.topology.dim).size_local
 
 
 def num_local_cells(mesh: dolfinx.mesh.Mesh) -> int:
+    """The number of cells on this rank, owned and ghosts."""
     im = mesh.topology.index_map(mesh.topology.dim)
     return im.size_local + im.num_ghosts
 

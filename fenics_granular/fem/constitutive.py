@@ -50,6 +50,8 @@ class Zone:
         self.C = law.elastic_tangent(NCOMP)[np.ix_(IN_PLANE, IN_PLANE)]
 
     def select(self, rows: np.ndarray) -> np.ndarray:
+        """The rows of this zone's points from an array over all points (all of them for the
+        whole mesh)."""
         return rows if self.idx is None else rows[self.idx]
 
 
@@ -82,6 +84,7 @@ class LawPoints:
         return Trial(self, parts)
 
     def commit(self, trial: Trial) -> None:
+        """Commit each zone's part of the trial into that zone's state."""
         for z, part in zip(self.zones, trial.parts):
             z.state.commit(part)
 
@@ -141,6 +144,7 @@ class Trial:
 
     @property
     def merged(self) -> Merged:
+        """The zones' responses merged into arrays over all points (built once, on first access)."""
         if self._merged is None:
             self._merged = Merged(self.points, self.parts)
         return self._merged

@@ -98,18 +98,23 @@ class IndirectControl:
         self.constant.value = self._lam_committed + s * self._dlam_last
 
     def commit(self) -> None:
+        """Record the converged step: the load parameter λ and the controlled measure, with their
+        increments."""
         lam, c = float(self.constant.value), self.value()
         self._dlam_last, self._lam_committed = lam - self._lam_committed, lam
         self._dc_last, self._c_committed = c - self._c_committed, c
 
     def reject(self) -> None:
+        """Set λ back to its committed value."""
         self.constant.value = self._lam_committed
 
     def as_dict(self) -> dict[str, float]:
+        """The committed λ [m], the measure c = l·u and their last increments, for a checkpoint."""
         return {"lambda": self._lam_committed, "dlambda": self._dlam_last,
                 "c": self._c_committed, "dc": self._dc_last}
 
     def load(self, d: Mapping[str, float]) -> None:
+        """Restore what `as_dict` returned (and set λ to its committed value)."""
         self._lam_committed, self._dlam_last = float(d["lambda"]), float(d["dlambda"])
         self._c_committed, self._dc_last = float(d["c"]), float(d["dc"])
         self.constant.value = self._lam_committed

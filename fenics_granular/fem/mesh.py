@@ -68,6 +68,7 @@ class Sample:
     height: float
 
     def facets(self, name: str) -> np.ndarray:
+        """Local indices of the facets of one side: "bottom", "top", "left" or "right"."""
         return self.facet_tags.find(FACET_NAMES[name])
 
 

@@ -73,6 +73,8 @@ class FieldWriter:
         mesh.comm.barrier()
 
     def write(self, functions: Iterable[dolfinx.fem.Function], t: float) -> None:
+        """Append one frame at time t [s] of each function (P2 as vertex values) to its own XDMF
+        file, named after the function."""
         for f in functions:
             if compat.element_degree(f.function_space) > 1:
                 f = vertex_displacement(f)
@@ -84,6 +86,7 @@ class FieldWriter:
             xdmf.write_function(f, float(t))
 
     def close(self) -> None:
+        """Close every XDMF file (collective)."""
         for xdmf in self.files.values():
             xdmf.close()
         self.files = {}

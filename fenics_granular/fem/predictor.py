@@ -8,7 +8,7 @@ or a relaxation step (data fixed, dt > 0), is then mispredicted (platform notes)
 
 `BoundaryData` holds the data as two vectors — g, the Dirichlet values on their dofs (0
 elsewhere), and f, the external force vector (tractions and body force) — at the last two
-commits.  `ratio()` compares the new increment with the last one:
+commits.  `ratio()` compares the new increment with the last one::
 
     Δd = s·Δd_last  →  s          (extrapolate: u0 = u_n + s·Δu_last)
     Δd = 0          →  0          (a hold: u0 = u_n on its first step; on the next ones the
@@ -119,11 +119,13 @@ class BoundaryData:
 
     # -- checkpoints: the four vectors as local arrays ----------------------------------------
     def arrays(self) -> dict[str, np.ndarray]:
+        """The committed data and their last increments as local arrays (for a checkpoint)."""
         g, f = (v.array_r.copy() for v in self.committed)
         dg, df = (v.array_r.copy() if self.has_increment else np.zeros_like(v.array_r) for v in self._increment)
         return {"g": g, "f": f, "g_increment": dg, "f_increment": df}
 
     def load(self, arrays: Mapping[str, npt.ArrayLike], has_increment: bool) -> None:
+        """Restore what `arrays` returned."""
         for name, v in zip(("g", "f", "g_increment", "f_increment"), (*self.committed, *self._increment)):
             v.array[:] = arrays[name]
         self.has_increment = bool(has_increment)

@@ -22,6 +22,7 @@ non-associative tangent is not symmetric).  The Jacobian form uses that tangent 
 (the derivative through a quadrature coefficient is zero in UFL).
 
 Choices, and why:
+
 - The initial guess follows the loading, not dt (`fem.predictor`): the last increment scaled
   by the ratio of the boundary-data increments, the committed state when the data did not
   change (the first step of a hold), the hold's own motion scaled by dt on its later steps

@@ -37,7 +37,7 @@ class QuadratureRule:
     """The Gauss points of the owned cells of `mesh` at `degree` (the ffcx "default" rule).
 
     points (n_points, tdim) reference coordinates and weights (n_points,); point_cells (N,);
-    volumes (N,): w_q |det J| [m²/m of thickness], so Σ volumes f = ∫ f dx."""
+    volumes (N,): w_q·abs(det J) [m²/m of thickness], so Σ volumes f = ∫ f dx."""
 
     def __init__(self, mesh: dolfinx.mesh.Mesh, degree: int) -> None:
         self.mesh = mesh
@@ -55,9 +55,11 @@ class QuadratureRule:
         self._coords = None
 
     def space(self, ncomp: int = 1) -> dolfinx.fem.FunctionSpace:
+        """The quadrature space of `ncomp` components per point on this rule."""
         return compat.quadrature_space(self.mesh, self.degree, ncomp)
 
     def function(self, ncomp: int = 1, name: str | None = None) -> dolfinx.fem.Function:
+        """A new Function on `space(ncomp)`."""
         f = dolfinx.fem.Function(self.space(ncomp), name=name)
         return f
 

@@ -107,8 +107,8 @@ def create_snes(comm: MPI.Comm, options: Mapping[str, str | float | bool], prefi
 
 
 def create_ksp(comm: MPI.Comm, options: Mapping[str, str | float | bool], prefix: str | None = None) -> PETSc.KSP:
-    """A KSP configured from the ksp_/pc_/mat_/mg_ entries of `options` (e.g. for a linear
-    reference solve with the same solver as the Newton iterations)."""
+    """A KSP configured from the ``ksp_``, ``pc_``, ``mat_`` and ``mg_`` entries of `options`
+    (e.g. for a linear reference solve with the same solver as the Newton iterations)."""
     ksp = PETSc.KSP().create(comm)
     _configure(ksp, {k: v for k, v in options.items() if not k.startswith("snes_")}, prefix)
     return ksp
@@ -241,6 +241,7 @@ def reason_name(reason: int) -> str:
 
 
 def ksp_reason_name(reason: int) -> str:
+    """The name of a PETSc KSP converged reason (its number as text when unknown)."""
     names = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items()
              if isinstance(v, int) and not k.startswith("_")}
     return names.get(reason, str(reason))

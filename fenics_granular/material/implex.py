@@ -1,12 +1,12 @@
 """IMPL-EX integration of the granular cone (Oliver, Huespe & Cante 2008, CMAME 197: 1865):
-the global equations see an explicit stress, the state advances by the implicit return map.
+the global equations see an explicit stress, the state advances by the implicit return map::
 
     law = Implex(material.law)          # any GranularLaw; PlasticityProblem(V, law, ...)
 
 Within a step the plastic multiplier is extrapolated from the last one, Δλ̃ = Δλn·s, with s
 the ratio of this step's boundary-data increment to the last one (`follow_loading`, which
 `PlasticityProblem.solve` calls), or dt/dt_n where the data do not say (a hold, a first step);
-every point keeps last step's regime:
+every point keeps last step's regime::
 
     elastic last step   σ̃ = σtr,                               dσ̃/dε = C
     flowing last step   s̃ = str (1 − θ), p̃ = ptr − K β(εs,n + Δλ̃) Δλ̃,  θ = min(3GΔλ̃/qtr, 1),
@@ -46,6 +46,8 @@ class ImplexState(LawState):
     """A `LawState` that commits the implicit part of an `ImplexResponse`."""
 
     def commit(self, response) -> None:
+        """Take the backward-Euler state of the step (the response's implicit update), not the
+        explicit one."""
         super().commit(getattr(response, "implicit", response))
 
 
@@ -59,6 +61,7 @@ class ImplexResponse:
 
     @cached_property
     def implicit(self) -> Update:
+        """The backward-Euler return map at this strain from the committed state (computed once)."""
         return self._law.evaluate(self.strain, self._state, self._dt)
 
     @property
@@ -90,6 +93,7 @@ class Implex(Law):
         return f"Implex({self.base!r})"
 
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
+        """The base law's elastic Mandel matrix (ncomp, ncomp) [Pa]."""
         return self.base.elastic_tangent(ncomp)
 
     def follow_loading(self, ratio: float | None, dt: float, last_dt: float) -> None:
@@ -99,6 +103,8 @@ class Implex(Law):
         self.scale = ratio * last_dt / dt if ratio else 1.0
 
     def initial_state(self, n, ncomp, stress=None) -> ImplexState:
+        """The base law's initial state of n points (stress: a Mandel row [Pa] or None), as an
+        `ImplexState`."""
         base = self.base.initial_state(n, ncomp, stress)
         return ImplexState(**base.arrays())
 
@@ -141,6 +147,8 @@ class Implex(Law):
         return {**self.base.fields(implicit), "implex_gap": gap / scale}
 
     def degenerate(self, response: ImplexResponse) -> np.ndarray:
+        """Points without shear stiffness in the explicit stress (θ = 1, e.g. at the apex): bool
+        (N,)."""
         return response.degenerate
 
     def material_tangent(self, response: ImplexResponse) -> np.ndarray:

@@ -67,6 +67,7 @@ class LawState:
         return type(self)(**{k: v[idx] for k, v in self.arrays().items()})
 
     def copy(self) -> "LawState":
+        """A deep copy (every per-point array copied)."""
         return type(self)(**{k: v.copy() for k, v in self.arrays().items()})
 
     def assign(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
@@ -160,4 +161,5 @@ class IsotropicElastic:
         return self.E / (2.0 * (1.0 + self.nu))
 
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
+        """The isotropic elastic Mandel matrix (ncomp, ncomp) from K and G [Pa]."""
         return elastic_matrix(self.K, self.G, ncomp)

@@ -43,6 +43,7 @@ class Eq29Dilatancy:
 
     @property
     def beta_max(self) -> float:
+        """The largest β of Eq 2.9, β* at εs = εs* [-]."""
         return self.beta_star
 
 
@@ -84,6 +85,8 @@ class TableDilatancy:
     @classmethod
     def from_psi(cls, eps_s: Iterable[float], psi_deg: npt.ArrayLike, mapping: str = "tan",
                  source: str = "table") -> TableDilatancy:
+        """A table from dilation angles ψ [°] at plastic shear strains εs [-], mapped to β by
+        `psi_to_beta` ("tan": β = tan ψ, Eq 4.3)."""
         psi = np.asarray(psi_deg, dtype=float)
         require("dilatancy table psi_deg", psi.tolist(), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
         beta = psi_to_beta(np.radians(psi), mapping)
@@ -120,6 +123,7 @@ class TableDilatancy:
 
     @property
     def beta_max(self) -> float:
+        """The largest β of the table [-]."""
         return max(self.beta)
 
 
@@ -175,6 +179,7 @@ class ConstantFriction:
         return np.full_like(r, self.mu_l), np.zeros_like(r)
 
     def inverse(self, mu_bar: npt.ArrayLike) -> NoReturn:
+        """Refused: a rate-independent μ̄ has no rate that gives it (raises ParameterError)."""
         raise ParameterError("the rate-independent model has no rate for a given mu_bar")
 
 

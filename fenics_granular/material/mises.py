@@ -44,6 +44,8 @@ class MisesLaw(IsotropicElastic, Law):
         require("H", self.H, self.H >= 0, ">= 0 (Pa)")
 
     def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess: Response | None = None) -> Response:
+        """Radial return with linear isotropic hardening: Mandel strain rows (N, ncomp) → stress
+        [Pa], consistent tangent [Pa] and the new state; dt [s] is not read."""
         K, G, H = self.K, self.G, self.H
         nc = strain.shape[1]
         one = identity(nc)

@@ -70,6 +70,7 @@ class Material(IsotropicElastic):
         return self.law.mu_bar_law
 
     def with_model(self, model: str) -> Material:
+        """The same parameters with another `model` (one of MODELS)."""
         return replace(self, model=model)
 
     def check_plane_strain(self, refuse: bool = False) -> float:

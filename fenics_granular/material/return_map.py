@@ -54,12 +54,16 @@ class State:
 
     @classmethod
     def initial(cls, n: int, ncomp: int = 6, stress: npt.ArrayLike | None = None) -> State:
+        """The state of n points at rest: stress a Mandel row [Pa] (or zero), no strain, no
+        plastic history."""
         s = np.zeros((n, ncomp))
         if stress is not None:
             s[:] = stress
         return cls(s, np.zeros((n, ncomp)), np.zeros(n), np.zeros(n), np.zeros(n))
 
     def commit(self, update: Update) -> None:
+        """Copy the update's stress [Pa], strain, εs, εv [-] and rate [1/s] into this state, in
+        place."""
         self.stress[:] = update.stress
         self.strain[:] = update.strain
         self.eps_s[:] = update.eps_s
@@ -67,6 +71,7 @@ class State:
         self.rate[:] = update.rate
 
     def copy(self) -> State:
+        """A deep copy of the five arrays."""
         return State(*(a.copy() for a in (self.stress, self.strain, self.eps_s, self.eps_v, self.rate)))
 
 
@@ -89,6 +94,7 @@ class Update:
 
     @property
     def ok(self) -> bool:
+        """True when every point's local Newton converged."""
         return self.failed == 0
 
     @property

@@ -44,12 +44,14 @@ def mean(a: np.ndarray) -> np.ndarray:
 
 
 def deviator(a: np.ndarray) -> np.ndarray:
+    """The deviatoric part of Mandel rows (..., 4|6): the mean of the normal components removed."""
     d = np.array(a, dtype=float, copy=True)
     d[..., :3] -= mean(a)[..., None]
     return d
 
 
 def norm(a: npt.ArrayLike) -> np.ndarray:
+    """The Euclidean norm of Mandel rows over the last axis (the Frobenius norm of the tensor)."""
     return np.sqrt(np.einsum("...i,...i->...", a, a))
 
 
@@ -76,6 +78,7 @@ def to_matrix(a: npt.ArrayLike) -> np.ndarray:
 
 
 def from_matrix(m: npt.ArrayLike, ncomp: int = 6) -> np.ndarray:
+    """Symmetric 3×3 matrices (..., 3, 3) → Mandel rows (..., ncomp) (shear components × √2)."""
     m = np.asarray(m, dtype=float)
     off = [(1, 2), (0, 2), (0, 1)] if ncomp == 6 else [(0, 1)]
     cols = [m[..., i, i] for i in range(3)] + [SQRT2 * m[..., i, j] for i, j in off]

@@ -19,10 +19,10 @@ ellipticity.  At commit the backward-Euler return map at the converged strain gi
 (stress, εs, εv, rate), which stays on the cone; the equilibrium of the next step starts from
 it, so the explicit stress's error, first order in the step, does not accumulate.
 
-Where it pays: collapse loads of the non-associative cone (README "Limit loads": no failed step
+Where it pays: collapse loads of the non-associative cone (docs/limit_loads.md: no failed step
 where backward Euler's Newton cannot settle; in steady flow the extrapolation is exact, so the
 plateau is backward Euler's).  Where it does not: the onset of a band, which it delays by steps
-(README "IMPL-EX": the plane-strain peak +5 % at the nominal step), so the scenes keep backward
+(docs/benchmarks.md: the plane-strain peak +5 % at the nominal step), so the scenes keep backward
 Euler.  `fields` and `material_tangent` (for the acoustic analysis) are the implicit ones, and
 `implex_gap` per point is ‖σ̃ − σ‖/‖σ‖, the scheme's error indicator.
 """

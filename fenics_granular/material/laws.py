@@ -51,7 +51,7 @@ def psi_to_beta(psi_rad: npt.ArrayLike, mapping: str = "tan") -> np.ndarray:
     """Dilation angle ψ → dilatancy β.
 
     ``"tan"`` is the paper's Eq 4.3, β = tan ψ.  ``"plane-strain"`` is the exact plane-strain
-    relation for Q = q + βp, β = 3 sin ψ / √(3 + sin²ψ) (see README, "Invariants")."""
+    relation for Q = q + βp, β = 3 sin ψ / √(3 + sin²ψ) (docs/model.md, "Stress ratios")."""
     psi = np.asarray(psi_rad, dtype=float)
     if mapping == "tan":
         return np.tan(psi)
@@ -186,7 +186,7 @@ class ConstantFriction:
 def plane_strain_sin_phi(mu: npt.ArrayLike, beta: npt.ArrayLike) -> np.ndarray:
     """sin φ_ps of the plane-strain limit state of F = q + μp, Q = q + βp (q = √(3 J2)).
 
-    A limit state exists only while this stays below 1 (README, "Invariants")."""
+    A limit state exists only while this stays below 1 (docs/model.md, "Stress ratios")."""
     mu = np.asarray(mu, dtype=float)
     beta = np.asarray(beta, dtype=float)
     return (mu / math.sqrt(3.0)) * np.sqrt(1.0 - beta**2 / 9.0) / (1.0 - mu * beta / 9.0)

@@ -1,7 +1,7 @@
 """Studies: mesh refinement, error against run time, stability on stiff and extreme cases, the
 calibration of the plane-strain experiment and the mesh objectivity of its band.
 
-Each writes DIR/<study>.csv, DIR/<study>.md and PNGs; see README "Studies".
+Each writes DIR/<study>.csv, DIR/<study>.md and PNGs; see docs/studies.md.
 """
 import importlib
 from pathlib import Path

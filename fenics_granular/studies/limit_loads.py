@@ -4,7 +4,7 @@ conditions, own load loop — no scene code): the proof that the solver reaches 
 The first two use the granular cone with constant friction μ and constant dilatancy β (the
 rate-independent model: a perfectly plastic, non-associative cone).  In plane strain its limit
 states obey Mohr–Coulomb with sin φ = `plane_strain_sin_phi(μ, β)` and Kp = (1 + sin φ)/(1 − sin φ)
-(README, "Stress ratios").
+(docs/model.md, "Stress ratios").
 
 - `cavity`: a thick cylinder a <= r <= b of cohesionless soil under an outer pressure p_b,
   expanded from inside (quarter annulus, symmetry rollers, radial displacement prescribed on

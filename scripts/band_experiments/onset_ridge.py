@@ -3,7 +3,7 @@
 Both readings of `analysis.nucleation` (principal axes and the ridge model: the summary's
 band_angle_at_onset_deg and band_angle_at_onset_ridge_deg), each ray with its share, over the
 annulus and three shells, next to the acoustic prediction at the onset step.  Input: the .npz files of
-`onset_field.py`.  Findings in README "Band at onset" (known limits).
+`onset_field.py`.  Findings in docs/known_limits.md.
 
     PYTHONPATH=. python3 scripts/band_experiments/onset_ridge.py /tmp/onset_rd2.npz ...
 """

@@ -82,7 +82,7 @@ def test_the_non_associative_plateau_has_lost_ellipticity(punches):
     the yielding points, by an amount that scales as (μ − β)² (the leading term of h_crit);
     associative perfect plasticity (the von Mises punch) sits on the boundary, det = 0.  The
     closed forms hold either way.  The bench's failed steps on fine meshes come with this
-    (README "Limit loads")."""
+    (docs/limit_loads.md)."""
     det = {beta: _run("cavity", beta=beta)[0]["det_min"] for beta in (0.5, 0.8, 0.95)}
     assert all(d < 0.0 for d in det.values()), det
     for beta in (0.8, 0.95):

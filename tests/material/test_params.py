@@ -63,7 +63,7 @@ def test_eq210_limits_half_point_and_inverse():
 def test_psi_mappings():
     np.testing.assert_allclose(psi_to_beta(np.radians(15.0)), math.tan(math.radians(15)))
     beta = psi_to_beta(np.radians(15.0), "plane-strain")
-    s = math.sqrt(3) * beta / math.sqrt(9 - beta**2)      # sin ψ_ps (README, "Invariants")
+    s = math.sqrt(3) * beta / math.sqrt(9 - beta**2)      # sin ψ_ps (docs/model.md)
     np.testing.assert_allclose(s, math.sin(math.radians(15)))
 
 

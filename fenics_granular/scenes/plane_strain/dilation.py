@@ -6,7 +6,7 @@ band it rises to a peak and decays towards zero after localization at about 3 % 
 over eps_decay, ψ = 0 at εs = 1 (critical state, held beyond the last row).  `write_table`
 writes it as the scene's CSV with a header saying how it was made; the shipped
 `dilation_mooney.csv` is `write_table` at the values of the calibration (`study experiment`,
-README "Calibration of the experiment"), and a test keeps the two identical.
+docs/plane_strain.md), and a test keeps the two identical.
 """
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ class Tracker:
     is measured too: the rays of raised shear rate around the imperfection (`incipient`, a
     callable returning both readings of `analysis.nucleation`), i.e. the band as it nucleates,
     which is what the acoustic tensor predicts; the band that later carries the deformation can turn
-    (on the 80 mm wide sample it curves into the platens' diamond, see README)."""
+    (on the 80 mm wide sample it curves into the platens' diamond, see docs/plane_strain.md)."""
 
     def __init__(self, d=None):
         self.d = d or {"onset": None, "onset_band": None, "localization": None, "diffuse": False}

@@ -61,7 +61,7 @@ def test_pinned_numbers_and_band_nucleating_at_the_acoustic_angle(runs, model):
     """Pins, and the band as it nucleates — the rays of raised shear rate around the weak disc at
     the acoustic onset step (first det A <= 0) — within 1° of the acoustic-tensor angle of the
     band's Gauss points at onset (0.60° and 0.22° measured) by the principal axes, within 3° by
-    the ridge model (2.37° and 0.33°; the issue-15 target, README "Band at onset"); onset
+    the ridge model (2.37° and 0.33°; the issue-15 target, docs/known_limits.md); onset
     precedes the measured localization (a band needs loss of ellipticity)."""
     s, _ = runs[model]
     assert_pinned(s, PINS[model])

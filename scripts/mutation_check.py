@@ -134,7 +134,7 @@ def copy_tree(tree):
     """The project's folders and top-level files into `tree` (a failing test must fail on the
     mutant, not on a missing file): not the whole checkout, whose .chroot/ (the Debian 13 root,
     with its bind mounts) and run outputs would fill the disk."""
-    skip = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
+    skip = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache", "_build")
     for name in ("fenics_granular", "tests", "meshes", "demos", "scripts", "docs", "docker"):
         shutil.copytree(ROOT / name, tree / name, ignore=skip)
     for name in ("pyproject.toml", "Makefile", "README.md"):

@@ -118,6 +118,7 @@ class NonlocalField:
             self.function.x.array[:] += s * self.increment
 
     def commit(self) -> None:
+        """Take the solved field as committed and remember its increment (for the predictor)."""
         self.increment = self.function.x.array - self.committed
         self.committed[:] = self.function.x.array
 
@@ -127,6 +128,7 @@ class NonlocalField:
         return {"field": self.committed.copy(), "field_increment": inc.copy()}
 
     def load(self, arrays, has_increment: bool) -> None:
+        """Restore what `arrays` returned (the increment only when `has_increment`)."""
         self.committed[:] = arrays["field"]
         self.function.x.array[:] = self.committed
         self.increment = np.array(arrays["field_increment"], dtype=float) if has_increment else None

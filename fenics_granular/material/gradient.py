@@ -9,6 +9,7 @@ implicit-gradient form of Peerlings et al. 1996 and Engelen et al. 2003):
 
 with ε̄ a nodal field that the finite-element problem solves for beside u
 (`fem.nonlocal_field`), ℓ [m] the internal length and g [-] the gradient modulus.  Why:
+
 - homogeneous states are the local law's (ε̄ = εs there), so the paper's calibration, the
   element tests and the curve up to the band stand;
 - a perturbation of wavenumber k sees the hardening β' + g ℓ²k²/(1 + ℓ²k²): long waves soften
@@ -20,6 +21,7 @@ with ε̄ a nodal field that the finite-element problem solves for beside u
   εa = 1.4 %, where the local model runs to the end (2026-12-18);
 - the gradient term acts on the friction only (yield), not on the dilatancy of the flow:
   Q = q + β(εs)p keeps the paper's plastic potential, and μ̄ keeps its local rate.
+
 In 1D, with the stress uniform in the zone and a softening slope β' < 0 (g > −β'), the plastic
 zone is 2ℓ/√(γ − 1) (π − arctan √(γ − 1)) wide, γ = g/(g + β') (`zone_width`).
 
@@ -68,12 +70,15 @@ class GradientLaw(Law):
                           gradient=(ebar, self.g))
 
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
+        """The base cone's elastic Mandel matrix (ncomp, ncomp) [Pa]."""
         return self.base.elastic_tangent(ncomp)
 
     def fields(self, response: Update) -> dict[str, np.ndarray]:
+        """The base cone's per-point output fields (eps_s, mu_bar, beta, rate [1/s], ...)."""
         return self.base.fields(response)
 
     def degenerate(self, response: Update) -> np.ndarray:
+        """The base cone's degenerate points (at the apex): bool (N,)."""
         return self.base.degenerate(response)
 
     @property

@@ -16,6 +16,7 @@ upgrade touches this file alone:
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -48,12 +49,18 @@ _ufl_log = getattr(ufl, "log", None)
 UFL_ERRORS = (ValueError, TypeError) + ((_ufl_log.UFLException,) if hasattr(_ufl_log, "UFLException") else ())
 
 
+# where setuptools' distutils lives: it logs on the root logger itself (`logging.getLogger()`)
+_BUILD_TOOLS = tuple(f"{os.sep}{name}{os.sep}" for name in ("setuptools", "distutils"))
+
+
 class _QuietJit(logging.Filter):
-    """Drops the compiler's INFO lines: on a cold JIT cache setuptools logs every gcc command
-    line of ffcx's form compilation on the root logger (which ffcx configured at import)."""
+    """Drops the compiler's INFO lines and nothing else: on a cold JIT cache cffi builds ffcx's
+    C code through setuptools, whose distutils logs every gcc command line at INFO on the root
+    logger (and lowers its level meanwhile). A user's own records on the root logger pass."""
 
     def filter(self, record: logging.LogRecord) -> bool:
-        return record.levelno >= logging.WARNING
+        return record.levelno >= logging.WARNING or not any(
+            part in record.pathname for part in _BUILD_TOOLS)
 
 
 if not any(isinstance(f, _QuietJit) for f in logging.getLogger().filters):
@@ -120,10 +127,12 @@ def petsc_vec(f: dolfinx.fem.Function) -> PETSc.Vec:
 
 def apply_lifting(b: PETSc.Vec, forms: Sequence[Form], bcs: Sequence[Sequence[DirichletBC]],
                   x0: Sequence[PETSc.Vec], alpha: float) -> None:
+    """dolfinx's apply_lifting with the scale factor alpha (`scale=` in 0.5, `alpha=` in 0.9)."""
     dolfinx.fem.petsc.apply_lifting(b, forms, bcs, x0=x0, **{"alpha" if NEW else "scale": alpha})
 
 
 def set_bc(b: PETSc.Vec, bcs: Sequence[DirichletBC], x0: PETSc.Vec | None = None, alpha: float = 1.0) -> None:
+    """dolfinx's set_bc with the scale factor alpha (`scale=` in 0.5, `alpha=` in 0.9)."""
     dolfinx.fem.petsc.set_bc(b, bcs, x0, **{"alpha" if NEW else "scale": alpha})
 
 
@@ -136,10 +145,12 @@ def cell_dofs(V: dolfinx.fem.FunctionSpace) -> np.ndarray:
 
 
 def num_owned_cells(mesh: dolfinx.mesh.Mesh) -> int:
+    """The number of cells this rank owns (no ghosts)."""
     return mesh.topology.index_map(mesh.topology.dim).size_local
 
 
 def num_local_cells(mesh: dolfinx.mesh.Mesh) -> int:
+    """The number of cells on this rank, owned and ghosts."""
     im = mesh.topology.index_map(mesh.topology.dim)
     return im.size_local + im.num_ghosts
 

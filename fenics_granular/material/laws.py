@@ -43,6 +43,7 @@ class Eq29Dilatancy:
 
     @property
     def beta_max(self) -> float:
+        """The largest β of Eq 2.9, β* at εs = εs* [-]."""
         return self.beta_star
 
 
@@ -50,7 +51,7 @@ def psi_to_beta(psi_rad: npt.ArrayLike, mapping: str = "tan") -> np.ndarray:
     """Dilation angle ψ → dilatancy β.
 
     ``"tan"`` is the paper's Eq 4.3, β = tan ψ.  ``"plane-strain"`` is the exact plane-strain
-    relation for Q = q + βp, β = 3 sin ψ / √(3 + sin²ψ) (see README, "Invariants")."""
+    relation for Q = q + βp, β = 3 sin ψ / √(3 + sin²ψ) (docs/model.md, "Stress ratios")."""
     psi = np.asarray(psi_rad, dtype=float)
     if mapping == "tan":
         return np.tan(psi)
@@ -84,6 +85,8 @@ class TableDilatancy:
     @classmethod
     def from_psi(cls, eps_s: Iterable[float], psi_deg: npt.ArrayLike, mapping: str = "tan",
                  source: str = "table") -> TableDilatancy:
+        """A table from dilation angles ψ [°] at plastic shear strains εs [-], mapped to β by
+        `psi_to_beta` ("tan": β = tan ψ, Eq 4.3)."""
         psi = np.asarray(psi_deg, dtype=float)
         require("dilatancy table psi_deg", psi.tolist(), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
         beta = psi_to_beta(np.radians(psi), mapping)
@@ -120,6 +123,7 @@ class TableDilatancy:
 
     @property
     def beta_max(self) -> float:
+        """The largest β of the table [-]."""
         return max(self.beta)
 
 
@@ -175,13 +179,14 @@ class ConstantFriction:
         return np.full_like(r, self.mu_l), np.zeros_like(r)
 
     def inverse(self, mu_bar: npt.ArrayLike) -> NoReturn:
+        """Refused: a rate-independent μ̄ has no rate that gives it (raises ParameterError)."""
         raise ParameterError("the rate-independent model has no rate for a given mu_bar")
 
 
 def plane_strain_sin_phi(mu: npt.ArrayLike, beta: npt.ArrayLike) -> np.ndarray:
     """sin φ_ps of the plane-strain limit state of F = q + μp, Q = q + βp (q = √(3 J2)).
 
-    A limit state exists only while this stays below 1 (README, "Invariants")."""
+    A limit state exists only while this stays below 1 (docs/model.md, "Stress ratios")."""
     mu = np.asarray(mu, dtype=float)
     beta = np.asarray(beta, dtype=float)
     return (mu / math.sqrt(3.0)) * np.sqrt(1.0 - beta**2 / 9.0) / (1.0 - mu * beta / 9.0)

@@ -292,4 +292,28 @@ SCENES = [
       PS_SCENE + "::test_pinned_numbers_and_band_nucleating_at_the_acoustic_angle", bench=True),
 ]
 
-MUTANTS = RETURN_MAP + LAWS_AND_TABLES + ANALYSIS + FINITE_ELEMENTS + SCENES
+T_GRAD = "tests/material/test_gradient_law.py"
+GRAD_FD = T_GRAD + "::test_coupling_blocks_match_central_differences"
+GRAD_FE = "tests/fem/test_gradient_problem.py"
+COUPLING, FIELD = MAT + "coupling.py", FEM + "nonlocal_field.py"
+GRADIENT = [
+    m("gradient friction left out of the trial yield test", RM,
+      "        f_tr += c0 * p_tr\n", "        f_tr += 0.0 * p_tr\n",
+      T_GRAD + "::test_gradient_friction_raises_the_yield_stress_by_g_times_the_excess"),
+    m("gradient friction without its g Δλ slope in r'", RM,
+      "            dm = dm + self.g\n", "            dm = dm + 0.0\n", GRAD_FD),
+    m("coupling: dΔλ/dε̄ with the wrong sign", COUPLING,
+      "d_dl_d_ebar = step.g * p / dr", "d_dl_d_ebar = -step.g * p / dr", GRAD_FD),
+    m("coupling: dσ/dε̄ without the dilatancy part of dp/dΔλ", COUPLING,
+      "(K * slope) * one) * d_dl_d_ebar", "(K * mu) * one) * d_dl_d_ebar", GRAD_FD),
+    m("field equation without ℓ²∇²ε̄ in the Jacobian", FIELD,
+      "return self.scale * (de * w + self.length ** 2 * ufl.inner(ufl.grad(de), ufl.grad(w))) * dx",
+      "return self.scale * de * w * dx",
+      GRAD_FE + "::test_block_jacobian_matches_finite_differences"),
+    m("field rows: the source's ε̄-derivative dropped from the Jacobian", FIELD,
+      "j_ee = self.field_jacobian(w, de) - c * self.d_source_d_field * de * w * dx",
+      "j_ee = self.field_jacobian(w, de)",
+      GRAD_FE + "::test_block_jacobian_matches_finite_differences"),
+]
+
+MUTANTS = RETURN_MAP + LAWS_AND_TABLES + ANALYSIS + FINITE_ELEMENTS + SCENES + GRADIENT

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import require, require_finite
 from .law import IsotropicElastic, Law, Response
-from .tensors import SQRT32, dev_projector, identity
+from .tensors import SQRT32, dev_projector, elastic_trial, identity
 
 if TYPE_CHECKING:
     from .law import LawState
@@ -49,12 +49,7 @@ class MisesLaw(IsotropicElastic, Law):
         K, G, H = self.K, self.G, self.H
         nc = strain.shape[1]
         one = identity(nc)
-        d_eps = strain - state.strain
-        sig = state.stress + 2.0 * G * d_eps
-        sig[:, :3] += ((K - 2.0 * G / 3.0) * d_eps[:, :3].sum(axis=1))[:, None]
-        p = sig[:, :3].sum(axis=1) / 3.0
-        s_tr = sig - p[:, None] * one
-        s_norm = np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
+        s_tr, p, s_norm = elastic_trial(state.stress, strain - state.strain, K, G)
         q_tr = SQRT32 * s_norm
         f = q_tr - (self.sigma_y + H * state.eps_p)
         dl = np.where(f > 0.0, f / (3.0 * G + H), 0.0)

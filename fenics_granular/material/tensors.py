@@ -88,3 +88,14 @@ def from_matrix(m: npt.ArrayLike, ncomp: int = 6) -> np.ndarray:
 def principal(a: npt.ArrayLike) -> np.ndarray:
     """Principal values, ascending (most compressive first under tension-positive)."""
     return np.linalg.eigvalsh(to_matrix(a))
+
+
+def elastic_trial(stress0: np.ndarray, d_eps: np.ndarray, K: float, G: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The elastic trial σ0 + C:Δε of Mandel rows (N, ncomp) [Pa] as (dev σtr (N, ncomp),
+    p (N,), ‖dev σtr‖ (N,)) [Pa]."""
+    sig = stress0 + 2.0 * G * d_eps
+    sig[:, :3] += ((K - 2.0 * G / 3.0) * d_eps[:, :3].sum(axis=1))[:, None]
+    p = sig[:, :3].sum(axis=1) / 3.0
+    s_tr = sig - p[:, None] * identity(sig.shape[1])
+    return s_tr, p, np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))

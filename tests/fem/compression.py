@@ -63,3 +63,15 @@ def run(sample, problem, platens, axial_strain, n_steps, on_step=None, offset=0.
         if on_step is not None:
             on_step(k, res)
     return history
+
+
+def shuffled(saved, seed=0):
+    """Checkpoint rows in another order, group by group (as another partition writes them)."""
+    from fenics_granular.fem.checkpoint import row_groups
+
+    rng, out = np.random.default_rng(seed), dict(saved)
+    for rows, keys in row_groups(saved).items():
+        perm = rng.permutation(len(saved[rows]))
+        for k in (rows, *keys):
+            out[k] = saved[k][perm]
+    return out

@@ -32,7 +32,7 @@ import dolfinx.mesh
 
 from fenics_granular.fem import PlasticityProblem, displacement_space
 from fenics_granular.material.law import IsotropicElastic, Law, Response
-from fenics_granular.material.tensors import SQRT32, dev_projector, identity
+from fenics_granular.material.tensors import SQRT32, dev_projector, elastic_trial, identity
 
 SQRT6 = np.sqrt(6.0)
 
@@ -76,12 +76,7 @@ class SofteningMises(IsotropicElastic, Law):
         nc = strain.shape[1]
         one = identity(nc)
         ebar = state.eps_p if nonlocal_value is None else nonlocal_value
-        d_eps = strain - state.strain
-        sig = state.stress + 2.0 * G * d_eps
-        sig[:, :3] += ((K - 2.0 * G / 3.0) * d_eps[:, :3].sum(axis=1))[:, None]
-        p = sig[:, :3].sum(axis=1) / 3.0
-        s_tr = sig - p[:, None] * one
-        s_norm = np.sqrt(np.einsum("ij,ij->i", s_tr, s_tr))
+        s_tr, p, s_norm = elastic_trial(state.stress, strain - state.strain, K, G)
         dl, H = self._return(SQRT32 * s_norm, state.eps_p, ebar)
         den = 3.0 * G + H + g
         pl = dl > 0

@@ -5,7 +5,7 @@ import pytest
 from fenics_granular.fem.checkpoint import match_rows, row_groups
 from fenics_granular.errors import ParameterError
 
-from compression import build, run, sand
+from compression import build, run, sand, shuffled
 
 pytestmark = [pytest.mark.dolfinx]
 
@@ -38,14 +38,8 @@ def test_restore_from_shuffled_rows_continues_exactly():
     a = build(sand(), h=20e-3, weak=0.8)
     run(*a, 0.01, 5)
     saved = a[1].checkpoint()
-    rng = np.random.default_rng(0)
-    shuffled = dict(saved)
-    for rows, keys in row_groups(saved).items():
-        perm = rng.permutation(len(saved[rows]))
-        for k in (rows, *keys):
-            shuffled[k] = saved[k][perm]
     b = build(sand(), h=20e-3, weak=0.8)
-    b[1].restore(shuffled)
+    b[1].restore(shuffled(saved))
     assert np.array_equal(b[1].u.x.array, a[1].u.x.array)
     for p in (a, b):
         p[2].top.value = -0.012 * p[0].height

@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from compression import build, run, sand
+from compression import build, run, sand, shuffled
 from fenics_granular.errors import ParameterError, ResolutionWarning
 from fenics_granular.fem.checkpoint import row_groups
 from fenics_granular.material.gradient import GradientLaw
@@ -73,14 +73,8 @@ def test_restore_from_shuffled_rows_continues_exactly():
     run(*a, 0.01, 5)
     saved = a[1].checkpoint()
     assert "field_xy" in saved and "field" in row_groups(saved)["field_xy"]
-    rng = np.random.default_rng(0)
-    shuffled = dict(saved)
-    for rows, keys in row_groups(saved).items():
-        perm = rng.permutation(len(saved[rows]))
-        for k in (rows, *keys):
-            shuffled[k] = saved[k][perm]
     b = build(sand(), h=20e-3, weak=0.8, law_of=gradient)
-    b[1].restore(shuffled)
+    b[1].restore(shuffled(saved))
     assert np.array_equal(b[1].field.function.x.array, a[1].field.function.x.array)
     for p in (a, b):
         p[2].top.value = -0.012 * p[0].height

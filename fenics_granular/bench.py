@@ -20,9 +20,13 @@ active wall, Prandtl's punch with and without a backtracking line search) on ref
 the error of the plateau against the closed form next to the run time, Newton iterations and
 failed steps.
 
+peers: the thick cylinder of bleyerj/comet-fenicsx (the user's copy of its plasticity.py) and
+the same problem through our API, side by side (`bench_peers`; dolfinx >= 0.8, docs/peers.md).
+
 Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
        mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"
        python3 -m fenics_granular bench limit-loads [--beta 0.95] [--scheme implex]
+       python3 -m fenics_granular bench peers --peer PATH [--refined-h M] [--ranks 1 2]
 """
 import shlex
 import time
@@ -53,6 +57,13 @@ def add_arguments(parser):
     parser.add_argument("--scheme", choices=SCHEMES, default="implicit",
                         help="integration of the cone problems (limit-loads): backward Euler in the Newton "
                              "loop, or IMPL-EX (material.Implex); default implicit")
+    parser.add_argument("--peer", default=None, metavar="PATH",
+                        help="peers: the peer's plasticity.py (bleyerj/comet-fenicsx, "
+                             "tours/nonlinear_problems/plasticity; see docs/peers.md)")
+    parser.add_argument("--refined-h", type=float, default=0.0076, metavar="M",
+                        help="peers: the refined mesh size in m (default 0.0076: about 1e5 dofs)")
+    parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2], metavar="N",
+                        help="peers: rank counts (default 1 2)")
     parser.add_argument("--petsc", default="", metavar="OPTIONS",
                         help='PETSc options for the Newton solver, e.g. "-ksp_type gmres -pc_type gamg"')
 
@@ -195,6 +206,12 @@ def limit_loads(args):
     from .studies.limit_loads import bench
 
     return bench(print, beta=args.beta, scheme=args.scheme)
+
+
+@benchmark("peers")
+def peers(args):
+    from .bench_peers import run as run_peers
+    return run_peers(args)
 
 
 def _plastic_steps(problem, platens, sample, args, say, events):

@@ -6,7 +6,9 @@
 #   scripts/debian13.sh -- CMD ARGS...  run CMD in the checkout inside the chroot
 #
 # DEBIAN13_ROOT: the chroot (default .chroot/trixie in the checkout, git-ignored);
-# an existing root is reused. DEBIAN13_MIRROR: the Debian mirror.
+# an existing root is reused. DEBIAN13_MIRROR: the Debian mirror. DEBIAN13_BIND: host folders
+# (colon-separated, absolute) bind-mounted at the same path inside, e.g. the folder holding a
+# peer's file for `bench peers` (docs/peers.md).
 # Needs root, debootstrap (installed if missing) and ≈ 3.3 GB of disk.
 # The checkout is bind-mounted at /mnt/main; every mount is undone on exit.
 set -euo pipefail
@@ -53,6 +55,13 @@ bind /dev /dev
 bind /dev/pts /dev/pts
 bind /dev/shm /dev/shm
 bind "$REPO" /mnt/main
+IFS=: read -r -a EXTRA <<< "${DEBIAN13_BIND:-}"
+for dir in "${EXTRA[@]}"; do
+  [ -n "$dir" ] || continue
+  [ -d "$dir" ] && [ "${dir:0:1}" = / ] || { echo "debian13: DEBIAN13_BIND: '$dir' is not an absolute folder" >&2; exit 2; }
+  mkdir -p "$ROOT$dir"
+  bind "$dir" "$dir"
+done
 
 # A clean environment: the host's PETSC_DIR or pyenv python must not leak in.
 # Open MPI 5 (trixie) takes oversubscription from PRRTE, not from OMPI_MCA_rmaps_*,

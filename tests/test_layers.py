@@ -12,7 +12,8 @@ LAYERS = {"errors": 0, "files": 0, "tables": 0, "plots": 0, "blas": 0, "memory":
           "material": 1, "analysis": 1, "stepping": 1,
           "fem": 2,
           "scenes": 3,
-          "studies": 4, "bench": 4, "bench_material": 4, "cli": 5, "__main__": 5, "__init__": 5}
+          "studies": 4, "bench": 4, "bench_material": 4, "bench_peers": 4,
+          "bench_peers_worker": 4, "cli": 5, "__main__": 5, "__init__": 5}
 
 
 def module_name(path):

@@ -115,7 +115,7 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     g = dolfinx.fem.Function(V)                     # radial displacement δ on r = a
     inner = dolfinx.fem.locate_dofs_topological(V, fdim, facets.find(INNER))
     zero = PETSc.ScalarType(0.0)
-    bcs = [dolfinx.fem.dirichletbc(g, inner), _fixed(V, facets, 1, BOTTOM_SYM, zero), _fixed(V, facets, 0, LEFT_SYM, zero)]
+    bcs = [dolfinx.fem.dirichletbc(g, inner), fixed_component(V, facets, 1, BOTTOM_SYM, zero), fixed_component(V, facets, 0, LEFT_SYM, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
     mat = law or cone_law(E_over_p * p_b, mu, beta, scheme)
@@ -127,7 +127,7 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     # the elastic thick-cylinder (plane strain) radial displacement at r = a for Δp = (closed − 1) p_b
     G, lam = mat.G, mat.K - 2.0 * mat.G / 3.0
     u_el = (closed - 1.0) * p_b * a * b * b / (b * b - a * a) * (1.0 / (2 * G) + a * a / (b * b * 2 * (lam + G)))
-    w = _radial_indicator(V, facets.find(INNER))
+    w = radial_indicator(V, facets.find(INNER))
     arc = comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(-ufl.dot(w, n) * ds(INNER))))
 
     def set_delta(d):
@@ -141,7 +141,7 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
                        "scheme": scheme})
 
 
-def _fixed(V, facets, sub, tag, value):
+def fixed_component(V, facets, sub, tag, value):
     """Dirichlet condition: component `sub` of the displacement = `value` (a Constant or a
     number [m]) on the facets tagged `tag`."""
     import dolfinx.fem
@@ -150,7 +150,7 @@ def _fixed(V, facets, sub, tag, value):
     return dolfinx.fem.dirichletbc(value, dofs, V.sub(sub))
 
 
-def _radial_indicator(V, facets):
+def radial_indicator(V, facets):
     """w = e_r on the dofs of `facets`, 0 elsewhere (both components; ranks agree)."""
     from ..fem.boundary import boundary_indicator
 
@@ -201,7 +201,7 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
     V = displacement_space(mesh)
     wall = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-    bcs = [_fixed(V, facets, 0, WALL, wall), _fixed(V, facets, 1, BASE, zero), _fixed(V, facets, 0, FAR, zero)]
+    bcs = [fixed_component(V, facets, 0, WALL, wall), fixed_component(V, facets, 1, BASE, zero), fixed_component(V, facets, 0, FAR, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     sv_mean = q + 0.5 * gamma * H
     mat = cone_law(E_over_p * sv_mean, mu, beta, scheme)
@@ -281,8 +281,8 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
     V = displacement_space(mesh)
     settle = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-    bcs = [_fixed(V, facets, 1, FOOT, settle),                              # smooth: ux free under it
-           _fixed(V, facets, 0, AXIS, zero), _fixed(V, facets, 1, BASE, zero), _fixed(V, facets, 0, FAR, zero)]
+    bcs = [fixed_component(V, facets, 1, FOOT, settle),                              # smooth: ux free under it
+           fixed_component(V, facets, 0, AXIS, zero), fixed_component(V, facets, 1, BASE, zero), fixed_component(V, facets, 0, FAR, zero)]
     law = MisesLaw(E=E_over_p * sigma_y, nu=nu, sigma_y=sigma_y)
     problem = PlasticityProblem(V, law, bcs, petsc_options=petsc_options)
     q_u = (2.0 + math.pi) * sigma_y / math.sqrt(3.0)

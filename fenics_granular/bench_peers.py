@@ -1,0 +1,164 @@
+"""`bench peers --peer PATH`: the peer's thick cylinder and ours, side by side, in one sitting.
+
+The peer is bleyerj/comet-fenicsx, tours/nonlinear_problems/plasticity/plasticity.py, read
+from the path the user gives (the project holds no copy of it; docs/peers.md says where to get
+it).  A scratch copy outside the checkout gets the edits the run needs and nothing else: for
+dolfinx >= 0.9 the two renames `.vector` → `.x.petsc_vec` and `scale=` → `alpha=` (in
+apply_lifting / set_bc), and its `hsize = ...` line set to the mesh size of the run.
+
+For each mesh size (the published 0.2 m and a refined one, ~1e5 dofs by default) and rank
+count, both sides run under mpirun (`bench_peers_worker`), each in its own process; the
+table gives the wall per Newton iteration and its split, iterations per load step, loop and
+whole-run wall, peak memory per rank, the agreement of the two load–displacement curves and
+our perfectly plastic plateau against q_lim.  A first unreported run of each side at the
+published size warms the JIT caches.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .errors import require
+
+RENAMES = ((r"\.vector\b", ".x.petsc_vec"),)
+PARTS = ("constitutive", "assembly", "factorisation", "triangular solve", "other")
+
+
+def scratch_copy(peer, h, folder):
+    """The peer's file with the run's edits, written into `folder` → its path."""
+    import dolfinx
+
+    text = _read_peer(peer)
+    if tuple(int(v) for v in dolfinx.__version__.split(".")[:2]) >= (0, 9):
+        for old, new in RENAMES:
+            text = re.sub(old, new, text)
+        text = "\n".join(line.replace("scale=", "alpha=") if re.search(r"apply_lifting|set_bc", line)
+                         else line for line in text.split("\n"))
+    text, n = re.subn(r"^hsize = .*$", f"hsize = {h!r}", text, flags=re.M)
+    require("--peer", str(peer), n == 1, "the published plasticity.py (one 'hsize = ...' line)")
+    path = Path(folder) / f"peer_h{h:g}.py"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _read_peer(peer):
+    require("--peer", peer, peer is not None, "the path of the peer's plasticity.py (see docs/peers.md)")
+    path = Path(peer)
+    require("--peer", str(peer), path.is_file(), "the path of the peer's plasticity.py (see docs/peers.md)")
+    text = path.read_text(encoding="utf-8")
+    require("--peer", str(peer), "constitutive_update" in text and "q_lim" in text,
+            "comet-fenicsx's tours/nonlinear_problems/plasticity/plasticity.py")
+    return text
+
+
+def _check(args):
+    import dolfinx
+
+    _read_peer(args.peer)
+    require("--refined-h", args.refined_h, 0 < args.refined_h <= 0.2, "in (0, 0.2] (m)")
+    require("--ranks", args.ranks, all(1 <= r <= 64 for r in args.ranks), "rank counts in [1, 64]")
+    version = tuple(int(v) for v in dolfinx.__version__.split(".")[:2])
+    require("dolfinx", dolfinx.__version__, version >= (0, 8),
+            ">= 0.8 (the peer's API): run the bench in the Debian 13 chroot (docs/peers.md)")
+
+
+def _worker(ranks, side, arg, folder, tag, extra=()):
+    """Run one side on `ranks` ranks → its record, plus the whole run's wall [s]."""
+    out = Path(folder) / f"{tag}.json"
+    cmd = ["mpirun", "-n", str(ranks), sys.executable, "-m", "fenics_granular.bench_peers_worker",
+           side, str(arg), str(out), *extra]
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"bench peers: {side} h = {arg} on {ranks} rank(s) failed "
+                           f"(exit {done.returncode}):\n{done.stdout[-2000:]}{done.stderr[-4000:]}")
+    record = json.loads(out.read_text(encoding="utf-8"))
+    record["run_wall"] = wall
+    return record
+
+
+def split(record):
+    """Seconds per Newton iteration: total and `PARTS` (factorisation: symbolic + numeric;
+    other: the rest of the loop, e.g. the peer's vector updates or SNES's own work)."""
+    its = max(sum(record["iterations"]), 1)
+    ev, times = record["events"], record["times"]
+    parts = {"constitutive": times.get("constitutive", 0.0), "assembly": times.get("assembly", 0.0),
+             "factorisation": ev["symbolic"] + ev["numeric"], "triangular solve": ev["triangular"]}
+    parts["other"] = record["wall"] - parts["constitutive"] - parts["assembly"] - ev["solve"]
+    return record["wall"] / its, {k: v / its for k, v in parts.items()}
+
+
+def agreement(peer, ours):
+    """max over the load steps of |u_ours − u_peer| / |u_peer| (inner-radius displacement);
+    inf when a side stopped early."""
+    if len(peer["u"]) != len(ours["u"]):
+        return float("inf")
+    return max(abs(a - b) / abs(b) for a, b in zip(ours["u"], peer["u"]))
+
+
+def _rows(peer, ours):
+    (tp, sp), (to, so) = split(peer), split(ours)
+    rows = [("wall per Newton iteration [s]", tp, to)]
+    rows += [(f"  {k}", sp[k], so[k]) for k in PARTS]
+    rows += [("Newton iterations (total)", sum(peer["iterations"]), sum(ours["iterations"])),
+             ("loop wall [s]", peer["wall"], ours["wall"]),
+             ("whole run wall [s] (mpirun, imports, mesh, JIT)", peer["run_wall"], ours["run_wall"])]
+    return rows
+
+
+def _fmt(v):
+    return f"{v:10d}" if isinstance(v, int) else f"{v:10.4g}"
+
+
+def report(say, h, peer, ours):
+    """Print one sitting's comparison at one mesh size and rank count."""
+    say(f"\n== h = {h:g} m, {peer['dofs']} dofs (peer) / {ours['dofs']} (ours), {peer['ranks']} rank(s)")
+    say(f"{'':50s} {'peer':>10s} {'ours':>10s} {'ours/peer':>10s}")
+    for label, a, b in _rows(peer, ours):
+        ratio = b / a if a else float("nan")
+        say(f"{label:50s} {_fmt(a)} {_fmt(b)} {ratio:10.3f}")
+    say(f"{'peak memory per rank [MB]':50s} {_mb(peer):>10s} {_mb(ours):>10s}")
+    same = "same" if peer["iterations"] == ours["iterations"] else "DIFFER"
+    say(f"iterations per load step ({same}):\n  peer {peer['iterations']}\n  ours {ours['iterations']}")
+    say(f"load-displacement curves, max_k |u_ours - u_peer| / |u_peer| over {len(peer['u'])} steps: "
+        f"{agreement(peer, ours):.2e}  (u_x at (Ri, 0) after the last step: peer {peer['u'][-1]:.6e} m, "
+        f"ours {ours['u'][-1]:.6e} m)")
+    if "collapse" in ours:
+        c = ours["collapse"]
+        say(f"perfectly plastic plateau (ours, H = 0, inner radius driven, {c['steps']} steps): "
+            f"q/q_lim = {c['plateau_over_qlim']:.5f}, error {100 * c['error']:+.3f} %")
+
+
+def _mb(record):
+    return "/".join(f"{m:.0f}" for m in record["memory"])
+
+
+def run(args, say=print):
+    """The sitting: warm-up, then every mesh size × rank count, peer then ours."""
+    _check(args)
+    sizes = (0.2, args.refined_h)
+    say(f"bench peers: peer file {args.peer}; mesh sizes {sizes} m; ranks {args.ranks}; "
+        f"{time.strftime('%Y-%m-%d %H:%M:%S %Z')}; load average {os.getloadavg()[0]:.2f}")
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="fg-peers-") as folder:
+        _worker(1, "peer", scratch_copy(args.peer, sizes[0], folder), folder, "warm-peer")
+        _worker(1, "ours", sizes[0], folder, "warm-ours")
+        for h in sizes:
+            script = scratch_copy(args.peer, h, folder)
+            for ranks in args.ranks:
+                tag = f"h{h:g}-n{ranks}"
+                peer = _worker(ranks, "peer", script, folder, "peer-" + tag)
+                extra = ("--collapse",) if ranks == args.ranks[0] else ()
+                ours = _worker(ranks, "ours", h, folder, "ours-" + tag, extra)
+                report(say, h, peer, ours)
+    say(f"\nbench peers: {time.perf_counter() - t0:.0f} s in all; load average now "
+        f"{os.getloadavg()[0]:.2f}")
+    return 0

@@ -86,13 +86,11 @@ def _worker(ranks, side, arg, folder, tag, extra=()):
 
 
 def split(record):
-    """Seconds per Newton iteration: total and `PARTS` (factorisation: symbolic + numeric;
-    other: the rest of the loop, e.g. the peer's vector updates or SNES's own work)."""
+    """Seconds per Newton iteration: total and `PARTS` (factorisation: PETSc's PCSetUp,
+    triangular solve: PCApply; other: the rest of the loop, e.g. vector updates, SNES)."""
     its = max(sum(record["iterations"]), 1)
-    ev, times = record["events"], record["times"]
-    parts = {"constitutive": times.get("constitutive", 0.0), "assembly": times.get("assembly", 0.0),
-             "factorisation": ev["symbolic"] + ev["numeric"], "triangular solve": ev["triangular"]}
-    parts["other"] = record["wall"] - parts["constitutive"] - parts["assembly"] - ev["solve"]
+    parts = {k: record["times"].get(k, 0.0) for k in PARTS[:2]} | record["events"]
+    parts["other"] = record["wall"] - sum(parts.values())
     return record["wall"] / its, {k: v / its for k, v in parts.items()}
 
 

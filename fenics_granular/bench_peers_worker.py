@@ -18,8 +18,8 @@ import json
 import sys
 import time
 
-EVENTS = {"KSPSolve": "solve", "MatLUFactorSym": "symbolic", "MatLUFactorNum": "numeric",
-          "MatSolve": "triangular"}
+# the direct solve's two halves (PCSetUp is called outside KSPSolve's event under SNES)
+EVENTS = {"PCSetUp": "factorisation", "PCApply": "triangular solve"}
 ASSEMBLY = ("assemble_vector", "assemble_matrix_mat", "apply_lifting", "set_bc")
 
 

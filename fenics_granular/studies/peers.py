@@ -7,9 +7,11 @@ internal pressure q ramped in 20 steps t_k = (1.1 k/20)^½ × q_lim, von Mises w
 hardening (E = 70 GPa, ν = 0.3, σ0 = 250 MPa, tangent modulus Et = E/100, so H = E Et/(E − Et)),
 P2 displacement, 3 Gauss points per triangle, Newton with MUMPS LU until ‖r‖ <= 1e-6 ‖r0‖.
 
-`pressure_ramp` runs that loop the peer's way: no predictor (each step starts from the last
-converged one) and the peer's stopping test only — SNES's own ‖r‖ <= rtol ‖r0‖, with our
-force-scaled test switched off (`problem.rtol = 0`).  `collapse` switches hardening off and
+`pressure_ramp` runs that loop the peer's way.  The peer's first iteration of a step solves with
+the consistent tangent of the last converged state, which is our "tangent" predictor, so a
+step's iterations are SNES's plus that one.  The stopping test is the peer's, ‖r‖ <= tol ‖r0‖
+with r0 the residual at the last converged displacement under the new load: our absolute
+`problem.atol` is set to it each step and the force-scaled and SNES-relative tests are off.  `collapse` switches hardening off and
 drives the inner radius outward instead (pressure control has no solution past q_lim), so
 the pressure levels off at the perfectly plastic limit q_lim = (2/√3) σ0 ln(Re/Ri).
 `elastic_limit` is the pressure of first yield at r = Ri (Lamé, plane strain, σz = ν(σr + σθ)).
@@ -117,7 +119,7 @@ def pressure_ramp(mesh, facets, hardening=H_HARDENING, steps=STEPS, top=TOP, tol
     import ufl
     from petsc4py import PETSc
 
-    from ..fem import PlasticityProblem, displacement_space
+    from ..fem import PlasticityProblem, compat, displacement_space
     from ..material.mises import MisesLaw
 
     V = displacement_space(mesh)
@@ -125,10 +127,11 @@ def pressure_ramp(mesh, facets, hardening=H_HARDENING, steps=STEPS, top=TOP, tol
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
     law = MisesLaw(E=E, nu=NU, sigma_y=SIGMA0, H=hardening)
-    opts = {"snes_rtol": tol, "snes_max_it": MAX_IT}
+    opts = {"snes_rtol": 0.0, "snes_max_it": MAX_IT - 1}
     problem = PlasticityProblem(V, law, _rollers(V, facets), [(-q * n, ds(INNER))],
                                 quadrature_degree=2, petsc_options=opts)
-    problem.rtol = 0.0          # the peer's test alone: ‖r‖ <= tol ‖r0‖ (SNES's relative test)
+    problem.rtol = 0.0
+    x = compat.petsc_vec(problem.u).copy()
     dof = _inner_point_dof(V)
     out = {"t": [], "u": [], "iterations": [], "converged": [], "wall": 0.0,
            "times": {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0},
@@ -136,17 +139,20 @@ def pressure_ramp(mesh, facets, hardening=H_HARDENING, steps=STEPS, top=TOP, tol
     for t in load_steps(steps, top):
         q.value = t * q_lim()
         t0 = time.perf_counter()
-        res = problem.solve(1.0, predictor="none")
+        problem.atol = tol * problem.residual(x).norm()       # the peer's ‖r0‖ at u_n
+        res = problem.solve(1.0, predictor="tangent")
         out["wall"] += time.perf_counter() - t0
         for key in out["times"]:
             out["times"][key] += res.times.get(key, 0.0)
-        out["iterations"].append(res.iterations)
+        out["iterations"].append(res.iterations + 1)
         out["converged"].append(res.converged)
         if not res.converged:
             break
         problem.commit()
         out["t"].append(float(t))
         out["u"].append(_owned_value(problem.comm, problem.u, dof))
+        compat.petsc_vec(problem.u).copy(x)
+    x.destroy()
     return out
 
 

@@ -15,6 +15,7 @@ published size warms the JIT caches.
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -31,20 +32,26 @@ PARTS = ("constitutive", "assembly", "factorisation", "triangular solve", "other
 
 
 def scratch_copy(peer, h, folder):
-    """The peer's file with the run's edits, written into `folder` → its path."""
+    """The peer's file with the run's edits (`edited`), written into `folder` → its path."""
     import dolfinx
 
-    text = _read_peer(peer)
-    if tuple(int(v) for v in dolfinx.__version__.split(".")[:2]) >= (0, 9):
+    text = edited(_read_peer(peer), h, dolfinx.__version__)
+    require("--peer", str(peer), text is not None, "the published plasticity.py (one 'hsize = ...' line)")
+    path = Path(folder) / f"peer_h{h:g}.py"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def edited(text, h, version):
+    """`text` with the mesh size h [m] on its `hsize = ...` line and, for dolfinx `version`
+    >= 0.9, the two renames; None without exactly one such line."""
+    if tuple(int(v) for v in version.split(".")[:2]) >= (0, 9):
         for old, new in RENAMES:
             text = re.sub(old, new, text)
         text = "\n".join(line.replace("scale=", "alpha=") if re.search(r"apply_lifting|set_bc", line)
                          else line for line in text.split("\n"))
     text, n = re.subn(r"^hsize = .*$", f"hsize = {h!r}", text, flags=re.M)
-    require("--peer", str(peer), n == 1, "the published plasticity.py (one 'hsize = ...' line)")
-    path = Path(folder) / f"peer_h{h:g}.py"
-    path.write_text(text, encoding="utf-8")
-    return path
+    return text if n == 1 else None
 
 
 def _read_peer(peer):
@@ -139,8 +146,9 @@ def _mb(record):
     return "/".join(f"{m:.0f}" for m in record["memory"])
 
 
-def run(args, say=print):
+def run(args, say=None):
     """The sitting: warm-up, then every mesh size × rank count, peer then ours."""
+    say = say or functools.partial(print, flush=True)      # each table as soon as it is measured
     _check(args)
     sizes = (0.2, args.refined_h)
     say(f"bench peers: peer file {args.peer}; mesh sizes {sizes} m; ranks {args.ranks}; "

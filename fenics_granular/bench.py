@@ -60,8 +60,8 @@ def add_arguments(parser):
     parser.add_argument("--peer", default=None, metavar="PATH",
                         help="peers: the peer's plasticity.py (bleyerj/comet-fenicsx, "
                              "tours/nonlinear_problems/plasticity; see docs/peers.md)")
-    parser.add_argument("--refined-h", type=float, default=0.0076, metavar="M",
-                        help="peers: the refined mesh size in m (default 0.0076: about 1e5 dofs)")
+    parser.add_argument("--refined-h", type=float, default=0.0072, metavar="M",
+                        help="peers: the refined mesh size in m (default 0.0072: about 1e5 dofs)")
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2], metavar="N",
                         help="peers: rank counts (default 1 2)")
     parser.add_argument("--petsc", default="", metavar="OPTIONS",

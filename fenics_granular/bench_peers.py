@@ -75,11 +75,11 @@ def _check(args):
             ">= 0.8 (the peer's API): run the bench in the Debian 13 chroot (docs/peers.md)")
 
 
-def _worker(ranks, side, arg, folder, tag, extra=()):
+def _worker(ranks, side, arg, folder, tag):
     """Run one side on `ranks` ranks → its record, plus the whole run's wall [s]."""
     out = Path(folder) / f"{tag}.json"
     cmd = ["mpirun", "-n", str(ranks), sys.executable, "-m", "fenics_granular.bench_peers_worker",
-           side, str(arg), str(out), *extra]
+           side, str(arg), str(out)]
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     t0 = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -136,10 +136,8 @@ def report(say, h, peer, ours):
     say(f"load-displacement curves, max_k |u_ours - u_peer| / |u_peer| over {len(peer['u'])} steps: "
         f"{agreement(peer, ours):.2e}  (u_x at (Ri, 0) after the last step: peer {peer['u'][-1]:.6e} m, "
         f"ours {ours['u'][-1]:.6e} m)")
-    if "collapse" in ours:
-        c = ours["collapse"]
-        say(f"perfectly plastic plateau (ours, H = 0, inner radius driven, {c['steps']} steps): "
-            f"q/q_lim = {c['plateau_over_qlim']:.5f}, error {100 * c['error']:+.3f} %")
+    say(f"not in ours' loop: the bench's evaluation of the peer's r0 = r(u_n) under the new load, "
+        f"{ours['r0_wall']:.3g} s (the peer's is its first assemble_rhs of a step)")
 
 
 def _mb(record):
@@ -162,9 +160,12 @@ def run(args, say=None):
             for ranks in args.ranks:
                 tag = f"h{h:g}-n{ranks}"
                 peer = _worker(ranks, "peer", script, folder, "peer-" + tag)
-                extra = ("--collapse",) if ranks == args.ranks[0] else ()
-                ours = _worker(ranks, "ours", h, folder, "ours-" + tag, extra)
+                ours = _worker(ranks, "ours", h, folder, "ours-" + tag)
                 report(say, h, peer, ours)
+            c = _worker(args.ranks[0], "collapse", h, folder, f"collapse-h{h:g}")
+            say(f"perfectly plastic plateau (ours, H = 0, inner radius driven outward, {c['steps']} "
+                f"steps, {args.ranks[0]} rank(s)): q/q_lim = {c['plateau_over_qlim']:.6f}, "
+                f"error {100 * c['error']:+.4f} %")
     say(f"\nbench peers: {time.perf_counter() - t0:.0f} s in all; load average now "
         f"{os.getloadavg()[0]:.2f}")
     return 0

@@ -1,7 +1,7 @@
 """One side of `bench peers` under mpirun: writes one JSON record of the run (rank 0).
 
     mpirun -n R python3 -m fenics_granular.bench_peers_worker peer SCRIPT OUT.json
-    mpirun -n R python3 -m fenics_granular.bench_peers_worker ours H OUT.json [--collapse]
+    mpirun -n R python3 -m fenics_granular.bench_peers_worker ours|collapse H OUT.json
 
 peer: runs the user's script (a scratch copy prepared by `bench_peers`) as `__main__`, its code
 untouched; the split of its Newton loop is timed from outside, by wrapping the dolfinx calls it
@@ -9,7 +9,7 @@ makes (`fem.Expression` creation and `eval`: constitutive update; `fem.petsc.ass
 `assemble_matrix_mat`, `apply_lifting`, `set_bc`: assembly) and by PETSc's event log (the
 linear solve).  Its loop runs from its first assembly to its last wrapped call.
 ours: `studies.peers.pressure_ramp` on the same mesh, split by `StepResult.times` and the same
-event log; --collapse adds the perfectly plastic plateau (after the timings and the memory peak).
+event log.  collapse: `studies.peers.collapse`, the perfectly plastic plateau (untimed).
 """
 from __future__ import annotations
 
@@ -97,7 +97,7 @@ def _peer(script, comm):
             "wall": timer.last - timer.first, "times": timer.totals, "events": events.since()}
 
 
-def _ours(h, comm, with_collapse):
+def _ours(h, comm):
     from .studies import peers
 
     mesh, facets = peers.cylinder_mesh(h, comm)
@@ -105,12 +105,14 @@ def _ours(h, comm, with_collapse):
     out = peers.pressure_ramp(mesh, facets)
     out["events"] = events.since()
     out["times"] = {k: out["times"][k] for k in ("constitutive", "assembly")}
-    if with_collapse:
-        out["memory"] = _memory(comm)        # the timed run's peak, before the collapse run
-        c = peers.collapse(mesh, facets)
-        out["collapse"] = {"plateau_over_qlim": c["plateau"] / peers.q_lim(), "error": c["error"],
-                           "steps": c["steps"]}
     return out
+
+
+def _collapse(h, comm):
+    from .studies import peers
+
+    c = peers.collapse(*peers.cylinder_mesh(h, comm))
+    return {"plateau_over_qlim": c["plateau"] / peers.q_lim(), "error": c["error"], "steps": c["steps"]}
 
 
 def _memory(comm):
@@ -133,15 +135,15 @@ def main(argv):
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
-    side, arg, out = argv[:3]
-    if side == "peer":
-        record = _peer(arg, comm)
+    side, arg, out = argv
+    if side == "collapse":
+        record = _collapse(float(arg), comm)
     else:
-        record = _ours(float(arg), comm, "--collapse" in argv[3:])
-    record = _max_over_ranks(comm, record)
+        record = _peer(arg, comm) if side == "peer" else _ours(float(arg), comm)
+        record = _max_over_ranks(comm, record)
     memory = _memory(comm)
     if comm.rank == 0:
-        record.setdefault("memory", memory)
+        record["memory"] = memory
         record["ranks"] = comm.size
         with open(out, "w", encoding="utf-8") as f:
             json.dump(record, f)

@@ -113,8 +113,9 @@ def _owned_value(comm, u, dof):
 
 def pressure_ramp(mesh, facets, hardening=H_HARDENING, steps=STEPS, top=TOP, tol=TOL):
     """The peer's loop through our API → dict: load factors, inner displacements u_x(Ri, 0)
-    [m], Newton iterations per step, converged flags, dofs, wall [s] and its split
-    (constitutive, assembly, rest: the linear solve and SNES) summed over the steps."""
+    [m], Newton iterations per step, converged flags, dofs, wall [s] of the solves and its
+    split (constitutive, assembly, rest: the linear solve and SNES) summed over the steps, and
+    r0_wall [s]: the residual evaluations that give the peer's ‖r0‖ (not in wall)."""
     import dolfinx.fem
     import ufl
     from petsc4py import PETSc
@@ -133,13 +134,15 @@ def pressure_ramp(mesh, facets, hardening=H_HARDENING, steps=STEPS, top=TOP, tol
     problem.rtol = 0.0
     x = compat.petsc_vec(problem.u).copy()
     dof = _inner_point_dof(V)
-    out = {"t": [], "u": [], "iterations": [], "converged": [], "wall": 0.0,
+    out = {"t": [], "u": [], "iterations": [], "converged": [], "wall": 0.0, "r0_wall": 0.0,
            "times": {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0},
            "dofs": V.dofmap.index_map.size_global * V.dofmap.index_map_bs}
     for t in load_steps(steps, top):
         q.value = t * q_lim()
         t0 = time.perf_counter()
         problem.atol = tol * problem.residual(x).norm()       # the peer's ‖r0‖ at u_n
+        out["r0_wall"] += time.perf_counter() - t0
+        t0 = time.perf_counter()
         res = problem.solve(1.0, predictor="tangent")
         out["wall"] += time.perf_counter() - t0
         for key in out["times"]:

@@ -28,6 +28,7 @@ from pathlib import Path
 from .errors import require
 
 RENAMES = ((r"\.vector\b", ".x.petsc_vec"),)
+WANTED = "the path of the peer's plasticity.py (see docs/peers.md)"
 PARTS = ("constitutive", "assembly", "factorisation", "triangular solve", "other")
 
 
@@ -36,7 +37,8 @@ def scratch_copy(peer, h, folder):
     import dolfinx
 
     text = edited(_read_peer(peer), h, dolfinx.__version__)
-    require("--peer", str(peer), text is not None, "the published plasticity.py (one 'hsize = ...' line)")
+    require("--peer", str(peer), text is not None,
+            "the published plasticity.py (one 'hsize = ...' line)")
     path = Path(folder) / f"peer_h{h:g}.py"
     path.write_text(text, encoding="utf-8")
     return path
@@ -48,16 +50,17 @@ def edited(text, h, version):
     if tuple(int(v) for v in version.split(".")[:2]) >= (0, 9):
         for old, new in RENAMES:
             text = re.sub(old, new, text)
+        lines = text.split("\n")
         text = "\n".join(line.replace("scale=", "alpha=") if re.search(r"apply_lifting|set_bc", line)
-                         else line for line in text.split("\n"))
+                         else line for line in lines)
     text, n = re.subn(r"^hsize = .*$", f"hsize = {h!r}", text, flags=re.M)
     return text if n == 1 else None
 
 
 def _read_peer(peer):
-    require("--peer", peer, peer is not None, "the path of the peer's plasticity.py (see docs/peers.md)")
+    require("--peer", peer, peer is not None, WANTED)
     path = Path(peer)
-    require("--peer", str(peer), path.is_file(), "the path of the peer's plasticity.py (see docs/peers.md)")
+    require("--peer", str(peer), path.is_file(), WANTED)
     text = path.read_text(encoding="utf-8")
     require("--peer", str(peer), "constitutive_update" in text and "q_lim" in text,
             "comet-fenicsx's tours/nonlinear_problems/plasticity/plasticity.py")
@@ -115,7 +118,8 @@ def _rows(peer, ours):
     rows += [(f"  {k}", sp[k], so[k]) for k in PARTS]
     rows += [("Newton iterations (total)", sum(peer["iterations"]), sum(ours["iterations"])),
              ("loop wall [s]", peer["wall"], ours["wall"]),
-             ("whole run wall [s] (mpirun, imports, mesh, JIT)", peer["run_wall"], ours["run_wall"])]
+             ("whole run wall [s] (mpirun, imports, mesh, JIT)", peer["run_wall"],
+              ours["run_wall"])]
     return rows
 
 
@@ -125,17 +129,19 @@ def _fmt(v):
 
 def report(say, h, peer, ours):
     """Print one sitting's comparison at one mesh size and rank count."""
-    say(f"\n== h = {h:g} m, {peer['dofs']} dofs (peer) / {ours['dofs']} (ours), {peer['ranks']} rank(s)")
+    say(f"\n== h = {h:g} m, {peer['dofs']} dofs (peer) / {ours['dofs']} (ours), "
+        f"{peer['ranks']} rank(s)")
     say(f"{'':50s} {'peer':>10s} {'ours':>10s} {'ours/peer':>10s}")
     for label, a, b in _rows(peer, ours):
         ratio = b / a if a else float("nan")
         say(f"{label:50s} {_fmt(a)} {_fmt(b)} {ratio:10.3f}")
     say(f"{'peak memory per rank [MB]':50s} {_mb(peer):>10s} {_mb(ours):>10s}")
     same = "same" if peer["iterations"] == ours["iterations"] else "DIFFER"
-    say(f"iterations per load step ({same}):\n  peer {peer['iterations']}\n  ours {ours['iterations']}")
-    say(f"load-displacement curves, max_k |u_ours - u_peer| / |u_peer| over {len(peer['u'])} steps: "
-        f"{agreement(peer, ours):.2e}  (u_x at (Ri, 0) after the last step: peer {peer['u'][-1]:.6e} m, "
-        f"ours {ours['u'][-1]:.6e} m)")
+    say(f"iterations per load step ({same}):\n  peer {peer['iterations']}\n"
+        f"  ours {ours['iterations']}")
+    say(f"load-displacement curves, max_k |u_ours - u_peer| / |u_peer| over {len(peer['u'])} "
+        f"steps: {agreement(peer, ours):.2e}  (u_x at (Ri, 0) after the last step: "
+        f"peer {peer['u'][-1]:.6e} m, ours {ours['u'][-1]:.6e} m)")
     say(f"not in ours' loop: the bench's evaluation of the peer's r0 = r(u_n) under the new load, "
         f"{ours['r0_wall']:.3g} s (the peer's is its first assemble_rhs of a step)")
 
@@ -163,8 +169,9 @@ def run(args, say=None):
                 ours = _worker(ranks, "ours", h, folder, "ours-" + tag)
                 report(say, h, peer, ours)
             c = _worker(args.ranks[0], "collapse", h, folder, f"collapse-h{h:g}")
-            say(f"perfectly plastic plateau (ours, H = 0, inner radius driven outward, {c['steps']} "
-                f"steps, {args.ranks[0]} rank(s)): q/q_lim = {c['plateau_over_qlim']:.6f}, "
+            say(f"perfectly plastic plateau (ours, H = 0, inner radius driven outward, "
+                f"{c['steps']} steps, {args.ranks[0]} rank(s)): "
+                f"q/q_lim = {c['plateau_over_qlim']:.6f}, "
                 f"error {100 * c['error']:+.4f} %")
     say(f"\nbench peers: {time.perf_counter() - t0:.0f} s in all; load average now "
         f"{os.getloadavg()[0]:.2f}")

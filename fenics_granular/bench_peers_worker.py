@@ -112,7 +112,8 @@ def _collapse(h, comm):
     from .studies import peers
 
     c = peers.collapse(*peers.cylinder_mesh(h, comm))
-    return {"plateau_over_qlim": c["plateau"] / peers.q_lim(), "error": c["error"], "steps": c["steps"]}
+    return {"plateau_over_qlim": c["plateau"] / peers.q_lim(), "error": c["error"],
+            "steps": c["steps"]}
 
 
 def _memory(comm):

@@ -58,7 +58,10 @@ bind "$REPO" /mnt/main
 IFS=: read -r -a EXTRA <<< "${DEBIAN13_BIND:-}"
 for dir in "${EXTRA[@]}"; do
   [ -n "$dir" ] || continue
-  [ -d "$dir" ] && [ "${dir:0:1}" = / ] || { echo "debian13: DEBIAN13_BIND: '$dir' is not an absolute folder" >&2; exit 2; }
+  if [ ! -d "$dir" ] || [ "${dir:0:1}" != / ]; then
+    echo "debian13: DEBIAN13_BIND: '$dir' is not an absolute folder" >&2
+    exit 2
+  fi
   mkdir -p "$ROOT$dir"
   bind "$dir" "$dir"
 done

@@ -11,7 +11,8 @@ P2 displacement, 3 Gauss points per triangle, Newton with MUMPS LU until ‖r‖
 the consistent tangent of the last converged state, which is our "tangent" predictor, so a
 step's iterations are SNES's plus that one.  The stopping test is the peer's, ‖r‖ <= tol ‖r0‖
 with r0 the residual at the last converged displacement under the new load: our absolute
-`problem.atol` is set to it each step and the force-scaled and SNES-relative tests are off.  `collapse` switches hardening off and
+`problem.atol` is set to it each step and the force-scaled and SNES-relative tests are off.
+`collapse` switches hardening off and
 drives the inner radius outward instead (pressure control has no solution past q_lim), so
 the pressure levels off at the perfectly plastic limit q_lim = (2/√3) σ0 ln(Re/Ri).
 `elastic_limit` is the pressure of first yield at r = Ri (Lamé, plane strain, σz = ν(σr + σθ)).
@@ -73,7 +74,7 @@ def _quarter_annulus(h):
         gmsh.option.setNumber("Mesh.CharacteristicLengthMin", h)
         gmsh.option.setNumber("Mesh.CharacteristicLengthMax", h)
         gmsh.model.addPhysicalGroup(2, [surf], 1)
-        for tag, line in ((BOTTOM, lines[0]), (OUTER, lines[1]), (LEFT, lines[2]), (INNER, lines[3])):
+        for tag, line in zip((BOTTOM, OUTER, LEFT, INNER), lines):
             gmsh.model.addPhysicalGroup(1, [line], tag)
         gmsh.model.mesh.generate(2)
     return build
@@ -173,12 +174,13 @@ def collapse(mesh, facets, steps=20, stretch=6.0):
     g = dolfinx.fem.Function(V)
     inner = facets.find(INNER)
     wall = dolfinx.fem.dirichletbc(g, dolfinx.fem.locate_dofs_topological(V, 1, inner))
-    problem = PlasticityProblem(V, MisesLaw(E=E, nu=NU, sigma_y=SIGMA0), [wall] + _rollers(V, facets),
-                                quadrature_degree=2)
+    law = MisesLaw(E=E, nu=NU, sigma_y=SIGMA0)
+    problem = PlasticityProblem(V, law, [wall] + _rollers(V, facets), quadrature_degree=2)
     w = radial_indicator(V, inner)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
-    arc = mesh.comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(-ufl.dot(w, n) * ds(INNER))))
+    arc_form = dolfinx.fem.form(-ufl.dot(w, n) * ds(INNER))
+    arc = mesh.comm.allreduce(dolfinx.fem.assemble_scalar(arc_form))
     pressures = []
     for d in np.linspace(0.0, stretch * elastic_inner_displacement(q_lim()), steps + 1)[1:]:
         g.interpolate(lambda x, d=d: np.vstack([d * x[0] / RI, d * x[1] / RI]))

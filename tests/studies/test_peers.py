@@ -21,11 +21,13 @@ def cylinder():
 
 def one_step(cylinder, factor):
     """The cylinder loaded in one step to `factor` × the elastic limit."""
-    return peers.pressure_ramp(*cylinder, steps=1, top=(factor * peers.elastic_limit() / peers.q_lim()) ** 2)
+    top = (factor * peers.elastic_limit() / peers.q_lim()) ** 2
+    return peers.pressure_ramp(*cylinder, steps=1, top=top)
 
 
 def test_the_closed_forms():
-    assert peers.elastic_limit() / peers.SIGMA0 == pytest.approx(0.69 / (3 * 1.3 ** 4 + 0.16) ** 0.5)
+    closed = 0.69 / (3 * 1.3 ** 4 + 0.16) ** 0.5           # (Re² − Ri²) / √(3Re⁴ + (1 − 2ν)²)
+    assert peers.elastic_limit() / peers.SIGMA0 == pytest.approx(closed)
     assert peers.q_lim() == pytest.approx(2 / 3 ** 0.5 * 250e6 * 0.262364264, rel=1e-8)
     assert peers.load_steps()[-1] == pytest.approx(1.1 ** 0.5)
 
@@ -60,7 +62,8 @@ SAMPLE = "hsize = 0.2\nx0 = [u.vector]\nfem.petsc.set_bc(b, bcs, x0, scale=1.0)\
 
 def test_the_scratch_copy_edits():
     new = bench_peers.edited(SAMPLE, 0.01, "0.9.0")
-    assert new == "hsize = 0.01\nx0 = [u.x.petsc_vec]\nfem.petsc.set_bc(b, bcs, x0, alpha=1.0)\nscale = 2\n"
+    assert new == ("hsize = 0.01\nx0 = [u.x.petsc_vec]\n"
+                   "fem.petsc.set_bc(b, bcs, x0, alpha=1.0)\nscale = 2\n")
     assert bench_peers.edited(SAMPLE, 0.01, "0.8.0").startswith("hsize = 0.01\nx0 = [u.vector]")
     assert bench_peers.edited("h = 0.2\n", 0.01, "0.9.0") is None
 
@@ -74,7 +77,8 @@ def test_the_split_adds_up():
 
 
 def test_a_missing_peer_file_is_refused_by_name(tmp_path):
-    cmd = [sys.executable, "-m", "fenics_granular", "bench", "peers", "--peer", str(tmp_path / "no.py")]
+    cmd = [sys.executable, "-m", "fenics_granular", "bench", "peers",
+           "--peer", str(tmp_path / "no.py")]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
     assert "--peer = " in done.stderr and "docs/peers.md" in done.stderr

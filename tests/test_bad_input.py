@@ -203,6 +203,9 @@ BENCH = [
     ("--strain 0", None, ["plane-strain", "--strain", "0"], "--strain = 0.0 is not allowed; expected a finite number in (0, 50) (percent)"),
     ("--degree 3", None, ["plane-strain", "--degree", "3"], "--degree = 3 is not allowed; expected one of 1, 2"),
     ("--petsc unbalanced quote", None, ["plane-strain", "--petsc", '-ksp_type "gmres'], "--petsc = '-ksp_type \"gmres' is not allowed"),
+    ("--peer missing", None, ["peers"], "--peer = None is not allowed; expected the path of the peer's"),
+    ("--peer not a file", None, ["peers", "--peer", "/no/such/plasticity.py"],
+     "--peer = '/no/such/plasticity.py' is not allowed"),
 ]
 COMMANDS = {"triaxial": (TRIAXIAL, SCENES / "triaxial" / "triaxial.toml", "--scene"),
             "slope": (SLOPE, SCENES / "slope" / "slope.toml", "--scene"),

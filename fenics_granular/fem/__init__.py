@@ -10,6 +10,7 @@
     mesh          gmsh samples (rectangle, your own geometry), physical groups, zone cells
     quadrature    Gauss-point rule, Expression evaluation, exact cell averages
     boundary      platens, lateral pressure, boundary indicator functions
+    boundaries    any part of the boundary: locate, hold (Dirichlet), load (traction), force on it
     snes          PETSc options, near-nullspace, the rigid-body check of the Dirichlet data
     output        DG0 Functions, XDMF (one field per file)
     compat        every dolfinx 0.5 ↔ 0.9 difference
@@ -19,14 +20,18 @@ The narrated demos in demos/ show the API at work.
 """
 from __future__ import annotations
 
+from .boundaries import boundary_facets, boundary_measure, dirichlet_on, force_on, pressure_on, traction_on
 from .boundary import Platens, lateral_pressure, platen_bcs
+from .control import IndirectControl
 from .equations import displacement_space, mandel_strain
 from .mesh import (BODY, BOTTOM, LEFT, RIGHT, TOP, Box, Disc, Sample, cells_in_disc, from_gmsh, msh_sample,
                    rectangle_sample)
+from .output import FieldWriter, cell_averages
 from .problem import PlasticityProblem, StepResult
 from .quadrature import QuadratureRule, default_degree
 
-__all__ = ["Platens", "lateral_pressure", "platen_bcs",
+__all__ = ["boundary_facets", "boundary_measure", "dirichlet_on", "force_on", "pressure_on", "traction_on",
+           "IndirectControl", "FieldWriter", "cell_averages", "Platens", "lateral_pressure", "platen_bcs",
            "BODY", "BOTTOM", "LEFT", "RIGHT", "TOP", "Box", "Disc", "Sample", "cells_in_disc",
            "from_gmsh", "msh_sample", "rectangle_sample", "PlasticityProblem", "StepResult",
            "displacement_space", "mandel_strain", "QuadratureRule", "default_degree"]

@@ -16,6 +16,7 @@ import dolfinx.fem
 import dolfinx.mesh
 
 from . import compat
+from .boundaries import boundary_measure
 from .mesh import BOTTOM, LEFT, RIGHT, TOP
 
 if TYPE_CHECKING:
@@ -75,9 +76,10 @@ def lateral_pressure(sample: Sample, pressure: float
     """Constant normal pressure on the left and right faces.
 
     Returns (p, tractions): p a Constant [Pa] (change `p.value` to ramp it) and the list of
-    (traction, measure) pairs that `PlasticityProblem(tractions=...)` takes."""
+    (traction, measure) pairs that `PlasticityProblem(tractions=...)` takes.  The measures are
+    those of `boundaries.pressure_on` (one load tagging per mesh), so more loads from
+    `boundaries` may join them in one problem."""
     mesh = sample.mesh
     p = dolfinx.fem.Constant(mesh, PETSc.ScalarType(pressure))
     n = ufl.FacetNormal(mesh)
-    ds = ufl.Measure("ds", domain=mesh, subdomain_data=sample.facet_tags)
-    return p, [(-p * n, ds(LEFT)), (-p * n, ds(RIGHT))]
+    return p, [(-p * n, boundary_measure(mesh, sample.facet_tags.find(side))) for side in (LEFT, RIGHT)]

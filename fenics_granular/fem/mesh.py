@@ -1,7 +1,7 @@
 """gmsh rectangular samples for plane-strain tests, built on rank 0 and distributed to all ranks.
 
-Geometry in metres: x ∈ [0, width] (lateral), y ∈ [0, height] (axial); the defaults are the
-80 mm × 140 mm sample of Mooney et al. (paper §4.2).  Physical groups (facet tags) BOTTOM, TOP,
+Geometry in metres: x ∈ [0, width] (lateral), y ∈ [0, height] (axial), given explicitly (the
+80 mm × 140 mm sample of Mooney et al., paper §4.2, is width=0.08, height=0.14).  Physical groups (facet tags) BOTTOM, TOP,
 LEFT, RIGHT and the cell group BODY.
 
 Imperfections: the mesh stays homogeneous; a scene marks a weak zone with `cells_in_disc`
@@ -9,7 +9,7 @@ Imperfections: the mesh stays homogeneous; a scene marks a weak zone with `cells
 `Material` for those cells (see `fenics_granular.fem.problem`).  `refine` puts smaller
 elements in the same disc (or a box) so the band nucleus is resolved.
 
-    sample = rectangle_sample(h=2e-3, refine=Disc((0.0, 0.07), 0.01, 0.5e-3))
+    sample = rectangle_sample(0.08, 0.14, h=2e-3, refine=Disc((0.0, 0.07), 0.01, 0.5e-3))
     weak = cells_in_disc(sample.mesh, (0.0, 0.07), 0.005)
 """
 from __future__ import annotations
@@ -71,8 +71,8 @@ class Sample:
         return self.facet_tags.find(FACET_NAMES[name])
 
 
-def build_rectangle_model(width: float = 0.08, height: float = 0.14, h: float = 2e-3, quads: bool = False,
-                          refine: Disc | Box | None = None, algorithm: str = "frontal-delaunay") -> None:
+def build_rectangle_model(width: float, height: float, h: float, quads: bool = False,
+                          refine: Disc | Box | None = None, algorithm: str = "delaunay") -> None:
     """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
     Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured grid without
@@ -145,13 +145,16 @@ def _add_refinement(zone, h):
     f.setAsBackgroundMesh(fid)
 
 
-def rectangle_sample(width: float = 0.08, height: float = 0.14, h: float = 2e-3, quads: bool = False,
+def rectangle_sample(width: float, height: float, h: float, quads: bool = False,
                      refine: Disc | Box | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
-                     algorithm: str = "frontal-delaunay") -> Sample:
-    """Mesh the rectangle on rank 0 and distribute it over `comm` → `Sample`.
+                     algorithm: str = "delaunay") -> Sample:
+    """Mesh the rectangle [0, width] × [0, height] on rank 0 and distribute it over `comm` → `Sample`.
 
-    width, height, h in metres (defaults: 80 mm × 140 mm, 2 mm); quads: quadrilaterals instead
-    of triangles; refine: None, `Disc` or `Box`; algorithm: gmsh triangle algorithm (`ALGORITHMS`)."""
+    width, height, h (element size) in metres, no defaults (the paper's sample is 0.08 × 0.14);
+    quads: quadrilaterals instead of triangles; refine: None, `Disc` or `Box`; algorithm: gmsh
+    triangle algorithm (`ALGORITHMS`), "delaunay" by default as the plane-strain scenes: gmsh's
+    own default "frontal-delaunay" grows patches whose edges run at 0° and ±60°, a preferred
+    direction for shear bands.  Any other geometry or mesher: `from_gmsh`."""
     _init_gmsh()
     mesh, cell_tags, facet_tags = _distribute(
         lambda: build_rectangle_model(width, height, h, quads, refine, algorithm), comm)

@@ -31,7 +31,7 @@ def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.
     left side (None: homogeneous); offset [m]: both platens' uy set to it before the problem is
     made (a rigid lift of the sample, the bottom held there: a second non-zero Dirichlet value).
     Other keywords go to `PlasticityProblem`."""
-    sample = rectangle_sample(h=h, quads=quads)
+    sample = rectangle_sample(0.08, 0.14, h=h, quads=quads, algorithm="frontal-delaunay")
     V = displacement_space(sample.mesh, degree)
     platens = platen_bcs(V, sample, rough=rough)
     if offset:

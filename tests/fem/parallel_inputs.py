@@ -30,7 +30,7 @@ def on_one_rank(case):
     return rows
 
 
-sample = rectangle_sample(h=20e-3, algorithm="delaunay")
+sample = rectangle_sample(0.08, 0.14, h=20e-3, algorithm="delaunay")
 V = displacement_space(sample.mesh)
 platens = platen_bcs(V, sample)
 _, tractions = lateral_pressure(sample, -SIGMA_R)

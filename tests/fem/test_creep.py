@@ -24,7 +24,7 @@ pytestmark = pytest.mark.dolfinx
 def load_controlled(mat, h=20e-3):
     """(sample, problem, axial traction Constant [Pa], top uy dofs): the bottom on rollers with
     the corner (0, 0) pinned, the top face loaded by a traction, consolidated start."""
-    sample = rectangle_sample(h=h)
+    sample = rectangle_sample(0.08, 0.14, h=h, algorithm="frontal-delaunay")
     mesh, V = sample.mesh, displacement_space(sample.mesh)
     bottom, _, pin = platen_bcs(V, sample).bcs                # the top's uy is left free
     bcs = [bottom, pin]

@@ -22,7 +22,7 @@ S0 = [SIGMA_R, SIGMA_A, SIGMA_R, 0.0]
 
 @pytest.fixture(scope="module")
 def setup():
-    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    sample = rectangle_sample(0.08, 0.14, h=40e-3, algorithm="delaunay")
     V = displacement_space(sample.mesh)
     platens = platen_bcs(V, sample)
     _, tractions = lateral_pressure(sample, -SIGMA_R)

@@ -27,7 +27,7 @@ def _measure(sample, tag=None):
 
 @pytest.mark.parametrize("quads", [False, True])
 def test_sample_groups_and_size(quads):
-    sample = rectangle_sample(h=8e-3, quads=quads)
+    sample = rectangle_sample(0.08, 0.14, h=8e-3, quads=quads, algorithm="frontal-delaunay")
     assert sample.mesh.topology.cell_name() == ("quadrilateral" if quads else "triangle")
     assert abs(_measure(sample) - 0.08 * 0.14) < 1e-15
     for tag, length in ((BOTTOM, 0.08), (TOP, 0.08), (LEFT, 0.14), (RIGHT, 0.14)):
@@ -41,7 +41,7 @@ def test_sample_groups_and_size(quads):
 
 @pytest.mark.parametrize("zone", [Disc((0.0, 0.07), 0.01, 1e-3), Box(0.0, 0.02, 0.06, 0.08, 1e-3)])
 def test_refinement_zone_and_weak_cells(zone):
-    sample = rectangle_sample(h=6e-3, refine=zone)
+    sample = rectangle_sample(0.08, 0.14, h=6e-3, refine=zone, algorithm="frontal-delaunay")
     mesh = sample.mesh
     nodes = mesh.geometry.x[:, :2][compat.geometry_dofs(mesh)]            # (cells, k, 2)
     h = np.linalg.norm(nodes[:, :, None] - nodes[:, None, :], axis=-1).max(axis=(1, 2))
@@ -64,9 +64,10 @@ def test_msh_script_round_trip(tmp_path):
     spec.loader.exec_module(mod)
     assert mod.main([str(tmp_path / "s.msh"), "--h", "10"]) == 0
     read = msh_sample(tmp_path / "s.msh")
-    built = rectangle_sample(h=10e-3, algorithm="delaunay")        # the script's default, the scene's
+    built = rectangle_sample(0.08, 0.14, h=10e-3)        # the script's default, the scene's: delaunay
     assert compat.num_owned_cells(read.mesh) == compat.num_owned_cells(built.mesh)
-    assert compat.num_owned_cells(rectangle_sample(h=10e-3).mesh) != compat.num_owned_cells(built.mesh)
+    frontal = rectangle_sample(0.08, 0.14, h=10e-3, algorithm="frontal-delaunay")
+    assert compat.num_owned_cells(frontal.mesh) != compat.num_owned_cells(built.mesh)
     assert (read.width, read.height) == pytest.approx((0.08, 0.14))
     for tag, length in ((TOP, 0.08), (LEFT, 0.14)):
         assert abs(_measure(read, tag) - length) < 1e-15
@@ -74,9 +75,9 @@ def test_msh_script_round_trip(tmp_path):
 
 def test_bad_size_is_refused():
     with pytest.raises(ParameterError, match=r"^h = 0\.05 is not allowed; expected <= half the smaller side \(0\.04 m\)$"):
-        rectangle_sample(h=0.05)
+        rectangle_sample(0.08, 0.14, h=0.05)
     with pytest.raises(ParameterError, match=r"^width = -1\.0 is not allowed; expected > 0$"):
-        rectangle_sample(width=-1.0)
+        rectangle_sample(width=-1.0, height=0.14, h=2e-3)
 
 
 def test_cell_averages_dg0_and_xdmf(tmp_path):

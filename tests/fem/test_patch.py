@@ -132,7 +132,7 @@ def test_simple_shear_matches_the_law_at_a_point(model):
     from fenics_granular.fem import PlasticityProblem, displacement_space, rectangle_sample
 
     mat, p0, steps = sand(model), -100e3, 20
-    sample = rectangle_sample(h=20e-3)
+    sample = rectangle_sample(0.08, 0.14, h=20e-3, algorithm="frontal-delaunay")
     mesh = sample.mesh
     V = displacement_space(mesh)
     mesh.topology.create_connectivity(1, 2)

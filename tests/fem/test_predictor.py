@@ -75,7 +75,7 @@ def test_unconstrained_body_is_refused():
     from fenics_granular.fem import PlasticityProblem, displacement_space, lateral_pressure, platen_bcs
     from fenics_granular.fem.mesh import rectangle_sample
 
-    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    sample = rectangle_sample(0.08, 0.14, h=40e-3, algorithm="delaunay")
     V = displacement_space(sample.mesh)
     platens = platen_bcs(V, sample)
     _, tractions = lateral_pressure(sample, 105e3)
@@ -122,7 +122,7 @@ def test_non_finite_boundary_data_is_named_and_changes_nothing(where):
     from fenics_granular.fem import PlasticityProblem, displacement_space, platen_bcs
     from fenics_granular.fem.mesh import rectangle_sample
 
-    sample = rectangle_sample(h=40e-3, algorithm="delaunay")
+    sample = rectangle_sample(0.08, 0.14, h=40e-3, algorithm="delaunay")
     V = displacement_space(sample.mesh)
     platens = platen_bcs(V, sample)
     pressure = dolfinx.fem.Constant(sample.mesh, PETSc.ScalarType(-105e3))

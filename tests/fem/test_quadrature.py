@@ -12,14 +12,14 @@ pytestmark = pytest.mark.dolfinx
 
 @pytest.mark.parametrize("quads", [False, True])
 def test_layout_serial(quads):
-    sample = rectangle_sample(h=20e-3, quads=quads)
+    sample = rectangle_sample(0.08, 0.14, h=20e-3, quads=quads, algorithm="frontal-delaunay")
     rule = check_layout(sample.mesh, default_degree(sample.mesh, 2))
     assert rule.n_points == (9 if quads else 3)
 
 
 def test_cell_average_and_volumes():
     """Σ volumes = area; the cell average of a linear field is its value at the centroid."""
-    sample = rectangle_sample(h=20e-3)
+    sample = rectangle_sample(0.08, 0.14, h=20e-3, algorithm="frontal-delaunay")
     mesh = sample.mesh
     rule = QuadratureRule(mesh, 2)
     assert abs(rule.integrate(np.ones(rule.size)) - 0.08 * 0.14) <= 1e-15

@@ -1,0 +1,231 @@
+"""Loading a part of the boundary: locate it, hold it, load it, measure the force on it.
+
+The four helpers below are the same on dolfinx 0.5 and 0.9, and they work under MPI as written
+(every call is collective: call them on every rank, in the same order)::
+
+    top = boundary_facets(mesh, lambda x: np.isclose(x[1], H))               # facets (local)
+    pad = boundary_facets(mesh, lambda x: np.isclose(x[1], H) & (x[0] < B / 2))
+    bc_bottom, _ = dirichlet_on(V, boundary_facets(mesh, lambda x: np.isclose(x[1], 0.0)))
+    bc_side, _ = dirichlet_on(V, boundary_facets(mesh, lambda x: np.isclose(x[0], 0.0)), component=0)
+    q, load = pressure_on(mesh, pad, 50e3)                                   # 50 kPa on the pad
+    problem = PlasticityProblem(V, law, [bc_bottom, bc_side], [load])
+    q.value = 80e3                                                           # between steps
+    ...
+    F = force_on(problem, bottom, 1)       # [N/m], > 0: the support pushes into the body
+
+Signs: tension positive, SI units (m, Pa, N per metre of thickness in plane strain).
+`pressure_on` pushes into the body for p > 0 (traction t = −p n, n the outward normal);
+`force_on` is positive when what holds the facets pushes into the body (compression of the
+support); `PlasticityProblem.reaction` is the force that the support exerts on the body along
++x or +y (the stress minus the applied loads), so ``force_on = −reaction`` on a part facing +x
+or +y (a top platen) and ``+reaction`` on a part facing −x or −y (the bottom).
+
+The tractions of one problem share one facet tagging: UFL allows a single tag object per
+integral type in a form, so every part loaded here gets its own value in one `MeshTags` per
+mesh (all its local facets, 0 = not loaded).  A facet can therefore carry one loaded part:
+two loads on overlapping parts are refused by name (load the overlap once, as a part of its
+own).  `boundary.lateral_pressure` uses the same tagging, so it mixes with these helpers.
+
+Time: `PlasticityProblem.solve(dt)` needs a step length even when nothing in the problem has a
+time scale.  A rate-independent law (von Mises, the `rate-independent` granular variant, a law
+of your own without viscosity) does not read dt: any dt > 0 gives the same answer, e.g.
+dt = 1 per step (the "time" is then the step count).  A rate-dependent law reads the plastic
+rates Δε/dt: choose dt = (strain increment of the step) / (the loading rate you mean), as the
+demos do with an axial strain rate.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import dolfinx.fem
+import dolfinx.mesh
+
+from ..errors import ParameterError, require
+
+if TYPE_CHECKING:
+    from .problem import PlasticityProblem
+
+Marker = Callable[[np.ndarray], np.ndarray]
+
+
+def boundary_facets(mesh: dolfinx.mesh.Mesh, marker: Marker) -> np.ndarray:
+    """Local indices of the exterior facets all of whose points satisfy `marker`.
+
+    marker: x (3, N) coordinates [m] → bool (N,), e.g. ``lambda x: np.isclose(x[1], 0.0)``;
+    refused when it is not callable, returns no boolean per point, or marks no facet on any rank."""
+    require("marker", marker, callable(marker), "a function x (3, N) -> bool array (N,)")
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    probe = mesh.geometry.x[:2].T
+    got = np.asarray(marker(probe))
+    require("marker", marker, got.shape == (probe.shape[1],) and got.dtype == bool,
+            f"a function returning one bool per point (it returned {got.dtype} of shape {got.shape})")
+    facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, marker)
+    _require_found(mesh.comm, facets, "marker", marker)
+    return facets
+
+
+def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, value: float | Sequence[float] = 0.0,
+                 component: int | None = None) -> tuple[object, dolfinx.fem.Constant]:
+    """A Dirichlet condition on `facets` → (bc, constant); change ``constant.value`` [m] between
+    steps (the problem's predictor follows it).
+
+    component: 0 (ux), 1 (uy) or None (both: `value` a scalar for both or a pair [m])."""
+    mesh = V.mesh
+    facets = _checked_facets(mesh, facets)
+    fdim = mesh.topology.dim - 1
+    if component is None:
+        gdim = mesh.geometry.dim
+        vec = np.broadcast_to(np.asarray(value, dtype=float), (gdim,)) if np.ndim(value) == 0 else value
+        require("value", value, np.shape(vec) == (gdim,) and np.isfinite(vec).all(),
+                f"a finite number or {gdim} finite numbers [m]")
+        constant = dolfinx.fem.Constant(mesh, np.array(vec, dtype=PETSc.ScalarType))
+        dofs = dolfinx.fem.locate_dofs_topological(V, fdim, facets)
+        return dolfinx.fem.dirichletbc(constant, dofs, V), constant
+    require("component", component, component in range(mesh.geometry.dim), "0 (x), 1 (y) or None (all)")
+    require("value", value, np.ndim(value) == 0 and np.isfinite(value), "a finite number [m]")
+    constant = dolfinx.fem.Constant(mesh, PETSc.ScalarType(value))
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim, facets)
+    return dolfinx.fem.dirichletbc(constant, dofs, V.sub(component)), constant
+
+
+def boundary_measure(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> ufl.Measure:
+    """ds restricted to `facets`, on the mesh's one load tagging (see the module docstring)."""
+    return ufl.Measure("ds", domain=mesh, subdomain_data=_LoadTags.of(mesh).tags)(
+        _LoadTags.of(mesh).part(_checked_facets(mesh, facets)))
+
+
+def traction_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, traction: Sequence[float]
+                ) -> tuple[dolfinx.fem.Constant, tuple[ufl.core.expr.Expr, ufl.Measure]]:
+    """A uniform traction vector [Pa] (force per area the surroundings put on the body) on
+    `facets` → (constant, (t, ds)); the pair goes into `PlasticityProblem(tractions=[...])`,
+    ``constant.value = [tx, ty]`` changes it between steps."""
+    gdim = mesh.geometry.dim
+    require("traction", traction, np.shape(traction) == (gdim,) and np.isfinite(traction).all(),
+            f"{gdim} finite numbers [Pa]")
+    t = dolfinx.fem.Constant(mesh, np.array(traction, dtype=PETSc.ScalarType))
+    return t, (t, boundary_measure(mesh, facets))
+
+
+def pressure_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, pressure: float
+                ) -> tuple[dolfinx.fem.Constant, tuple[ufl.core.expr.Expr, ufl.Measure]]:
+    """A uniform normal pressure [Pa] on `facets`, pushing into the body for p > 0 (t = −p n)
+    → (constant, (t, ds)); ``constant.value = p`` changes it between steps."""
+    require("pressure", pressure, np.ndim(pressure) == 0 and np.isfinite(pressure), "a finite number [Pa]")
+    p = dolfinx.fem.Constant(mesh, PETSc.ScalarType(pressure))
+    return p, (-p * ufl.FacetNormal(mesh), boundary_measure(mesh, facets))
+
+
+def force_on(problem: PlasticityProblem, facets: np.ndarray, component: int) -> float:
+    """The force [N per m of thickness] along x (0) or y (1) with which whatever holds `facets`
+    (a support, a platen, a rigid footing: Dirichlet dofs) pushes into the body; > 0 in
+    compression, < 0 when it pulls.  Summed over ranks.
+
+    The facets must face +x/−x (component 0) or +y/−y (component 1) on the whole: their mean
+    outward normal gives the sense of "into" (−reaction on a part facing +e, +reaction facing −e).
+    On facets loaded by a traction it is ≈ 0: the load there is the traction's own resultant."""
+    require("component", component, component in (0, 1), "0 (x) or 1 (y)")
+    facets = _checked_facets(problem.V.mesh, facets)
+    n = _mean_outward_normal(problem.V.mesh, facets)
+    if abs(n[component]) <= abs(n[1 - component]):
+        raise ParameterError(
+            f"facets face {_rounded(n)} on the whole (mean outward normal), not ±{'xy'[component]}: the "
+            f"force into the body along {'xy'[component]} is not defined; expected a part facing "
+            f"±{'xy'[component]} (or use problem.reaction(facets, {component}), the support's force on "
+            "the body along +" + "xy"[component] + ")")
+    return -float(np.sign(n[component])) * problem.reaction(facets, component)
+
+
+# -- the facets, checked and tagged -----------------------------------------------------------
+def _require_found(comm, facets, name, value):
+    if comm.allreduce(len(facets)) == 0:
+        raise ParameterError(f"{name} = {value!r} marks no boundary facet (on any rank); expected a "
+                             "function true on a part of the boundary (compare coordinates with "
+                             "np.isclose: a float equality misses)")
+
+
+def _checked_facets(mesh, facets):
+    """`facets` as sorted unique int32 local facet indices, refused when out of range, or empty
+    on every rank."""
+    arr = np.asarray(facets)
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_entities(fdim)
+    imap = mesh.topology.index_map(fdim)
+    n = imap.size_local + imap.num_ghosts
+    ok = arr.ndim == 1 and (arr.size == 0 or (np.issubdtype(arr.dtype, np.integer) and arr.min() >= 0
+                                             and arr.max() < n))
+    if mesh.comm.allreduce(0 if ok else 1):
+        shown = f"array of shape {arr.shape}, dtype {arr.dtype}" if ok or arr.size > 6 else arr.tolist()
+        raise ParameterError(f"facets = {shown} is not allowed (on some rank); expected local facet "
+                             f"indices in [0, {n}) as from boundary_facets or sample.facets(name)")
+    _require_found(mesh.comm, arr, "facets", "[] on every rank")
+    return np.unique(arr.astype(np.int32))
+
+
+def _mean_outward_normal(mesh, facets):
+    """∫ n ds / ∫ ds over `facets` (summed over ranks), on a tagging of its own."""
+    tags = dolfinx.mesh.meshtags(mesh, mesh.topology.dim - 1, facets, np.ones(len(facets), dtype=np.int32))
+    ds = ufl.Measure("ds", domain=mesh, subdomain_data=tags)(1)
+    n = ufl.FacetNormal(mesh)
+    parts = [dolfinx.fem.assemble_scalar(dolfinx.fem.form(f * ds)) for f in (n[0], n[1], 1.0 + 0 * n[0])]
+    nx, ny, length = mesh.comm.allreduce(np.array(parts, dtype=float))
+    return np.array([nx, ny]) / length
+
+
+def _rounded(n):
+    return "(" + ", ".join(f"{v:.3g}" for v in n) + ")"
+
+
+class _LoadTags:
+    """The one facet tagging of a mesh's loaded parts: a MeshTags over every local facet (value
+    0), whose values are set in place when a part is loaded (a part keeps its value; forms
+    compiled earlier are unaffected, as their integration domains are fixed then)."""
+
+    def __init__(self, mesh):
+        fdim = mesh.topology.dim - 1
+        imap = mesh.topology.index_map(fdim)
+        n = imap.size_local + imap.num_ghosts
+        self.comm = mesh.comm
+        self.tags = dolfinx.mesh.meshtags(mesh, fdim, np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.int32))
+        self.parts = 0
+
+    @staticmethod
+    def of(mesh):
+        """The mesh's tagging (made on first use, kept on the mesh object)."""
+        if getattr(mesh, "_fenics_granular_load_tags", None) is None:
+            mesh._fenics_granular_load_tags = _LoadTags(mesh)
+        return mesh._fenics_granular_load_tags
+
+    def part(self, facets):
+        """The tag of `facets`: an existing part's when they are exactly that part (on every rank),
+        else a new one; refused when they overlap a part without being it."""
+        values = self.tags.values
+        codes = self.comm.allgather(self._code(values, facets))
+        known = {c for c in codes if c > 0}
+        if not known and -1 not in codes:
+            self.parts += 1
+            values[facets] = self.parts
+            return self.parts
+        k = known.pop() if len(known) == 1 else -1
+        mine = k > 0 and (self._code(values, facets) == k or (len(facets) == 0 and not (values == k).any()))
+        if -1 in codes or not self.comm.allreduce(int(mine), op=MPI.MIN):
+            raise ParameterError("facets overlap a part that is loaded already (a traction or pressure "
+                                 "on this mesh) without being that part: a facet carries one load; "
+                                 "expected disjoint parts (load the overlap as a part of its own, or add "
+                                 "the loads into one traction)")
+        return k
+
+    @staticmethod
+    def _code(values, facets):
+        """0: no facet tagged yet (or none here); k: exactly the facets of part k here; −1: else."""
+        held = np.unique(values[facets])
+        if not held.any():
+            return 0
+        k = int(held[0])
+        return k if len(held) == 1 and np.count_nonzero(values == k) == len(facets) else -1

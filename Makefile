@@ -11,6 +11,8 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 export PRTE_MCA_rmaps_default_mapping_policy := :oversubscribe
 # a stray PETSC_DIR breaks `import dolfinx` on Debian
 unexport PETSC_DIR
+# the demos import the package as a user's script does: from this source tree (no install needed)
+export PYTHONPATH := $(CURDIR)$(if $(PYTHONPATH),:$(PYTHONPATH))
 
 .PHONY: setup demo test bench
 setup:

@@ -13,24 +13,20 @@
 # a load loop with commit/reject → the platen reaction → XDMF output for ParaView.
 # Nothing here is scene code: it is what you write for your own problem.
 #
-# Run it with `python3 demos/compression_api.py` or `mpirun -n 2 python3 demos/compression_api.py`;
+# Run it from the repository's root with `PYTHONPATH=. python3 demos/compression_api.py` or
+# `PYTHONPATH=. mpirun -n 2 python3 demos/compression_api.py` (no path needed after `pip install .`);
 # it writes `demo-output/compression_api/`.  The sample stays homogeneous (no imperfection),
 # so at the end we check every Gauss point against the material-point driver — the same law
 # integrated at one point under the same stress path.
 
 # %%
-import sys
 from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from fenics_granular.fem import (PlasticityProblem, displacement_space, lateral_pressure,  # noqa: E402
-                                 platen_bcs, rectangle_sample)
-from fenics_granular.fem.output import FieldWriter  # noqa: E402
-from fenics_granular.material import driver, triaxial_calibration  # noqa: E402
+from fenics_granular import (FieldWriter, PlasticityProblem, StepControl, displacement_space, driver,
+                             force_on, lateral_pressure, platen_bcs, rectangle_sample, triaxial_calibration)
 
 comm = MPI.COMM_WORLD
 out = Path("demo-output/compression_api")
@@ -43,11 +39,12 @@ def say(*args):
 
 # %% [markdown]
 # ## The mesh
-# An 80 × 140 mm rectangle of triangles, made by gmsh on rank 0 and distributed over all ranks.
-# Lengths are metres inside the plugin.  Facet tags name the four sides (`sample.facets("top")`).
+# An 80 × 140 mm rectangle of triangles, made by gmsh (its Delaunay mesher) on rank 0 and
+# distributed over all ranks.  Lengths are metres inside the plugin.  Facet tags name the four
+# sides (`sample.facets("top")`); any other geometry: `from_gmsh` (see `thick_cylinder.py`).
 
 # %%
-sample = rectangle_sample(width=0.08, height=0.14, h=10e-3, algorithm="delaunay")
+sample = rectangle_sample(width=0.08, height=0.14, h=10e-3)
 
 # %% [markdown]
 # ## The space and the law
@@ -76,28 +73,32 @@ problem = PlasticityProblem(V, material, platens.bcs, tractions, initial_stress=
 # %% [markdown]
 # ## The load loop
 # Each step sets the new boundary data, solves, and commits only a converged step; a failed
-# one is rejected (displacement and state go back to the committed step) and retried with
-# half the increment.  dt is the *material's* time step — it sets the plastic rates of the
-# rate-dependent law (here 10⁻³ /s axial) — while the initial guess of Newton follows the
-# change of the boundary data (`StepResult.predictor`).
+# one is rejected (displacement and state go back to the committed step) and retried with a
+# smaller increment.  `StepControl` keeps the step size: `failed` halves it (and raises
+# `SteppingError` below nominal/2^max_cuts), `succeeded` grows it back after an easy step.
+# dt is the *material's* time step — it sets the plastic rates of the rate-dependent law (here
+# 10⁻³ /s axial) — while the initial guess of Newton follows the change of the boundary data
+# (`StepResult.predictor`).  `force_on` is the force with which the platen pushes into the
+# sample (> 0 in compression), so the axial stress, tension positive, is −force/width.
 
 # %%
 rate, n_steps, eps_end = 1e-3, 20, 0.05      # axial strain rate [1/s], steps, final strain
 H = sample.height
 eps, history, writer = 0.0, [], FieldWriter(out, sample.mesh)
-increment = eps_end / n_steps
-while eps < eps_end - 1e-12:
-    step = min(increment, eps_end - eps)
+control = StepControl(dt_nominal=eps_end / n_steps)      # here the "time" is the axial strain
+while eps < eps_end:
+    step = control.next_dt(eps, eps_end)
     platens.top.value = -(eps + step) * H
     result = problem.solve(dt=step / rate)
     if not result.converged:
         problem.reject()
-        increment *= 0.5
-        say(f"  step to {100 * (eps + step):.3f} % failed ({result.reason_name}); halving")
+        say(f"  step to {100 * (eps + step):.3f} % failed ({result.reason_name}); cutting back")
+        control.failed(eps, result.reason_name)
         continue
     problem.commit()
+    control.succeeded(result.iterations)
     eps += step
-    sigma_a = problem.reaction(platens.top_facets, 1) / sample.width          # [Pa], < 0
+    sigma_a = -force_on(problem, platens.top_facets, 1) / sample.width         # [Pa], < 0
     history.append((eps, sigma_a))
     say(f"eps_a {100 * eps:5.2f} %  sigma_a {sigma_a / 1e3:8.2f} kPa  newton {result.iterations} "
         f"({result.predictor})")

@@ -14,17 +14,14 @@
 # the finite-element problem does — `law.evaluate(strain, state, dt)` on flat Mandel rows of
 # many points at once — and then drives one point through triaxial compression.
 #
-# `python3 demos/material_point.py` (numpy only; under mpirun every rank repeats it).
+# `PYTHONPATH=. python3 demos/material_point.py` from the repository's root (numpy only; under
+# mpirun every rank repeats it; no path needed after `pip install .`).
 
 # %%
-import sys
-from pathlib import Path
-
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from fenics_granular.material import CONE, driver, triaxial_calibration  # noqa: E402
+from fenics_granular import driver, triaxial_calibration
+from fenics_granular.material import CONE
 
 
 def say(*args):

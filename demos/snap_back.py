@@ -17,10 +17,10 @@
 # l·u = c, and each Newton iteration is a bordered solve (two back-substitutions, one
 # factorisation).
 #
-# `python3 demos/snap_back.py` or `mpirun -n 2 python3 demos/snap_back.py` (≈ 20 s).
+# `PYTHONPATH=. python3 demos/snap_back.py` or `PYTHONPATH=. mpirun -n 2 python3 demos/snap_back.py`
+# from the repository's root (≈ 20 s; no path needed after `pip install .`).
 
 # %%
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -28,12 +28,9 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from fenics_granular.fem import (LEFT, RIGHT, PlasticityProblem, cells_in_disc,  # noqa: E402
-                                 displacement_space, lateral_pressure, msh_sample, platen_bcs)
-from fenics_granular.fem.control import IndirectControl  # noqa: E402
-from fenics_granular.material import Eq29Dilatancy, Material  # noqa: E402
+from fenics_granular import (Eq29Dilatancy, IndirectControl, Material, PlasticityProblem, boundary_measure,
+                             cells_in_disc, displacement_space, force_on, lateral_pressure, msh_sample,
+                             platen_bcs)
 
 comm = MPI.COMM_WORLD
 
@@ -75,15 +72,16 @@ problem = PlasticityProblem(V, sand, platens.bcs, tractions, zones=zones,
 
 # %%
 v = ufl.TestFunction(V)
-ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
+ds_left, ds_right = (boundary_measure(sample.mesh, sample.facets(side)) for side in ("left", "right"))
 H, W = sample.height, sample.width
-control = IndirectControl(problem, platens.top, v[0] / H * ds(RIGHT) - v[0] / H * ds(LEFT))
+control = IndirectControl(problem, platens.top, v[0] / H * ds_right - v[0] / H * ds_left)
 
 
 def measure():
-    """(axial strain, σ1/σ3) of the committed step."""
-    sigma_a = problem.reaction(platens.top_facets, 1) / W
-    return -float(platens.top.value) / H, sigma_a / -105e3
+    """(axial strain, σ1/σ3) of the committed step: the platen's force into the sample over
+    the width is σ1 (compression positive), the lateral pressure σ3."""
+    sigma_1 = force_on(problem, platens.top_facets, 1) / W
+    return -float(platens.top.value) / H, sigma_1 / 105e3
 
 
 # %% [markdown]

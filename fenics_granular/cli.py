@@ -1,16 +1,20 @@
-"""Command line: ``python3 -m fenics_granular SUBCOMMAND --help``.
+"""Command line: ``fenics-granular SUBCOMMAND --help`` (or ``python3 -m fenics_granular``).
 
 Each subcommand lives in its own module with `add_arguments(parser)` and `run(args)`; module
 top levels import only numpy and the standard library, so a material-point or slope run never
-loads dolfinx or gmsh.
+loads dolfinx or gmsh.  Exit statuses: `EXIT_STATUSES`.
 """
 import argparse
 import importlib
+import os
 import shlex
 import sys
+import textwrap
 
+from . import __version__
 from .errors import ParameterError
 from .scenes.schema import Key, Rule, between, check_option, ge, gt
+from .stepping import SteppingError
 
 _ANGLE = Key("number", rule=between(0, 90), unit="degrees")
 _POSITIVE = Key("number", rule=gt(0))
@@ -36,6 +40,12 @@ OPTIONS = {
               "petsc": ("--petsc", Key("string", rule=Rule(lambda v: shlex.split(v) is not None, "of PETSc options in shell quoting (balanced quotes)")))},
 }
 
+EXIT_STATUSES = {0: "success", 1: "an unexpected error (a Python traceback: please report it)",
+                 2: "bad input: a refused option, scene file, parameter or restart (one line on stderr "
+                    "names it); nothing was run",
+                 3: "stepping failure: a load step did not converge after the allowed cut-backs "
+                    "(--restart continues from the last converged step)"}
+
 SUBCOMMANDS = {
     "triaxial": "fenics_granular.scenes.triaxial.cli",
     "plane-strain": "fenics_granular.scenes.plane_strain.cli",
@@ -43,19 +53,43 @@ SUBCOMMANDS = {
     "calibrate": "fenics_granular.scenes.calibration.cli",
     "study": "fenics_granular.studies",
     "bench": "fenics_granular.bench",
+    "list-scenes": "fenics_granular.scenes.listing",
 }
 
 
-def build_parser():
+def program_name(argv0=None):
+    """How the user ran us: ``fenics-granular`` (the installed script), ``python3 -m
+    fenics_granular`` (the package's __main__) or the script's own name."""
+    name = os.path.basename(argv0 if argv0 is not None else (sys.argv[0] if sys.argv else ""))
+    if name in ("", "__main__.py", "-c"):
+        return "python3 -m fenics_granular"
+    return name
+
+
+def summary(doc):
+    """The one-line summary of a module docstring: its first paragraph, lines joined."""
+    return " ".join(doc.strip().split("\n\n")[0].split())
+
+
+def exit_statuses():
+    """The --help epilog: every exit status and what it means."""
+    return "exit status:\n" + "\n".join(textwrap.fill(f"{k}  {v}", 90, initial_indent="  ",
+                                                       subsequent_indent="     ")
+                                         for k, v in EXIT_STATUSES.items())
+
+
+def build_parser(prog=None):
     parser = argparse.ArgumentParser(
-        prog="python3 -m fenics_granular",
+        prog=prog or program_name(),
         description="Rate-dependent dilative plasticity for granular media (Andrade et al.). "
-                    "Units: SI unless an option says mm or kPa.")
+                    "Units: SI unless an option says mm or kPa.",
+        epilog=exit_statuses(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", required=True)
     for name, module in SUBCOMMANDS.items():
         mod = importlib.import_module(module)
         doc = (mod.__doc__ or name).strip()
-        p = sub.add_parser(name, help=doc.splitlines()[0], description=doc,
+        p = sub.add_parser(name, help=summary(doc), description=doc, epilog=exit_statuses(),
                            formatter_class=argparse.RawDescriptionHelpFormatter)
         mod.add_arguments(p)
         p.set_defaults(func=mod.run)
@@ -78,13 +112,23 @@ def _rank():
     return mpi.COMM_WORLD.rank if mpi is not None else 0
 
 
-def main(argv=None):
-    parser = build_parser()
+def main(argv=None, prog=None):
+    """Run the command line `argv` (default: sys.argv[1:]); returns the exit status
+    (`EXIT_STATUSES`)."""
+    parser = build_parser(prog)
     args = parser.parse_args(argv)
     try:
         check_options(args)
         return args.func(args) or 0
     except ParameterError as exc:
-        if _rank() == 0:
-            print(f"fenics_granular {args.command}: error: {exc}", file=sys.stderr, flush=True)
+        _error(args, exc, file=sys.stderr)
         return 2
+    except SteppingError as exc:
+        _error(args, exc, file=sys.stdout)
+        return 3
+
+
+def _error(args, exc, file):
+    """One line, on rank 0 only, under the package's name (scripts parse it, whatever `prog`)."""
+    if _rank() == 0:
+        print(f"fenics_granular {args.command}: error: {exc}", file=file, flush=True)

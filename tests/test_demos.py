@@ -8,13 +8,21 @@ from pathlib import Path
 
 import pytest
 
-DEMOS = sorted(p for p in (Path(__file__).resolve().parents[1] / "demos").glob("*.py")
+ROOT = Path(__file__).resolve().parents[1]
+DEMOS = sorted(p for p in (ROOT / "demos").glob("*.py")
                if "# %% [markdown]" in p.read_text())
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
 
 def test_there_are_demos():
-    assert {p.stem for p in DEMOS} >= {"material_point", "compression_api", "snap_back"}
+    assert {p.stem for p in DEMOS} >= {"material_point", "compression_api", "snap_back", "thick_cylinder"}
+
+
+def test_demos_import_the_package_as_a_user_would():
+    """No sys.path edits: a demo reads like a script of your own."""
+    for demo in sorted((ROOT / "demos").glob("*.py")):
+        text = demo.read_text()
+        assert "sys.path" not in text and "noqa: E402" not in text, demo.name
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
@@ -23,8 +31,9 @@ def test_demo_runs(demo, ranks, tmp_path):
     cmd = [sys.executable, str(demo)]
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks)] + cmd
-    proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True,
-                          env=dict(os.environ))
+    # as a user's script: the package from the source tree by PYTHONPATH (`make demo` does the same)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert proc.stdout.strip(), "a demo narrates what it does"
     assert "Traceback" not in proc.stderr

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
-import difflib
 import itertools
 import os
 import re
@@ -37,7 +36,7 @@ import numpy as np
 
 from petsc4py import PETSc
 
-from ..errors import OptionWarning, ParameterError
+from ..errors import OptionWarning, ParameterError, closest
 from . import compat
 
 if TYPE_CHECKING:
@@ -195,9 +194,9 @@ def _warn_misspelled(options, read):
         return
     for k in options:
         if k.startswith(CHECKED) and k not in read:
-            near = difflib.get_close_matches(k, sorted(read), n=1, cutoff=0.85)
+            near = closest(k, read, cutoff=0.85)
             if near:
-                warnings.warn(f"PETSc option {k!r} was not read: did you mean {near[0]!r}? (it is ignored as "
+                warnings.warn(f"PETSc option {k!r} was not read: did you mean {near!r}? (it is ignored as "
                               "written)", OptionWarning, stacklevel=5)
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..errors import ParameterError, did_you_mean
 from ..material.params import MODELS, Material
 from .schema import REQUIRED, Key, Schema
 
@@ -44,7 +44,7 @@ def scene_path(name_or_path):
         p = shipped.get(str(name_or_path), HERE / f"{name_or_path}.toml")
     if not p.exists():
         raise ParameterError(f"scene = {str(name_or_path)!r} does not exist; expected a TOML file "
-                             f"or one of {sorted(shipped)}")
+                             f"or one of {sorted(shipped)}{did_you_mean(str(name_or_path), shipped)}")
     return p
 
 
@@ -99,7 +99,7 @@ def _check_dilatancy(dil, path):
     law = dil.get("law", "eq29")
     if law not in DILATANCY:
         raise ParameterError(f"{path}: [material] dilatancy.law = {law!r} is not allowed; expected one of "
-                             f"{', '.join(map(repr, DILATANCY))}")
+                             f"{', '.join(map(repr, DILATANCY))}{did_you_mean(str(law), DILATANCY)}")
     Schema("material", {"material.dilatancy": DILATANCY[law]}, required=(), free_tables=()).resolve(
         {"material.dilatancy": dil}, path)
     if law == "table":

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..errors import ParameterError
+from ..errors import ParameterError, did_you_mean
 
 REQUIRED = object()          # default of a key that has none: the scene must give it
 OPTIONAL = object()          # default of a key that may be left out (and is then not filled in)
@@ -143,7 +143,8 @@ class Schema:
             elif name not in known:
                 what = f"table [{name}]" if isinstance(value, (dict, list)) else f"key {name}"
                 raise ParameterError(f"{source}: {what} is not known; expected one of "
-                                     f"{sorted(known | set(self.top))} (a {self.kind} scene)")
+                                     f"{sorted(known | set(self.top))} (a {self.kind} scene)"
+                                     f"{did_you_mean(name, known | set(self.top))}")
         for name in self.required:
             if not isinstance(scene.get(name), dict):
                 what = "is missing" if name not in scene else f"= {scene[name]!r} is not a table"
@@ -176,7 +177,7 @@ class Schema:
         unknown = sorted(set(given) - set(keys))
         if unknown:
             raise ParameterError(f"{source}: {label} keys {unknown} are not known; expected a subset of "
-                                 f"{sorted(keys)}")
+                                 f"{sorted(keys)}{did_you_mean(unknown, keys)}")
         table = {}
         for key, spec in keys.items():
             flag, value = overrides.get((name, key), (None, given.get(key, spec.default)))

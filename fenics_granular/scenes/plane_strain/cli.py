@@ -18,6 +18,8 @@ from pathlib import Path
 from ...errors import ParameterError
 from ...material.params import MODELS
 from ...stepping import SteppingError
+from ..listing import scenes_of
+from . import restart as restarts
 from .setup import PlaneStrainSetup
 
 PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg",
@@ -32,7 +34,9 @@ PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", 
 def add_arguments(p):
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--scene", default="plane_strain",
-                   help="scene TOML (default: plane_strain, 80 x 140 mm; also plane_strain_140x40)")
+                   help="a scene TOML file, or the name of a packaged one: "
+                        f"{', '.join(scenes_of('plane-strain'))} (default: plane_strain, 80 x 140 mm; "
+                        "`list-scenes` says what each is)")
     p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (any rank count)")
@@ -66,6 +70,8 @@ def petsc_tokens(argv):
 
 def run(args):
     tokens = petsc_tokens(args.petsc)
+    if args.restart:
+        restarts.require_checkpoint(args.out, args.compare)
     make = (lambda model, mm, flag: setup_from_args(args, model, mm, flag))
     plan = None if args.compare else setup_from_args(args, args.model, args.mesh_size)
     from ...fem.snes import options_from_argv

@@ -26,6 +26,18 @@ def record(setup):
             "scene_sha256": file_sha256(setup.scene_path), "version": __version__}
 
 
+def require_checkpoint(out, compare=False):
+    """Refuse `--restart` into a folder without a checkpoint (of any of its runs, with
+    `compare`): a mistyped --out would otherwise start afresh and cost the user the whole run."""
+    found = (out / "checkpoint" / "checkpoint.json").exists() if not compare else \
+        any(out.glob("*/checkpoint/checkpoint.json"))
+    if not found:
+        where = f"{out}/checkpoint/checkpoint.json" if not compare else f"{out}/*/checkpoint/checkpoint.json"
+        raise ParameterError(f"--restart: {out} holds no checkpoint (no {where}); expected the --out "
+                             "folder of an earlier run of this scene: check the folder's name, or drop "
+                             "--restart to start afresh")
+
+
 def check(setup, out):
     """True if `out` holds a checkpoint of this very run (restart from it), False if it holds
     none (start afresh); a checkpoint of another run is refused by name.  Reads only."""

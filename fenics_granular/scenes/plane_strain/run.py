@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ...files import remove_temporaries
 from ...stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
+from ...stepping.progress import Progress, format_eta
 from ...tables import write_csv
 from . import restart as restarts
 from .frames import FrameStore, remove_outputs
@@ -78,6 +79,7 @@ class PlaneStrainRun:
         self.history, self.newton = out / "history.csv", out / "newton.csv"
         self.step, self.t, self.wall_before, self.frames_done, self.lateral_steps = 0, 0.0, 0.0, 0, 0
         self.tracker = Tracker()
+        self.progress = Progress(setup.axial_strain_end)
         self.control = self.step_control()
         self.dt, self.its, self.norms, self.cuts = 0.0, 0, [], 0      # of the last step taken
 
@@ -198,9 +200,16 @@ class PlaneStrainRun:
         wall = self.wall()
         if self.step % int(self.setup.solver["checkpoint_every"]) == 0 or done:
             self._save_checkpoint(wall)
-        self.say(f"step {self.step:4d}  eps_a {100 * row['axial_strain']:6.3f} %  s1/s3 {row['sigma1_sigma3']:7.4f}"
-                 f"  -q/p {row['stress_ratio']:.4f}  newton {self.its:2d}  band {row['band_fraction']:.3f}"
-                 f"  elapsed {wall:7.1f} s")
+        self.say(self.progress_line(row, wall))
+
+    def progress_line(self, row, wall):
+        """The step's line: εa against its target (%), the stresses, Newton, the band, the wall
+        time and the ETA from the recent step rate."""
+        fraction, eta = self.progress.update(wall, row["axial_strain"])
+        return (f"step {self.step:4d}  eps_a {100 * row['axial_strain']:6.3f}/"
+                f"{100 * self.setup.axial_strain_end:.2f} % ({100 * fraction:5.1f} %)"
+                f"  s1/s3 {row['sigma1_sigma3']:7.4f}  -q/p {row['stress_ratio']:.4f}  newton {self.its:2d}"
+                f"  band {row['band_fraction']:.3f}  elapsed {wall:7.1f} s  {format_eta(eta)}")
 
     def _save_checkpoint(self, wall):
         meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.as_dict(),

@@ -14,10 +14,10 @@
 # Nothing here is scene code: it is what you write for your own problem.
 #
 # Run it from the repository's root with `PYTHONPATH=. python3 demos/compression_api.py` or
-# `PYTHONPATH=. mpirun -n 2 python3 demos/compression_api.py` (no path needed after `pip install .`);
-# it writes `demo-output/compression_api/`.  The sample stays homogeneous (no imperfection),
-# so at the end we check every Gauss point against the material-point driver — the same law
-# integrated at one point under the same stress path.
+# `PYTHONPATH=. mpirun -n 2 python3 demos/compression_api.py` (no path needed after
+# `pip install .`); it writes `demo-output/compression_api/`.  The sample stays homogeneous
+# (no imperfection), so at the end we check every Gauss point against the material-point
+# driver — the same law integrated at one point under the same stress path.
 
 # %%
 from pathlib import Path
@@ -25,8 +25,9 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from fenics_granular import (FieldWriter, PlasticityProblem, StepControl, displacement_space, driver,
-                             force_on, lateral_pressure, platen_bcs, rectangle_sample, triaxial_calibration)
+from fenics_granular import (FieldWriter, PlasticityProblem, StepControl, displacement_space,
+                             driver, force_on, lateral_pressure, platen_bcs, rectangle_sample,
+                             triaxial_calibration)
 
 comm = MPI.COMM_WORLD
 out = Path("demo-output/compression_api")

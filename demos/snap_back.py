@@ -28,9 +28,9 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from fenics_granular import (Eq29Dilatancy, IndirectControl, Material, PlasticityProblem, boundary_measure,
-                             cells_in_disc, displacement_space, force_on, lateral_pressure, msh_sample,
-                             platen_bcs)
+from fenics_granular import (Eq29Dilatancy, IndirectControl, Material, PlasticityProblem,
+                             boundary_measure, cells_in_disc, displacement_space, force_on,
+                             lateral_pressure, msh_sample, platen_bcs)
 
 comm = MPI.COMM_WORLD
 
@@ -72,7 +72,7 @@ problem = PlasticityProblem(V, sand, platens.bcs, tractions, zones=zones,
 
 # %%
 v = ufl.TestFunction(V)
-ds_left, ds_right = (boundary_measure(sample.mesh, sample.facets(side)) for side in ("left", "right"))
+ds_left, ds_right = (boundary_measure(sample.mesh, sample.facets(s)) for s in ("left", "right"))
 H, W = sample.height, sample.width
 control = IndirectControl(problem, platens.top, v[0] / H * ds_right - v[0] / H * ds_left)
 

@@ -27,9 +27,9 @@
 import numpy as np
 from mpi4py import MPI
 
-from fenics_granular import (IsotropicElastic, Law, PlasticityProblem, Response, StepControl, SteppingError,
-                             boundary_facets, dirichlet_on, displacement_space, force_on, from_gmsh,
-                             pressure_on)
+from fenics_granular import (IsotropicElastic, Law, PlasticityProblem, Response, StepControl,
+                             SteppingError, boundary_facets, dirichlet_on, displacement_space,
+                             force_on, from_gmsh, pressure_on)
 
 comm = MPI.COMM_WORLD
 
@@ -175,8 +175,9 @@ while t < 1.0:
     plastic = comm.allreduce(fields["plastic"].sum())
     misfit = comm.allreduce(np.abs(fields["q"] - q_lame(t * p_max, r_gauss)).max(), op=MPI.MAX)
     history.append((t * p_max, plastic, force_on(problem, x_plane, 0), misfit / sigma_y))
-    say(f"p = {t * p_max / 1e6:7.2f} MPa ({t * p_max / p_lim:6.1%} of p_lim)  newton {result.iterations}"
-        f"  plastic points {int(plastic):5d}  next step {control.dt * p_max / 1e6:6.2f} MPa")
+    say(f"p = {t * p_max / 1e6:7.2f} MPa ({t * p_max / p_lim:6.1%} of p_lim)"
+        f"  newton {result.iterations}  plastic points {int(plastic):5d}"
+        f"  next step {control.dt * p_max / 1e6:6.2f} MPa")
 
 # %% [markdown]
 # ## Against the closed forms
@@ -190,12 +191,15 @@ while t < 1.0:
 pressures = np.array([row[0] for row in history])
 first = int(np.argmax([row[1] > 0 for row in history]))
 p_last, misfit = pressures[-1], history[first - 1][3]
+p_before, p_after = pressures[first - 1] / 1e6, pressures[first] / 1e6
 say(f"elastic: q at the Gauss points against Lame's, max difference {misfit:.1e} sigma_y at "
-    f"p = {pressures[first - 1] / 1e6:.2f} MPa; first yield between {pressures[first - 1] / 1e6:.2f} and "
-    f"{pressures[first] / 1e6:.2f} MPa, closed form p_e = {p_e / 1e6:.2f} MPa")
-say(f"collapse: last converged p = {p_last / 1e6:.2f} MPa after {len(history)} steps and {cuts} cut-backs; "
-    f"closed form p_lim = {p_lim / 1e6:.2f} MPa ({p_last / p_lim - 1:+.2%})")
-say(f"force on the plane x = 0: {history[-1][2] / 1e6:.4f} MN/m, -p Ri = {-p_last * Ri / 1e6:.4f} MN/m")
-assert misfit < 0.02 and pressures[first - 1] <= p_e < pressures[first]
+    f"p = {p_before:.2f} MPa")
+say(f"first yield between {p_before:.2f} and {p_after:.2f} MPa; "
+    f"closed form p_e = {p_e / 1e6:.2f} MPa")
+say(f"collapse: last converged p = {p_last / 1e6:.2f} MPa after {len(history)} steps and "
+    f"{cuts} cut-backs; closed form p_lim = {p_lim / 1e6:.2f} MPa ({p_last / p_lim - 1:+.2%})")
+say(f"force on the plane x = 0: {history[-1][2] / 1e6:.4f} MN/m, "
+    f"-p Ri = {-p_last * Ri / 1e6:.4f} MN/m")
+assert misfit < 0.02 and p_before <= p_e / 1e6 < p_after
 assert abs(p_last / p_lim - 1.0) < 0.01, p_last / p_lim
 assert abs(history[-1][2] / (-p_last * Ri) - 1.0) < 1e-8

@@ -21,9 +21,10 @@ import importlib
 __version__ = "0.1.0"
 
 _MATERIAL = ("Material", "triaxial_calibration", "MODELS", "Law", "LawState", "Response",
-             "IsotropicElastic", "MisesLaw", "GranularLaw", "RateDependentLaw", "RateIndependentLaw",
-             "NoDilatancyLaw", "Implex", "Eq29Dilatancy", "NoDilatancy", "ResidualFriction",
-             "TableDilatancy", "psi_to_beta", "driver", "mixed_control", "DriverError")
+             "IsotropicElastic", "MisesLaw", "GranularLaw", "RateDependentLaw",
+             "RateIndependentLaw", "NoDilatancyLaw", "Implex", "Eq29Dilatancy", "NoDilatancy",
+             "ResidualFriction", "TableDilatancy", "psi_to_beta", "driver", "mixed_control",
+             "DriverError")
 _FEM = ("PlasticityProblem", "StepResult", "displacement_space", "Sample", "Disc", "Box",
         "rectangle_sample", "from_gmsh", "msh_sample", "cells_in_disc", "BODY", "BOTTOM", "TOP",
         "LEFT", "RIGHT", "Platens", "platen_bcs", "lateral_pressure", "boundary_facets",

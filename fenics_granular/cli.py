@@ -41,8 +41,8 @@ OPTIONS = {
 }
 
 EXIT_STATUSES = {0: "success", 1: "an unexpected error (a Python traceback: please report it)",
-                 2: "bad input: a refused option, scene file, parameter or restart (one line on stderr "
-                    "names it); nothing was run",
+                 2: "bad input: a refused option, scene file, parameter or restart (one line on "
+                    "stderr names it); nothing was run",
                  3: "stepping failure: a load step did not converge after the allowed cut-backs "
                     "(--restart continues from the last converged step)"}
 

@@ -40,13 +40,15 @@ def warn(message):
 
 
 def closest(name, choices, cutoff=0.6):
-    """The one of `choices` nearest to a misspelled `name` (difflib's ratio >= `cutoff`), or None."""
+    """The one of `choices` nearest to a misspelled `name` (difflib ratio >= `cutoff`), or None."""
     near = difflib.get_close_matches(str(name), sorted(map(str, choices)), n=1, cutoff=cutoff)
     return near[0] if near else None
 
 
 def did_you_mean(names, choices, cutoff=0.6):
-    """"; did you mean 'x'?" for the nearest of `choices` to each of `names` ("" if none is near)."""
-    pairs = [(n, closest(n, choices, cutoff)) for n in ([names] if isinstance(names, str) else names)]
+    """"; did you mean 'x'?" for the nearest of `choices` to each of `names` ("" if none is
+    near)."""
+    names = [names] if isinstance(names, str) else names
+    pairs = [(n, closest(n, choices, cutoff)) for n in names]
     hints = [f"{m!r}" if len(pairs) == 1 else f"{m!r} for {n!r}" for n, m in pairs if m is not None]
     return f"; did you mean {' and '.join(hints)}?" if hints else ""

@@ -100,6 +100,15 @@ PLANE_STRAIN = [
     ("--compare with a mesh file", None, ["--compare"], "--compare is not allowed with a [sample] mesh_file"),
     ("PETSc value without option", None, ["--", "gmres"], "PETSc option value 'gmres' is not allowed"),
     ("scene that does not exist", None, ["--scene", "no_such_scene"], "scene = 'no_such_scene' does not exist"),
+    ("misspelt scene name", None, ["--scene", "plane_strian"], "; did you mean 'plane_strain'?"),
+    ("misspelt key: did you mean", sub("width_mm = 80.0", "widht_mm = 80.0"), [],
+     "; did you mean 'width_mm'?"),
+    ("misspelt table: did you mean", sub("[solver]", "[solvr]"), [],
+     "(a plane-strain scene); did you mean 'solver'?"),
+    ("--restart without a checkpoint", None, ["--restart"],
+     "/out holds no checkpoint (no "),
+    ("--restart --compare without a checkpoint", None, ["--restart", "--compare"],
+     "/out holds no checkpoint (no "),
     ("scene that cannot be read (a folder)", "FOLDER", [], "cannot be read: Is a directory"),
 ]
 

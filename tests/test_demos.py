@@ -15,7 +15,8 @@ pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
 
 def test_there_are_demos():
-    assert {p.stem for p in DEMOS} >= {"material_point", "compression_api", "snap_back", "thick_cylinder"}
+    names = {"material_point", "compression_api", "snap_back", "thick_cylinder"}
+    assert {p.stem for p in DEMOS} >= names
 
 
 def test_demos_import_the_package_as_a_user_would():
@@ -32,8 +33,10 @@ def test_demo_runs(demo, ranks, tmp_path):
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks)] + cmd
     # as a user's script: the package from the source tree by PYTHONPATH (`make demo` does the same)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True, env=env)
+    path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    env = dict(os.environ, PYTHONPATH=path)
+    proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True,
+                          env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert proc.stdout.strip(), "a demo narrates what it does"
     assert "Traceback" not in proc.stderr

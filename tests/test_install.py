@@ -22,6 +22,10 @@ def test_pip_install_into_system_site_venv(tmp_path):
     r = subprocess.run([str(venv / "bin" / "fenics-granular"), "--help"], capture_output=True, text=True,
                        cwd=tmp_path)
     assert r.returncode == 0 and "triaxial" in r.stdout, r.stderr
+    assert r.stdout.startswith("usage: fenics-granular "), r.stdout[:200]     # the program run
+    r = subprocess.run([str(venv / "bin" / "fenics-granular"), "--version"], capture_output=True,
+                       text=True, cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.startswith("fenics-granular 0."), r.stdout
     # every packaged scene (and the dilation table) ships in the wheel, found by its name
     code = ("import fenics_granular, pathlib; p = pathlib.Path(fenics_granular.__file__);"
             "assert 'venv' in str(p), p;"

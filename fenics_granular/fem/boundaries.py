@@ -6,7 +6,8 @@ The four helpers below are the same on dolfinx 0.5 and 0.9, and they work under 
     top = boundary_facets(mesh, lambda x: np.isclose(x[1], H))               # facets (local)
     pad = boundary_facets(mesh, lambda x: np.isclose(x[1], H) & (x[0] < B / 2))
     bc_bottom, _ = dirichlet_on(V, boundary_facets(mesh, lambda x: np.isclose(x[1], 0.0)))
-    bc_side, _ = dirichlet_on(V, boundary_facets(mesh, lambda x: np.isclose(x[0], 0.0)), component=0)
+    left = boundary_facets(mesh, lambda x: np.isclose(x[0], 0.0))
+    bc_side, _ = dirichlet_on(V, left, component=0)                            # ux = 0 only
     q, load = pressure_on(mesh, pad, 50e3)                                   # 50 kPa on the pad
     problem = PlasticityProblem(V, law, [bc_bottom, bc_side], [load])
     q.value = 80e3                                                           # between steps
@@ -52,27 +53,31 @@ if TYPE_CHECKING:
     from .problem import PlasticityProblem
 
 Marker = Callable[[np.ndarray], np.ndarray]
+XY = "xy"
 
 
 def boundary_facets(mesh: dolfinx.mesh.Mesh, marker: Marker) -> np.ndarray:
     """Local indices of the exterior facets all of whose points satisfy `marker`.
 
     marker: x (3, N) coordinates [m] → bool (N,), e.g. ``lambda x: np.isclose(x[1], 0.0)``;
-    refused when it is not callable, returns no boolean per point, or marks no facet on any rank."""
+    refused when it is not callable, returns no boolean per point, or marks no facet on any
+    rank."""
     require("marker", marker, callable(marker), "a function x (3, N) -> bool array (N,)")
     fdim = mesh.topology.dim - 1
     mesh.topology.create_connectivity(fdim, mesh.topology.dim)
     probe = mesh.geometry.x[:2].T
     got = np.asarray(marker(probe))
     require("marker", marker, got.shape == (probe.shape[1],) and got.dtype == bool,
-            f"a function returning one bool per point (it returned {got.dtype} of shape {got.shape})")
+            f"a function returning one bool per point (it returned {got.dtype}, "
+            f"shape {got.shape})")
     facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, marker)
     _require_found(mesh.comm, facets, "marker", marker)
     return facets
 
 
-def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, value: float | Sequence[float] = 0.0,
-                 component: int | None = None) -> tuple[object, dolfinx.fem.Constant]:
+def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray,
+                 value: float | Sequence[float] = 0.0, component: int | None = None
+                 ) -> tuple[object, dolfinx.fem.Constant]:
     """A Dirichlet condition on `facets` → (bc, constant); change ``constant.value`` [m] between
     steps (the problem's predictor follows it).
 
@@ -82,13 +87,14 @@ def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, value: float 
     fdim = mesh.topology.dim - 1
     if component is None:
         gdim = mesh.geometry.dim
-        vec = np.broadcast_to(np.asarray(value, dtype=float), (gdim,)) if np.ndim(value) == 0 else value
-        require("value", value, np.shape(vec) == (gdim,) and np.isfinite(vec).all(),
+        vec = np.full(gdim, value, dtype=float) if np.ndim(value) == 0 else np.asarray(value)
+        require("value", value, vec.shape == (gdim,) and np.isfinite(vec).all(),
                 f"a finite number or {gdim} finite numbers [m]")
         constant = dolfinx.fem.Constant(mesh, np.array(vec, dtype=PETSc.ScalarType))
         dofs = dolfinx.fem.locate_dofs_topological(V, fdim, facets)
         return dolfinx.fem.dirichletbc(constant, dofs, V), constant
-    require("component", component, component in range(mesh.geometry.dim), "0 (x), 1 (y) or None (all)")
+    require("component", component, component in range(mesh.geometry.dim),
+            "0 (x), 1 (y) or None (all)")
     require("value", value, np.ndim(value) == 0 and np.isfinite(value), "a finite number [m]")
     constant = dolfinx.fem.Constant(mesh, PETSc.ScalarType(value))
     dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim, facets)
@@ -97,8 +103,9 @@ def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, value: float 
 
 def boundary_measure(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> ufl.Measure:
     """ds restricted to `facets`, on the mesh's one load tagging (see the module docstring)."""
-    return ufl.Measure("ds", domain=mesh, subdomain_data=_LoadTags.of(mesh).tags)(
-        _LoadTags.of(mesh).part(_checked_facets(mesh, facets)))
+    tagging = _LoadTags.of(mesh)
+    tag = tagging.part(_checked_facets(mesh, facets))
+    return ufl.Measure("ds", domain=mesh, subdomain_data=tagging.tags)(tag)
 
 
 def traction_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, traction: Sequence[float]
@@ -107,8 +114,8 @@ def traction_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, traction: Sequence[
     `facets` → (constant, (t, ds)); the pair goes into `PlasticityProblem(tractions=[...])`,
     ``constant.value = [tx, ty]`` changes it between steps."""
     gdim = mesh.geometry.dim
-    require("traction", traction, np.shape(traction) == (gdim,) and np.isfinite(traction).all(),
-            f"{gdim} finite numbers [Pa]")
+    ok = np.shape(traction) == (gdim,) and np.isfinite(traction).all()
+    require("traction", traction, ok, f"{gdim} finite numbers [Pa]")
     t = dolfinx.fem.Constant(mesh, np.array(traction, dtype=PETSc.ScalarType))
     return t, (t, boundary_measure(mesh, facets))
 
@@ -117,7 +124,8 @@ def pressure_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, pressure: float
                 ) -> tuple[dolfinx.fem.Constant, tuple[ufl.core.expr.Expr, ufl.Measure]]:
     """A uniform normal pressure [Pa] on `facets`, pushing into the body for p > 0 (t = −p n)
     → (constant, (t, ds)); ``constant.value = p`` changes it between steps."""
-    require("pressure", pressure, np.ndim(pressure) == 0 and np.isfinite(pressure), "a finite number [Pa]")
+    ok = np.ndim(pressure) == 0 and np.isfinite(pressure)
+    require("pressure", pressure, ok, "a finite number [Pa]")
     p = dolfinx.fem.Constant(mesh, PETSc.ScalarType(pressure))
     return p, (-p * ufl.FacetNormal(mesh), boundary_measure(mesh, facets))
 
@@ -128,26 +136,28 @@ def force_on(problem: PlasticityProblem, facets: np.ndarray, component: int) -> 
     compression, < 0 when it pulls.  Summed over ranks.
 
     The facets must face +x/−x (component 0) or +y/−y (component 1) on the whole: their mean
-    outward normal gives the sense of "into" (−reaction on a part facing +e, +reaction facing −e).
-    On facets loaded by a traction it is ≈ 0: the load there is the traction's own resultant."""
+    outward normal gives the sense of "into" (−reaction on a part facing +e, +reaction on a
+    part facing −e).  On facets loaded by a traction it is ≈ 0: the load there is the
+    traction's own resultant."""
     require("component", component, component in (0, 1), "0 (x) or 1 (y)")
     facets = _checked_facets(problem.V.mesh, facets)
     n = _mean_outward_normal(problem.V.mesh, facets)
     if abs(n[component]) <= abs(n[1 - component]):
+        axis = XY[component]
         raise ParameterError(
-            f"facets face {_rounded(n)} on the whole (mean outward normal), not ±{'xy'[component]}: the "
-            f"force into the body along {'xy'[component]} is not defined; expected a part facing "
-            f"±{'xy'[component]} (or use problem.reaction(facets, {component}), the support's force on "
-            "the body along +" + "xy"[component] + ")")
+            f"facets face {_rounded(n)} on the whole (mean outward normal), not ±{axis}: the force "
+            f"into the body along {axis} is not defined; expected a part facing ±{axis} (or use "
+            f"problem.reaction(facets, {component}), the support's force on the body along "
+            f"+{axis})")
     return -float(np.sign(n[component])) * problem.reaction(facets, component)
 
 
 # -- the facets, checked and tagged -----------------------------------------------------------
 def _require_found(comm, facets, name, value):
     if comm.allreduce(len(facets)) == 0:
-        raise ParameterError(f"{name} = {value!r} marks no boundary facet (on any rank); expected a "
-                             "function true on a part of the boundary (compare coordinates with "
-                             "np.isclose: a float equality misses)")
+        raise ParameterError(f"{name} = {value!r} marks no boundary facet (on any rank); "
+                             "expected a function true on a part of the boundary (compare "
+                             "coordinates with np.isclose: a float equality misses)")
 
 
 def _checked_facets(mesh, facets):
@@ -158,22 +168,26 @@ def _checked_facets(mesh, facets):
     mesh.topology.create_entities(fdim)
     imap = mesh.topology.index_map(fdim)
     n = imap.size_local + imap.num_ghosts
-    ok = arr.ndim == 1 and (arr.size == 0 or (np.issubdtype(arr.dtype, np.integer) and arr.min() >= 0
-                                             and arr.max() < n))
+    ok = arr.ndim == 1 and (arr.size == 0 or (np.issubdtype(arr.dtype, np.integer)
+                                              and arr.min() >= 0 and arr.max() < n))
     if mesh.comm.allreduce(0 if ok else 1):
-        shown = f"array of shape {arr.shape}, dtype {arr.dtype}" if ok or arr.size > 6 else arr.tolist()
-        raise ParameterError(f"facets = {shown} is not allowed (on some rank); expected local facet "
-                             f"indices in [0, {n}) as from boundary_facets or sample.facets(name)")
+        small = not ok and arr.size <= 6
+        shown = arr.tolist() if small else f"array of shape {arr.shape}, dtype {arr.dtype}"
+        raise ParameterError(f"facets = {shown} is not allowed (on some rank); expected local "
+                             f"facet indices in [0, {n}) as from boundary_facets or "
+                             "sample.facets(name)")
     _require_found(mesh.comm, arr, "facets", "[] on every rank")
     return np.unique(arr.astype(np.int32))
 
 
 def _mean_outward_normal(mesh, facets):
     """∫ n ds / ∫ ds over `facets` (summed over ranks), on a tagging of its own."""
-    tags = dolfinx.mesh.meshtags(mesh, mesh.topology.dim - 1, facets, np.ones(len(facets), dtype=np.int32))
+    ones = np.ones(len(facets), dtype=np.int32)
+    tags = dolfinx.mesh.meshtags(mesh, mesh.topology.dim - 1, facets, ones)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=tags)(1)
     n = ufl.FacetNormal(mesh)
-    parts = [dolfinx.fem.assemble_scalar(dolfinx.fem.form(f * ds)) for f in (n[0], n[1], 1.0 + 0 * n[0])]
+    integrands = (n[0], n[1], 1.0 + 0 * n[0])
+    parts = [dolfinx.fem.assemble_scalar(dolfinx.fem.form(f * ds)) for f in integrands]
     nx, ny, length = mesh.comm.allreduce(np.array(parts, dtype=float))
     return np.array([nx, ny]) / length
 
@@ -192,7 +206,8 @@ class _LoadTags:
         imap = mesh.topology.index_map(fdim)
         n = imap.size_local + imap.num_ghosts
         self.comm = mesh.comm
-        self.tags = dolfinx.mesh.meshtags(mesh, fdim, np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.int32))
+        indices, values = np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.int32)
+        self.tags = dolfinx.mesh.meshtags(mesh, fdim, indices, values)
         self.parts = 0
 
     @staticmethod
@@ -203,8 +218,8 @@ class _LoadTags:
         return mesh._fenics_granular_load_tags
 
     def part(self, facets):
-        """The tag of `facets`: an existing part's when they are exactly that part (on every rank),
-        else a new one; refused when they overlap a part without being it."""
+        """The tag of `facets`: an existing part's when they are exactly that part (on every
+        rank), else a new one; refused when they overlap a part without being it."""
         values = self.tags.values
         codes = self.comm.allgather(self._code(values, facets))
         known = {c for c in codes if c > 0}
@@ -213,12 +228,12 @@ class _LoadTags:
             values[facets] = self.parts
             return self.parts
         k = known.pop() if len(known) == 1 else -1
-        mine = k > 0 and (self._code(values, facets) == k or (len(facets) == 0 and not (values == k).any()))
-        if -1 in codes or not self.comm.allreduce(int(mine), op=MPI.MIN):
-            raise ParameterError("facets overlap a part that is loaded already (a traction or pressure "
-                                 "on this mesh) without being that part: a facet carries one load; "
-                                 "expected disjoint parts (load the overlap as a part of its own, or add "
-                                 "the loads into one traction)")
+        here = self._code(values, facets) == k or (len(facets) == 0 and not (values == k).any())
+        if -1 in codes or not self.comm.allreduce(int(k > 0 and here), op=MPI.MIN):
+            raise ParameterError(
+                "facets overlap a part that is loaded already (a traction or pressure on this "
+                "mesh) without being that part: a facet carries one load; expected disjoint "
+                "parts (load the overlap as a part of its own, or add the loads into one traction)")
         return k
 
     @staticmethod

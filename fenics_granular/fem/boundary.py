@@ -82,4 +82,5 @@ def lateral_pressure(sample: Sample, pressure: float
     mesh = sample.mesh
     p = dolfinx.fem.Constant(mesh, PETSc.ScalarType(pressure))
     n = ufl.FacetNormal(mesh)
-    return p, [(-p * n, boundary_measure(mesh, sample.facet_tags.find(side))) for side in (LEFT, RIGHT)]
+    sides = (sample.facet_tags.find(LEFT), sample.facet_tags.find(RIGHT))
+    return p, [(-p * n, boundary_measure(mesh, facets)) for facets in sides]

@@ -196,7 +196,9 @@ class PlasticEquations:
     # -- measures ------------------------------------------------------------------------------
     def point_fields(self, upd: Merged | None = None) -> dict[str, np.ndarray]:
         """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
-        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]."""
+        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa].
+        This rank's Gauss points only: reduce over ranks (``problem.comm.allreduce(f.max(),
+        op=MPI.MAX)``) for a global maximum or sum."""
         upd = upd or self.current
         p, q = p_q(upd.stress)
         return {**upd.fields, "p": p, "q": q}
@@ -207,10 +209,12 @@ class PlasticEquations:
         return cell_averages(self, names)
 
     def reaction(self, facets: np.ndarray, component: int = 1) -> float:
-        """Total force [N per m of thickness] that the stress (minus applied loads) puts on the
-        boundary `facets` in direction `component`: `virtual_work` of a function that is 1 on
-        the dofs of those facets.  For the top platen of a compression sample, reaction/width
-        is the axial stress (< 0 in compression)."""
+        """The force [N per m of thickness] along +x (component 0) or +y (1) that the support
+        of `facets` (their Dirichlet dofs) exerts on the body: the residual (stress minus
+        applied loads) tested with a function that is 1 on the dofs of those facets, summed
+        over ranks.  Sign: along the axis, not into the body — on a top platen pressing down
+        it is < 0 (reaction/width is the axial stress, tension positive), on the bottom one
+        > 0.  `boundaries.force_on` gives the force into the body (> 0 in compression)."""
         require("component", component, component in (0, 1), "0 (x) or 1 (y)")
         key = (component, hash(np.asarray(facets).tobytes()))
         if key not in self._reaction_forms:

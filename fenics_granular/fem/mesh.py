@@ -1,8 +1,8 @@
 """gmsh rectangular samples for plane-strain tests, built on rank 0 and distributed to all ranks.
 
 Geometry in metres: x ∈ [0, width] (lateral), y ∈ [0, height] (axial), given explicitly (the
-80 mm × 140 mm sample of Mooney et al., paper §4.2, is width=0.08, height=0.14).  Physical groups (facet tags) BOTTOM, TOP,
-LEFT, RIGHT and the cell group BODY.
+80 mm × 140 mm sample of Mooney et al., paper §4.2, is width=0.08, height=0.14).  Physical
+groups (facet tags) BOTTOM, TOP, LEFT, RIGHT and the cell group BODY.
 
 Imperfections: the mesh stays homogeneous; a scene marks a weak zone with `cells_in_disc`
 (local cell indices whose midpoint lies in a disc) and hands `PlasticityProblem` a second
@@ -148,7 +148,7 @@ def _add_refinement(zone, h):
 def rectangle_sample(width: float, height: float, h: float, quads: bool = False,
                      refine: Disc | Box | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
                      algorithm: str = "delaunay") -> Sample:
-    """Mesh the rectangle [0, width] × [0, height] on rank 0 and distribute it over `comm` → `Sample`.
+    """Mesh [0, width] × [0, height] on rank 0 and distribute it over `comm` → `Sample`.
 
     width, height, h (element size) in metres, no defaults (the paper's sample is 0.08 × 0.14);
     quads: quadrilaterals instead of triangles; refine: None, `Disc` or `Box`; algorithm: gmsh

@@ -193,7 +193,9 @@ class PlasticityProblem(PlasticEquations):
         then solved for).  dt sets the material's rates only; the initial guess follows the
         change of the boundary data (`predictor`: "auto", "tangent" or "none"; True = "auto",
         False = "none").  Neither the state nor the committed displacement changes: call
-        `commit()` after a converged step, or `reject()`."""
+        `commit()` after a converged step, or `reject()`.  A problem without a time scale (a
+        rate-independent law) still takes a dt: any dt > 0 gives the same answer, e.g. dt = 1
+        per step (see `fem.boundaries`)."""
         require("dt", dt, isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0,
                 "a finite number > 0 (s): the step's length in the material's time")
         mode = {True: "auto", False: "none"}.get(predictor, predictor)

@@ -196,8 +196,8 @@ def _warn_misspelled(options, read):
         if k.startswith(CHECKED) and k not in read:
             near = closest(k, read, cutoff=0.85)
             if near:
-                warnings.warn(f"PETSc option {k!r} was not read: did you mean {near!r}? (it is ignored as "
-                              "written)", OptionWarning, stacklevel=5)
+                warnings.warn(f"PETSc option {k!r} was not read: did you mean {near!r}? (it is "
+                              "ignored as written)", OptionWarning, stacklevel=5)
 
 
 def _petsc_value(v):

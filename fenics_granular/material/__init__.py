@@ -21,6 +21,7 @@ from .return_map import APEX, CONE, ELASTIC, State, Update, return_map
 
 __all__ = ["ParameterError", "PlaneStrainBoundWarning", "Eq29Dilatancy", "NoDilatancy",
            "ResidualFriction", "TableDilatancy", "psi_to_beta", "MODELS", "Material",
-           "triaxial_calibration", "APEX", "CONE", "ELASTIC", "State", "Update", "return_map", "Implex",
-           "driver", "DriverError", "mixed_control", "GranularLaw", "NoDilatancyLaw", "RateDependentLaw", "RateIndependentLaw",
-           "IsotropicElastic", "Law", "LawState", "Response", "MisesLaw"]
+           "triaxial_calibration", "APEX", "CONE", "ELASTIC", "State", "Update", "return_map",
+           "Implex", "driver", "DriverError", "mixed_control", "GranularLaw", "NoDilatancyLaw",
+           "RateDependentLaw", "RateIndependentLaw", "IsotropicElastic", "Law", "LawState",
+           "Response", "MisesLaw"]

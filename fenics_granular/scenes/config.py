@@ -44,7 +44,8 @@ def scene_path(name_or_path):
         p = shipped.get(str(name_or_path), HERE / f"{name_or_path}.toml")
     if not p.exists():
         raise ParameterError(f"scene = {str(name_or_path)!r} does not exist; expected a TOML file "
-                             f"or one of {sorted(shipped)}{did_you_mean(str(name_or_path), shipped)}")
+                             f"or one of {sorted(shipped)}"
+                             f"{did_you_mean(str(name_or_path), shipped)}")
     return p
 
 
@@ -99,7 +100,8 @@ def _check_dilatancy(dil, path):
     law = dil.get("law", "eq29")
     if law not in DILATANCY:
         raise ParameterError(f"{path}: [material] dilatancy.law = {law!r} is not allowed; expected one of "
-                             f"{', '.join(map(repr, DILATANCY))}{did_you_mean(str(law), DILATANCY)}")
+                             f"{', '.join(map(repr, DILATANCY))}"
+                             f"{did_you_mean(str(law), DILATANCY)}")
     Schema("material", {"material.dilatancy": DILATANCY[law]}, required=(), free_tables=()).resolve(
         {"material.dilatancy": dil}, path)
     if law == "table":

@@ -1,9 +1,10 @@
-"""List every packaged scene file: its name (for --scene), the subcommand that runs it and what it is."""
+"""List every packaged scene file: its name (for --scene), its subcommand and what it is."""
 import re
 
 from .config import packaged_scenes
 
-COMMANDS = {"plane_strain": "plane-strain", "triaxial": "triaxial", "slope": "slope", "calibration": "calibrate"}
+COMMANDS = {"plane_strain": "plane-strain", "triaxial": "triaxial", "slope": "slope",
+            "calibration": "calibrate"}             # scene sub-package -> subcommand
 
 
 def add_arguments(p):
@@ -12,7 +13,8 @@ def add_arguments(p):
 
 def scenes_of(command):
     """Names of the packaged scenes that `command` (a subcommand) runs."""
-    return [name for name, path in packaged_scenes().items() if COMMANDS.get(path.parent.name) == command]
+    return [name for name, path in packaged_scenes().items()
+            if COMMANDS.get(path.parent.name) == command]
 
 
 def description(path):

@@ -8,5 +8,5 @@ from .checkpoint import Checkpoint, load_pieces, read_meta, truncate_csv
 from .progress import Progress, format_eta
 from .step_control import StepControl, SteppingError, advance
 
-__all__ = ["Checkpoint", "load_pieces", "read_meta", "truncate_csv", "StepControl", "SteppingError", "advance",
-           "Progress", "format_eta"]
+__all__ = ["Checkpoint", "load_pieces", "read_meta", "truncate_csv", "StepControl", "SteppingError",
+           "advance", "Progress", "format_eta"]

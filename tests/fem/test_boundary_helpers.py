@@ -5,9 +5,9 @@ of `force_on` (> 0 pushing into the body); every helper refuses bad input by nam
 import numpy as np
 import pytest
 
-from fenics_granular import (MisesLaw, ParameterError, PlasticityProblem, boundary_facets, dirichlet_on,
-                             displacement_space, force_on, lateral_pressure, pressure_on, rectangle_sample,
-                             traction_on)
+from fenics_granular import (MisesLaw, ParameterError, PlasticityProblem, boundary_facets,
+                             dirichlet_on, displacement_space, force_on, lateral_pressure,
+                             pressure_on, rectangle_sample, traction_on)
 
 pytestmark = pytest.mark.dolfinx
 W, H, B = 2.0, 1.0, 0.5               # block width, height, pad width [m]
@@ -16,7 +16,8 @@ W, H, B = 2.0, 1.0, 0.5               # block width, height, pad width [m]
 def _block():
     sample = rectangle_sample(W, H, h=0.25)
     mesh = sample.mesh
-    parts = {"base": lambda x: np.isclose(x[1], 0.0), "walls": lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], W),
+    parts = {"base": lambda x: np.isclose(x[1], 0.0),
+             "walls": lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], W),
              "pad": lambda x: np.isclose(x[1], H) & (np.abs(x[0] - W / 2) <= B / 2 + 1e-9)}
     return sample, {k: boundary_facets(mesh, m) for k, m in parts.items()}
 
@@ -33,17 +34,18 @@ def test_force_on_the_supports_is_the_load_resultant():
     sample, facets = _block()
     q, load = pressure_on(sample.mesh, facets["pad"], 20e3)
     problem = _problem(sample, facets, [load])
-    for k, pressure in enumerate((20e3, 50e3)):          # the Constant changes the load between steps
+    for pressure in (20e3, 50e3):                         # the Constant changes between steps
         q.value = pressure
         assert problem.solve(dt=1.0).converged           # no time scale: dt = 1 per step
         problem.commit()
         resultant = pressure * B                          # [N/m], pushing down into the block
         assert force_on(problem, facets["base"], 1) == pytest.approx(resultant, rel=1e-9)
-        assert problem.reaction(facets["base"], 1) == pytest.approx(resultant, rel=1e-9)   # faces −y: +reaction
+        # the base faces −y: force_on is +reaction there
+        assert problem.reaction(facets["base"], 1) == pytest.approx(resultant, rel=1e-9)
         left = boundary_facets(sample.mesh, lambda x: np.isclose(x[0], 0.0))
         right = boundary_facets(sample.mesh, lambda x: np.isclose(x[0], W))
         f_left, f_right = force_on(problem, left, 0), force_on(problem, right, 0)
-        assert f_left > 0 and f_left == pytest.approx(f_right, rel=1e-4)   # both walls (mesh not symmetric)
+        assert f_left > 0 and f_left == pytest.approx(f_right, rel=1e-4)   # (an asymmetric mesh)
         # no horizontal load: the supports' x-forces cancel (each dof once: the union of the parts)
         held = np.concatenate([facets["base"], facets["walls"]])
         assert abs(problem.reaction(held, 0)) < 1e-9 * resultant
@@ -58,7 +60,7 @@ def test_a_traction_vector_and_the_lateral_pressure_share_one_tagging():
     problem.commit()
     assert force_on(problem, facets["base"], 1) == pytest.approx(20e3 * B, rel=1e-9)
     held = np.concatenate([facets["base"], facets["walls"]])    # each dof once (the corners)
-    assert problem.reaction(held, 0) == pytest.approx(-5e3 * B, rel=1e-9)   # the shear load taken back
+    assert problem.reaction(held, 0) == pytest.approx(-5e3 * B, rel=1e-9)   # the shear taken back
     assert np.allclose(t.value, [5e3, -20e3])
 
 
@@ -86,13 +88,13 @@ def test_bad_input_is_refused_by_name():
         boundary_facets(mesh, lambda x: x[0])
     with pytest.raises(ParameterError, match="marks no boundary facet .*np.isclose"):
         boundary_facets(mesh, lambda x: x[1] == 0.1234)
-    with pytest.raises(ParameterError, match=r"^facets = \[-1\] is not allowed .*local facet indices"):
+    with pytest.raises(ParameterError, match=r"^facets = \[-1\] is not allowed .*local facet"):
         dirichlet_on(V, np.array([-1]))
-    with pytest.raises(ParameterError, match="^component = 2 is not allowed; expected 0 \\(x\\), 1 \\(y\\)"):
+    with pytest.raises(ParameterError, match=r"^component = 2 is not allowed; expected 0 \(x\)"):
         dirichlet_on(V, facets["base"], component=2)
     with pytest.raises(ParameterError, match="^value = \\[1.0, 2.0, 3.0\\] is not allowed"):
         dirichlet_on(V, facets["base"], [1.0, 2.0, 3.0])
-    with pytest.raises(ParameterError, match="^traction = 5.0 is not allowed; expected 2 finite numbers"):
+    with pytest.raises(ParameterError, match="^traction = 5.0 is not allowed; expected 2 finite"):
         traction_on(mesh, facets["pad"], 5.0)
     with pytest.raises(ParameterError, match="^pressure = nan is not allowed"):
         pressure_on(mesh, facets["pad"], float("nan"))
@@ -102,5 +104,5 @@ def test_bad_input_is_refused_by_name():
     with pytest.raises(ParameterError, match="overlap a part that is loaded already"):
         pressure_on(mesh, top, 1.0)
     problem = _problem(sample, facets, [])
-    with pytest.raises(ParameterError, match="not ±y: the force into the body along y is not defined"):
+    with pytest.raises(ParameterError, match="not ±y: the force into the body along y is not"):
         force_on(problem, facets["walls"], 1)

@@ -64,7 +64,7 @@ def test_msh_script_round_trip(tmp_path):
     spec.loader.exec_module(mod)
     assert mod.main([str(tmp_path / "s.msh"), "--h", "10"]) == 0
     read = msh_sample(tmp_path / "s.msh")
-    built = rectangle_sample(0.08, 0.14, h=10e-3)        # the script's default, the scene's: delaunay
+    built = rectangle_sample(0.08, 0.14, h=10e-3)        # delaunay: the script's, the scene's
     assert compat.num_owned_cells(read.mesh) == compat.num_owned_cells(built.mesh)
     frontal = rectangle_sample(0.08, 0.14, h=10e-3, algorithm="frontal-delaunay")
     assert compat.num_owned_cells(frontal.mesh) != compat.num_owned_cells(built.mesh)

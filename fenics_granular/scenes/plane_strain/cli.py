@@ -35,8 +35,8 @@ def add_arguments(p):
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--scene", default="plane_strain",
                    help="a scene TOML file, or the name of a packaged one: "
-                        f"{', '.join(scenes_of('plane-strain'))} (default: plane_strain, 80 x 140 mm; "
-                        "`list-scenes` says what each is)")
+                        f"{', '.join(scenes_of('plane-strain'))} (default: plane_strain, "
+                        "80 x 140 mm; `list-scenes` says what each is)")
     p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (any rank count)")

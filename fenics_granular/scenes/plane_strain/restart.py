@@ -29,13 +29,11 @@ def record(setup):
 def require_checkpoint(out, compare=False):
     """Refuse `--restart` into a folder without a checkpoint (of any of its runs, with
     `compare`): a mistyped --out would otherwise start afresh and cost the user the whole run."""
-    found = (out / "checkpoint" / "checkpoint.json").exists() if not compare else \
-        any(out.glob("*/checkpoint/checkpoint.json"))
-    if not found:
-        where = f"{out}/checkpoint/checkpoint.json" if not compare else f"{out}/*/checkpoint/checkpoint.json"
-        raise ParameterError(f"--restart: {out} holds no checkpoint (no {where}); expected the --out "
-                             "folder of an earlier run of this scene: check the folder's name, or drop "
-                             "--restart to start afresh")
+    pattern = "*/checkpoint/checkpoint.json" if compare else "checkpoint/checkpoint.json"
+    if not any(out.glob(pattern)):
+        raise ParameterError(f"--restart: {out} holds no checkpoint (no {out}/{pattern}); expected "
+                             "the --out folder of an earlier run of this scene: check the folder's "
+                             "name, or drop --restart to start afresh")
 
 
 def check(setup, out):

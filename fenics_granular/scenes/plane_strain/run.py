@@ -208,7 +208,8 @@ class PlaneStrainRun:
         fraction, eta = self.progress.update(wall, row["axial_strain"])
         return (f"step {self.step:4d}  eps_a {100 * row['axial_strain']:6.3f}/"
                 f"{100 * self.setup.axial_strain_end:.2f} % ({100 * fraction:5.1f} %)"
-                f"  s1/s3 {row['sigma1_sigma3']:7.4f}  -q/p {row['stress_ratio']:.4f}  newton {self.its:2d}"
+                f"  s1/s3 {row['sigma1_sigma3']:7.4f}  -q/p {row['stress_ratio']:.4f}"
+                f"  newton {self.its:2d}"
                 f"  band {row['band_fraction']:.3f}  elapsed {wall:7.1f} s  {format_eta(eta)}")
 
     def _save_checkpoint(self, wall):

@@ -24,6 +24,8 @@
 # demo tests set the path; after `pip install .` no path is needed).  It takes a few seconds.
 
 # %%
+from functools import partial
+
 import numpy as np
 from mpi4py import MPI
 
@@ -32,11 +34,7 @@ from fenics_granular import (IsotropicElastic, Law, PlasticityProblem, Response,
                              force_on, from_gmsh, pressure_on)
 
 comm = MPI.COMM_WORLD
-
-
-def say(*args):
-    if comm.rank == 0:
-        print(*args, flush=True)
+say = partial(print, flush=True) if comm.rank == 0 else (lambda *args: None)   # rank 0 narrates
 
 
 # %% [markdown]
@@ -88,24 +86,25 @@ law = Mises(E, nu, sigma_y, H=0.0)
 
 # %% [markdown]
 # ## The mesh: a quarter annulus from gmsh
-# `from_gmsh(build)` runs `build()` on rank 0 — any gmsh geometry and mesher you like — and
-# distributes the mesh over all ranks.  By symmetry a quarter suffices.
+# `from_gmsh(build)` runs `build()` on rank 0 — any gmsh geometry and mesher you like, here
+# gmsh's OpenCASCADE kernel — and distributes the mesh over all ranks.  By symmetry a quarter
+# suffices.  `build` must leave a meshed model with a physical group of cells; the boundary
+# parts are found below by coordinates, so it needs no facet groups.
 
 # %%
 Ri, Re, h = 0.1, 0.2, 0.02                       # [m]
 
 
 def build():
+    """A quarter of the ring Ri <= r <= Re, x, y >= 0: two discs cut, then cut to a square."""
     import gmsh
 
-    geo = gmsh.model.geo
-    c = geo.addPoint(0, 0, 0, h)
-    p = [geo.addPoint(x, y, 0, h) for x, y in ((Ri, 0), (Re, 0), (0, Re), (0, Ri))]
-    lines = [geo.addLine(p[0], p[1]), geo.addCircleArc(p[1], c, p[2]),
-             geo.addLine(p[2], p[3]), geo.addCircleArc(p[3], c, p[0])]
-    surface = geo.addPlaneSurface([geo.addCurveLoop(lines)])
-    geo.synchronize()
-    gmsh.model.addPhysicalGroup(2, [surface], 1)
+    occ = gmsh.model.occ
+    ring, _ = occ.cut([(2, occ.addDisk(0, 0, 0, Re, Re))], [(2, occ.addDisk(0, 0, 0, Ri, Ri))])
+    quarter, _ = occ.intersect(ring, [(2, occ.addRectangle(0, 0, 0, Re, Re))])
+    occ.synchronize()
+    gmsh.model.addPhysicalGroup(2, [tag for _, tag in quarter], 1)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", h)
     gmsh.option.setNumber("Mesh.Algorithm", 5)               # Delaunay
     gmsh.model.mesh.generate(2)
 

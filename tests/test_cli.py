@@ -16,18 +16,22 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "fenics_granular", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "fenics_granular", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
 
 
 def test_version():
     proc = cli("--version")
-    assert proc.returncode == 0 and proc.stdout.strip() == f"python3 -m fenics_granular {fenics_granular.__version__}"
+    version = fenics_granular.__version__
+    assert proc.returncode == 0 and proc.stdout.strip() == f"python3 -m fenics_granular {version}"
 
 
-@pytest.mark.parametrize("argv0, prog", [("/usr/local/bin/fenics-granular", "fenics-granular"),
-                                         ("/src/fenics_granular/__main__.py", "python3 -m fenics_granular"),
-                                         ("demos/plane_strain.py", "plane_strain.py")])
+PROGRAMS = [("/usr/local/bin/fenics-granular", "fenics-granular"),
+            ("/src/fenics_granular/__main__.py", "python3 -m fenics_granular"),
+            ("demos/plane_strain.py", "plane_strain.py")]
+
+
+@pytest.mark.parametrize("argv0, prog", PROGRAMS)
 def test_prog_is_the_program_run(argv0, prog):
     assert program_name(argv0) == prog
     assert build_parser(program_name(argv0)).format_usage().startswith(f"usage: {prog} ")
@@ -50,18 +54,22 @@ def test_help_has_a_full_summary_per_subcommand_and_the_exit_statuses():
 def test_list_scenes_names_every_packaged_scene():
     proc = cli("list-scenes")
     assert proc.returncode == 0
-    names = [line.split()[0] for line in proc.stdout.splitlines() if line and not line.startswith(("run", " "))]
+    rows = [line for line in proc.stdout.splitlines() if line and not line.startswith(("run", " "))]
+    names = [row.split()[0] for row in rows]
     assert names == list(packaged_scenes())
-    assert re.search(r"^plane_strain_140x40\s+plane-strain\s+Plane-strain compression", proc.stdout, re.M)
+    row = r"^plane_strain_140x40\s+plane-strain\s+Plane-strain compression"
+    assert re.search(row, proc.stdout, re.M)
     help_text = cli("plane-strain", "--help").stdout
-    assert all(n in " ".join(help_text.split()) for n in names if n.startswith("plane_strain")), help_text
+    words = " ".join(help_text.split())
+    assert all(n in words for n in names if n.startswith("plane_strain")), help_text
 
 
 def test_restart_without_a_checkpoint_is_refused(tmp_path, capsys):
     out = tmp_path / "mistyped"
     assert main(["plane-strain", "--out", str(out), "--restart"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"fenics_granular plane-strain: error: --restart: {out} holds no checkpoint")
+    prefix = "fenics_granular plane-strain: error: --restart: "
+    assert err.startswith(f"{prefix}{out} holds no checkpoint")
     assert "drop --restart to start afresh" in err and not out.exists()
     (out / "checkpoint").mkdir(parents=True)                  # a folder, but no checkpoint in it
     assert main(["plane-strain", "--out", str(out), "--restart"]) == 2

@@ -13,14 +13,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_material_names_load_no_dolfinx():
-    code = ("import sys; from fenics_granular import Law, LawState, Response, MisesLaw, Material, StepControl,"
-            " ParameterError, driver, triaxial_calibration, __version__; assert 'dolfinx' not in sys.modules")
+    code = ("import sys; from fenics_granular import Law, LawState, Response, MisesLaw, Material,"
+            " StepControl, ParameterError, driver, triaxial_calibration, __version__;"
+            " assert 'dolfinx' not in sys.modules")
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
 
 
 def test_material_exports_the_law_interface():
-    assert {"Law", "LawState", "Response", "MisesLaw", "IsotropicElastic", "RateDependentLaw"} <= set(material.__all__)
+    names = {"Law", "LawState", "Response", "MisesLaw", "IsotropicElastic", "RateDependentLaw"}
+    assert names <= set(material.__all__)
     assert material.Law is fenics_granular.Law
 
 
@@ -30,7 +32,9 @@ def test_every_public_name_resolves():
 
     missing = [n for n in fenics_granular.__all__ if not hasattr(fenics_granular, n)]
     assert not missing
-    assert fenics_granular.PlasticityProblem is fem.PlasticityProblem and "force_on" in dir(fenics_granular)
-    assert {"IndirectControl", "FieldWriter", "dirichlet_on", "pressure_on", "force_on"} <= set(fem.__all__)
+    assert fenics_granular.PlasticityProblem is fem.PlasticityProblem
+    assert "force_on" in dir(fenics_granular)
+    names = {"IndirectControl", "FieldWriter", "dirichlet_on", "pressure_on", "force_on"}
+    assert names <= set(fem.__all__)
     with pytest.raises(AttributeError, match="no attribute 'PlasticityProblme'"):
         fenics_granular.PlasticityProblme

@@ -33,6 +33,10 @@ of your own without viscosity) does not read dt: any dt > 0 gives the same answe
 dt = 1 per step (the "time" is then the step count).  A rate-dependent law reads the plastic
 rates Δε/dt: choose dt = (strain increment of the step) / (the loading rate you mean), as the
 demos do with an axial strain rate.
+
+Newton at a loaded edge: where a footing's or a pad's edge first yields, a full Newton step can
+overshoot and cycle (period 2, DIVERGED_MAX_IT at every step size); a backtracking line search
+cures it: ``PlasticityProblem(..., petsc_options={"snes_linesearch_type": "bt"})``.
 """
 from __future__ import annotations
 

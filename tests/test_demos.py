@@ -32,11 +32,10 @@ def test_demo_runs(demo, ranks, tmp_path):
     cmd = [sys.executable, str(demo)]
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks)] + cmd
-    # as a user's script: the package from the source tree by PYTHONPATH (`make demo` does the same)
-    path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
-    env = dict(os.environ, PYTHONPATH=path)
+    # as a user's script: the package from the source tree by PYTHONPATH (conftest sets it, as
+    # `make demo` does)
     proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True,
-                          env=env)
+                          env=dict(os.environ))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert proc.stdout.strip(), "a demo narrates what it does"
     assert "Traceback" not in proc.stderr

@@ -8,7 +8,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_pip_install_into_system_site_venv(tmp_path):
+def test_pip_install_into_system_site_venv(tmp_path, monkeypatch):
+    monkeypatch.delenv("PYTHONPATH", raising=False)     # the installed copy, not the source tree
     venv = tmp_path / "venv"
     r = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
                        capture_output=True, text=True)

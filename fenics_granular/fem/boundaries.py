@@ -21,11 +21,12 @@ support); `PlasticityProblem.reaction` is the force that the support exerts on t
 +x or +y (the stress minus the applied loads), so ``force_on = −reaction`` on a part facing +x
 or +y (a top platen) and ``+reaction`` on a part facing −x or −y (the bottom).
 
-The tractions of one problem share one facet tagging: UFL allows a single tag object per
-integral type in a form, so every part loaded here gets its own value in one `MeshTags` per
-mesh (all its local facets, 0 = not loaded).  A facet can therefore carry one loaded part:
-two loads on overlapping parts are refused by name (load the overlap once, as a part of its
-own).  `boundary.lateral_pressure` uses the same tagging, so it mixes with these helpers.
+Facet taggings: UFL allows a single tag object per integral type in a form.  Every part loaded
+here gets its own value in one `MeshTags` per mesh (all its local facets, 0 = not loaded), so
+the measures of these helpers (and of `boundary.lateral_pressure`) mix in any form of yours; two
+of them on overlapping parts are refused by name.  The tractions of a `PlasticityProblem` may
+mix taggings: measures on your own tags (``ufl.Measure("ds", subdomain_data=sample.facet_tags)``)
+and on this one are merged into one tagging there (`merge_taggings`), overlaps included.
 
 Time: `PlasticityProblem.solve(dt)` needs a step length even when nothing in the problem has a
 time scale.  A rate-independent law (von Mises, the `rate-independent` granular variant, a law
@@ -52,6 +53,7 @@ import dolfinx.fem
 import dolfinx.mesh
 
 from ..errors import ParameterError, require
+from . import compat
 
 if TYPE_CHECKING:
     from .problem import PlasticityProblem
@@ -156,6 +158,70 @@ def force_on(problem: PlasticityProblem, facets: np.ndarray, component: int) -> 
     return -float(np.sign(n[component])) * problem.reaction(facets, component)
 
 
+def merge_taggings(tractions: Sequence[tuple]) -> list[tuple]:
+    """The (traction, measure) pairs with every exterior-facet measure moved onto one tagging,
+    when they use more than one (else unchanged).  Each facet gets the number of the set of
+    measures it belongs to, a measure the tuple of the numbers that contain it, so overlapping
+    parts keep every load.  Collective (the numbering is agreed over the ranks)."""
+    measures = [m for _, ds in tractions for m in _measures(ds)]
+    datas = list({id(m.subdomain_data()): m.subdomain_data() for m in measures
+                  if m.subdomain_data() is not None}.values())
+    if len(datas) <= 1:
+        return list(tractions)
+    domain = measures[0].ufl_domain()
+    mesh = datas[0].mesh                             # the C++ mesh: topology and comm
+    keys = list(dict.fromkeys((id(m.subdomain_data()), _ids(m)) for m in measures
+                              if m.subdomain_data() is not None and _ids(m) is not None))
+    by_id = {id(d): d for d in datas}
+    n = _num_facets(mesh)
+    member = np.zeros((n, len(keys)), dtype=bool)
+    for k, (data, ids) in enumerate(keys):
+        member[np.concatenate([by_id[data].find(i) for i in ids]), k] = True
+    local = {tuple(row) for row in np.unique(member, axis=0) if row.any()}
+    signatures = sorted(set().union(*mesh.comm.allgather(local)))
+    number = {sig: i + 1 for i, sig in enumerate(signatures)}
+    values = np.array([number.get(tuple(row), 0) for row in member], dtype=np.int32)
+    tags = compat.domain_meshtags(domain, mesh.topology.dim - 1, np.arange(n), values)
+    unused = len(signatures) + 1                     # a part with no facet on any rank
+
+    def moved(m):
+        if m.subdomain_data() is None:
+            return m
+        ids = _ids(m)
+        if ids is None:                              # "everywhere" on the old tagging
+            return m.reconstruct(subdomain_data=tags)
+        k = keys.index((id(m.subdomain_data()), ids))
+        new = tuple(number[sig] for sig in signatures if sig[k]) or (unused,)
+        return m.reconstruct(subdomain_id=new, subdomain_data=tags)
+
+    out = []
+    for t, ds in tractions:
+        parts = [moved(m) for m in _measures(ds)]
+        out.append((t, sum(parts[1:], parts[0]) if len(parts) > 1 else parts[0]))
+    return out
+
+
+def _measures(ds):
+    """The measures of a `ufl.Measure` or a sum of them (ds(1) + ds(2))."""
+    return list(ds._measures) if isinstance(ds, ufl.measure.MeasureSum) else [ds]
+
+
+def _ids(m):
+    """The subdomain ids of measure `m` as a tuple, None for "everywhere" / "otherwise"."""
+    sid = m.subdomain_id()
+    if isinstance(sid, str):
+        return None
+    return tuple(sid) if isinstance(sid, tuple) else (sid,)
+
+
+def _num_facets(mesh):
+    """Local facets (owned and ghost)."""
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_entities(fdim)
+    imap = mesh.topology.index_map(fdim)
+    return imap.size_local + imap.num_ghosts
+
+
 # -- the facets, checked and tagged -----------------------------------------------------------
 def _require_found(comm, facets, name, value):
     if comm.allreduce(len(facets)) == 0:
@@ -168,10 +234,7 @@ def _checked_facets(mesh, facets):
     """`facets` as sorted unique int32 local facet indices, refused when out of range, or empty
     on every rank."""
     arr = np.asarray(facets)
-    fdim = mesh.topology.dim - 1
-    mesh.topology.create_entities(fdim)
-    imap = mesh.topology.index_map(fdim)
-    n = imap.size_local + imap.num_ghosts
+    n = _num_facets(mesh)
     ok = arr.ndim == 1 and (arr.size == 0 or (np.issubdtype(arr.dtype, np.integer)
                                               and arr.min() >= 0 and arr.max() < n))
     if mesh.comm.allreduce(0 if ok else 1):
@@ -206,12 +269,10 @@ class _LoadTags:
     compiled earlier are unaffected, as their integration domains are fixed then)."""
 
     def __init__(self, mesh):
-        fdim = mesh.topology.dim - 1
-        imap = mesh.topology.index_map(fdim)
-        n = imap.size_local + imap.num_ghosts
+        n = _num_facets(mesh)
         self.comm = mesh.comm
         indices, values = np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.int32)
-        self.tags = dolfinx.mesh.meshtags(mesh, fdim, indices, values)
+        self.tags = dolfinx.mesh.meshtags(mesh, mesh.topology.dim - 1, indices, values)
         self.parts = 0
 
     @staticmethod

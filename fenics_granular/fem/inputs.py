@@ -19,6 +19,7 @@ import dolfinx.mesh
 
 from ..errors import LockingWarning, ParameterError, require
 from . import compat
+from .boundaries import merge_taggings
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable, Sequence
@@ -60,7 +61,7 @@ def check_loads(tractions: Iterable, body_force) -> list:
                 "(ufl.as_vector, or a Constant of shape (2,)) and a ufl.Measure such as ds(tag)")
     if body_force is not None:
         require("body_force", body_force, _is_2vector(body_force), "a UFL 2-vector [N/m^3] or None")
-    return tractions
+    return merge_taggings(tractions)              # a form takes one facet tagging: merge theirs
 
 
 def check_bcs(bcs) -> list:

@@ -106,3 +106,20 @@ def test_bad_input_is_refused_by_name():
     problem = _problem(sample, facets, [])
     with pytest.raises(ParameterError, match="not ±y: the force into the body along y is not"):
         force_on(problem, facets["walls"], 1)
+
+
+def test_loads_on_your_own_tags_mix_with_the_helpers_and_overlaps_add():
+    """A traction on the sample's own TOP tag (ufl.Measure on sample.facet_tags) and a pressure
+    on a pad inside it: the problem merges the two taggings, and the pad carries both loads."""
+    import ufl
+
+    from fenics_granular import TOP
+
+    sample, facets = _block()
+    ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
+    _, pad = pressure_on(sample.mesh, facets["pad"], 20e3)
+    top = (ufl.as_vector((0.0, -3e3)), ds(TOP))                  # 3 kPa down on the whole top
+    problem = _problem(sample, facets, [pad, top, *lateral_pressure(sample, 0.0)[1]])
+    assert problem.solve(dt=1.0).converged
+    problem.commit()
+    assert force_on(problem, facets["base"], 1) == pytest.approx(20e3 * B + 3e3 * W, rel=1e-9)

@@ -39,7 +39,8 @@ def add_arguments(p):
                         "80 x 140 mm; `list-scenes` says what each is)")
     p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
-    p.add_argument("--restart", action="store_true", help="continue from DIR/checkpoint (any rank count)")
+    p.add_argument("--restart", action="store_true",
+                   help="continue from DIR/checkpoint (any rank count); refused when DIR holds none")
     p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
     p.add_argument("--regularization-eta", type=float, metavar="ETA",
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "

@@ -12,4 +12,4 @@ os.environ.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
 os.environ.pop("PETSC_DIR", None)
 # scripts run in subprocesses (the demos, the CLI) import the package as a user's script does:
 # from this source tree, found by PYTHONPATH (as `make demo` sets it)
-os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])
+os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [os.getenv("PYTHONPATH")])])

@@ -59,12 +59,13 @@ if not any(isinstance(f, _QuietJit) for f in logging.getLogger().filters):
     logging.getLogger().addFilter(_QuietJit())
 
 
-def domain_meshtags(domain: ufl.Mesh, dim: int, indices: np.ndarray, values: np.ndarray) -> MeshTags:
+def domain_meshtags(domain: ufl.Mesh, dim: int, indices: np.ndarray, values: np.ndarray
+                    ) -> MeshTags:
     """Integer MeshTags on the mesh of a UFL domain (`measure.ufl_domain()`), whose cargo is the
     C++ mesh in both versions: the C++ tags with UFL's `ufl_id` (0.5), wrapped in the Python
     class (0.9, not tried here)."""
-    cpp = dolfinx.cpp.mesh.MeshTags_int32(domain.ufl_cargo(), dim, np.asarray(indices, dtype=np.int32),
-                                          np.asarray(values, dtype=np.int32))
+    indices, values = np.asarray(indices, dtype=np.int32), np.asarray(values, dtype=np.int32)
+    cpp = dolfinx.cpp.mesh.MeshTags_int32(domain.ufl_cargo(), dim, indices, values)
     return dolfinx.mesh.MeshTags(cpp) if NEW else cpp
 
 

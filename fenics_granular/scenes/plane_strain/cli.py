@@ -40,7 +40,7 @@ def add_arguments(p):
     p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--restart", action="store_true",
-                   help="continue from DIR/checkpoint (any rank count); refused when DIR holds none")
+                   help="continue from DIR/checkpoint (any rank count); refused if there is none")
     p.add_argument("--steps", type=int, help="nominal load steps (default: the scene's)")
     p.add_argument("--regularization-eta", type=float, metavar="ETA",
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "

@@ -29,9 +29,9 @@ from functools import partial
 import numpy as np
 from mpi4py import MPI
 
-from fenics_granular import (IsotropicElastic, Law, PlasticityProblem, Response, StepControl,
-                             SteppingError, boundary_facets, dirichlet_on, displacement_space,
-                             force_on, from_gmsh, pressure_on)
+from fenics_granular import (IsotropicElastic, Law, MisesLaw, PlasticityProblem, Response,
+                             StepControl, SteppingError, boundary_facets, dirichlet_on,
+                             displacement_space, force_on, from_gmsh, pressure_on)
 
 comm = MPI.COMM_WORLD
 say = partial(print, flush=True) if comm.rank == 0 else (lambda *args: None)   # rank 0 narrates
@@ -83,6 +83,19 @@ class Mises(IsotropicElastic, Law):
 
 E, nu, sigma_y = 200e9, 0.3, 250e6               # steel [Pa]; no hardening: a collapse load exists
 law = Mises(E, nu, sigma_y, H=0.0)
+
+# %% [markdown]
+# The package ships the same law as `MisesLaw`; one call on random strains, with hardening,
+# shows they agree (a law is plain numpy: test it at the points before the mesh).
+
+# %%
+strain = 1e-3 * np.random.default_rng(1).standard_normal((200, 4))
+strain[:, 2] = 0.0                               # plane strain
+mine, shipped = (m.evaluate(strain, m.initial_state(200, 4), dt=1.0)
+                 for m in (Mises(E, nu, sigma_y, H=20e9), MisesLaw(E, nu, sigma_y, H=20e9)))
+assert np.allclose(mine.stress, shipped.stress, rtol=1e-12, atol=1e-3)
+assert np.allclose(mine.tangent, shipped.tangent, rtol=1e-12, atol=1e-3)
+say(f"own law = MisesLaw at {len(strain)} points, {int(mine.extra['plastic'].sum())} of them plastic")
 
 # %% [markdown]
 # ## The mesh: a quarter annulus from gmsh

@@ -8,13 +8,22 @@ from pathlib import Path
 
 import pytest
 
-DEMOS = sorted(p for p in (Path(__file__).resolve().parents[1] / "demos").glob("*.py")
+ROOT = Path(__file__).resolve().parents[1]
+DEMOS = sorted(p for p in (ROOT / "demos").glob("*.py")
                if "# %% [markdown]" in p.read_text())
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
 
 def test_there_are_demos():
-    assert {p.stem for p in DEMOS} >= {"material_point", "compression_api", "snap_back"}
+    names = {"material_point", "compression_api", "snap_back", "thick_cylinder"}
+    assert {p.stem for p in DEMOS} >= names
+
+
+def test_demos_import_the_package_as_a_user_would():
+    """No sys.path edits: a demo reads like a script of your own."""
+    for demo in sorted((ROOT / "demos").glob("*.py")):
+        text = demo.read_text()
+        assert "sys.path" not in text and "noqa: E402" not in text, demo.name
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
@@ -23,6 +32,8 @@ def test_demo_runs(demo, ranks, tmp_path):
     cmd = [sys.executable, str(demo)]
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks)] + cmd
+    # as a user's script: the package from the source tree by PYTHONPATH (conftest sets it, as
+    # `make demo` does)
     proc = subprocess.run(["timeout", "300"] + cmd, cwd=tmp_path, capture_output=True, text=True,
                           env=dict(os.environ))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]

@@ -8,7 +8,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_pip_install_into_system_site_venv(tmp_path):
+def test_pip_install_into_system_site_venv(tmp_path, monkeypatch):
+    monkeypatch.delenv("PYTHONPATH", raising=False)     # the installed copy, not the source tree
     venv = tmp_path / "venv"
     r = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
                        capture_output=True, text=True)
@@ -22,6 +23,10 @@ def test_pip_install_into_system_site_venv(tmp_path):
     r = subprocess.run([str(venv / "bin" / "fenics-granular"), "--help"], capture_output=True, text=True,
                        cwd=tmp_path)
     assert r.returncode == 0 and "triaxial" in r.stdout, r.stderr
+    assert r.stdout.startswith("usage: fenics-granular "), r.stdout[:200]     # the program run
+    r = subprocess.run([str(venv / "bin" / "fenics-granular"), "--version"], capture_output=True,
+                       text=True, cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.startswith("fenics-granular 0."), r.stdout
     # every packaged scene (and the dilation table) ships in the wheel, found by its name
     code = ("import fenics_granular, pathlib; p = pathlib.Path(fenics_granular.__file__);"
             "assert 'venv' in str(p), p;"

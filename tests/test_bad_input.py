@@ -38,7 +38,8 @@ def gradient(table):
 # plane-strain: (row, scene edit, extra arguments, message fragment)
 PLANE_STRAIN = [
     ("[gradient] length_mm = 0", gradient("length_mm = 0.0\ng = 8.0"), [],
-     "[gradient] length_mm = 0.0 is not allowed; expected a finite number > 0 (mm, the internal length"),
+     "[gradient] length_mm = 0.0 is not allowed; expected a finite number > 0 (mm, the "
+     "internal length"),
     ("[gradient] length_mm = -1", gradient("length_mm = -1.0\ng = 8.0"), [],
      "[gradient] length_mm = -1.0 is not allowed; expected a finite number > 0"),
     ("[gradient] length_mm = nan", gradient("length_mm = nan\ng = 8.0"), [],

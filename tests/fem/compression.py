@@ -24,7 +24,8 @@ def sand(model="rate-dependent"):
                     dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
-def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, law_of=None, **kw):
+def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, law_of=None,
+          **kw):
     """(sample, problem, platens) of the 80 × 140 mm sample with element size `h` [m]: smooth (or
     `rough`) platens, SIGMA_R as a pressure on the sides, the consolidated initial stress
     [σr, σa, σr, 0]; weak = factor on mu_l/mu_u in a disc of radius 12 mm at mid-height of the

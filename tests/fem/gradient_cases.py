@@ -1,22 +1,19 @@
-"""A user's own nonlocal law and the 1D column of the closed-form width test.
+"""A user's own nonlocal law, and a column to run it in.
 
-`SofteningMises`: von Mises with a piecewise-linear strength, hardening H1 > 0 up to εp = ε1,
-softening H2 < 0 beyond, and the gradient friction of `material.gradient` written for q:
-yield q = S(εp) + g (εp − ε̄), associative radial return in closed form (one linear branch of
-S, or the next one if the step crosses ε1), so every block has a closed form (slope H of the
-branch):
+`SofteningMises`: von Mises with a piecewise-linear strength S(εp), hardening H1 up to
+εp = ε1 and H2 beyond, plus the gradient friction of `material.gradient` written for q:
+yield q = S(εp) + g (εp − ε̄), associative radial return in closed form on one linear branch
+of S (or the next one if the step crosses ε1), so every coupling block has a closed form
+(H the slope of the branch the step ends on):
 
-    Δεp = ⟨q_tr − S(εp,n + Δεp) − g(εp,n + Δεp − ε̄)⟩ / (3G) ... linear in Δεp on a branch,
     dΔεp/dε = √6 G n̂ / (3G + H + g),     dΔεp/dε̄ = g / (3G + H + g),
     dσ/dε̄ = −√6 G n̂ dΔεp/dε̄.
 
-Column: x ∈ [0, W], y ∈ [0, L], rollers on the sides (ux = 0), bottom uy = 0, top uy given: a
-uniaxial-strain column whose fields depend on y alone (exact in 2D).  σyy is uniform; with
-εxx = εzz = 0 and ν = 0, q = |σyy − σr| = A − G εp at fixed σyy, so in a softening zone
-(A − Gεp = S + (H2 + g)εp − gε̄, linearised) dεp = α + γ dε̄ with γ = g/(H2 + g + G): the
-zone that forms at the peak is `material.gradient.width_from_slope(ℓ, γ)` wide.  The column
-hardens first, so it is plastic all along when the peak is passed (the linearised problem's
-homogeneous start); the weak middle row only picks where the zone forms.
+It shows that `fem.PlasticityProblem` couples any law that declares `nonlocal_variable` and
+returns `coupling`.  Column: x ∈ [0, W], y ∈ [0, L], rollers on the sides (ux = 0), bottom
+uy = 0, top uy given: a uniaxial-strain column whose fields depend on y alone.  (Its 1D
+softening zone has the closed-form width of `material.gradient.width_from_slope`, but under
+displacement control Newton follows the uniform softening branch: docs/notes/physics.md.)
 """
 from __future__ import annotations
 
@@ -57,7 +54,8 @@ class SofteningMises(IsotropicElastic, Law):
     def strength(self, eps_p):
         """S(εp) [Pa] and its slope."""
         over = eps_p > self.eps1
-        s = self.sigma_y + self.H1 * np.minimum(eps_p, self.eps1) + self.H2 * np.maximum(eps_p - self.eps1, 0)
+        s = (self.sigma_y + self.H1 * np.minimum(eps_p, self.eps1)
+             + self.H2 * np.maximum(eps_p - self.eps1, 0))
         return s, np.where(over, self.H2, self.H1)
 
     def _return(self, q_tr, eps_n, ebar):
@@ -67,7 +65,8 @@ class SofteningMises(IsotropicElastic, Law):
         H = self.strength(eps_n)[1]
         dl = np.maximum(f, 0.0) / (3.0 * G + H + g)
         cross = (eps_n <= self.eps1) & (eps_n + dl > self.eps1)   # onto the softening branch
-        f2 = q_tr - self.sigma_y - self.H1 * self.eps1 - self.H2 * (eps_n - self.eps1) - g * (eps_n - ebar)
+        f2 = (q_tr - self.sigma_y - self.H1 * self.eps1 - self.H2 * (eps_n - self.eps1)
+              - g * (eps_n - ebar))
         dl = np.where(cross, f2 / (3.0 * G + self.H2 + g), dl)
         return dl, np.where(cross, self.H2, H)
 
@@ -87,8 +86,8 @@ class SofteningMises(IsotropicElastic, Law):
         tangent[pl] -= 2.0 * G * a[pl, None, None] * dev_projector(nc)
         tangent[pl] += (2.0 * G * a[pl] - 6.0 * G * G / den[pl])[:, None, None] * nn
         d_source = np.where(pl, g / den, 0.0)
-        coupling = {"source": state.eps_p + dl,
-                    "d_source_d_strain": np.where(pl[:, None], SQRT6 * G * nhat / den[:, None], 0.0),
+        d_strain = np.where(pl[:, None], SQRT6 * G * nhat / den[:, None], 0.0)
+        coupling = {"source": state.eps_p + dl, "d_source_d_strain": d_strain,
                     "d_stress_d_nonlocal": -SQRT6 * G * nhat * d_source[:, None],
                     "d_source_d_nonlocal": d_source}
         return Response(s_tr * (1.0 - a)[:, None] + p[:, None] * one, strain.copy(), tangent,
@@ -119,18 +118,5 @@ def column(law, n_rows, weak_law, height=1.0, width=0.02, comm=MPI.COMM_WORLD, s
     cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
     y = dolfinx.mesh.compute_midpoints(mesh, 2, cells)[:, 1]
     mid = cells[np.abs(y - height / 2) < height / n_rows / 2]
-    return PlasticityProblem(V, law, bcs, zones=[(mid, weak_law)], initial_stress=stress0, petsc_options=options,
-                             nonlocal_degree=2), top
-
-
-def zone_edges(y, d_eps_p):
-    """The plastic zone [y0, y1] of one increment: each edge where the linear fit through its
-    three outermost plastic points (y, Δεp) crosses zero (the profile crosses linearly)."""
-    pl = d_eps_p > 1e-12 * d_eps_p.max()
-    ys, ds = y[pl], d_eps_p[pl]
-    order = np.argsort(ys)
-    edges = []
-    for pick in (order[:3], order[-3:]):
-        slope, icpt = np.polyfit(ys[pick], ds[pick], 1)
-        edges.append(-icpt / slope)
-    return edges
+    return PlasticityProblem(V, law, bcs, zones=[(mid, weak_law)], initial_stress=stress0,
+                             petsc_options=options, nonlocal_degree=2), top

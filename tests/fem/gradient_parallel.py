@@ -37,7 +37,8 @@ def main(out):
     run(sample, problem, platens, 0.05, 25, record)
     rule, fields = problem.rule, problem.point_fields()
     mid = compute_midpoints(sample.mesh, 2, rule.cells)[:, :2]
-    cells = np.column_stack([mid] + [rule.cell_average(fields[k]) for k in ("eps_s", "eps_s_nonlocal", "q")])
+    names = ("eps_s", "eps_s_nonlocal", "q")
+    cells = np.column_stack([mid] + [rule.cell_average(fields[k]) for k in names])
     cells = comm.gather(cells, root=0)
     if comm.rank == 0:
         cells = np.concatenate(cells)

@@ -16,9 +16,13 @@ from mpi_run import mpirun_json
 pytestmark = pytest.mark.dolfinx
 
 
-def fd_blocks(problem, rng, h=1e-9):
+def fd_blocks(problem, rng, h=1e-7):
     """max |J d − (r(x + hd) − r(x − hd))/2h| / max |J d| over the displacement rows and over
-    the field rows, for a random direction d at the present iterate."""
+    the field rows, for a random direction d at x = the committed step plus half its last
+    increment (u and ε̄): a loading iterate, so that its plastic points stay plastic on the
+    stencil (at the committed strain itself every point's trial is exactly elastic)."""
+    problem.u.x.array[:] += 0.5 * problem.last_increment
+    problem.field.extrapolate(0.5)
     x = problem._b.duplicate()
     problem._pack(x)
     A = problem.jacobian_matrix(x)
@@ -31,20 +35,23 @@ def fd_blocks(problem, rng, h=1e-9):
     Jd = x.duplicate()
     A.mult(d, Jd)
     err, n = np.abs((rp - rm) / (2 * h) - Jd.array), problem._n_u
-    return [float(err[s].max() / np.abs(Jd.array[s]).max()) for s in (slice(0, n), slice(n, None))]
+    name = problem.points.zones[0].law.nonlocal_variable       # eps_s or eps_p
+    plastic = float(np.mean(problem.update.fields[name] > problem.state.arrays()[name]))
+    rows = (slice(0, n), slice(n, None))
+    return [float(err[r].max() / np.abs(Jd.array[r]).max()) for r in rows], plastic
 
 
 def test_block_jacobian_matches_finite_differences():
     """All four blocks at a plastic, non-uniform iterate (weak disc, εa = 2 %, halfway into the
-    next step), to 1e-6 (measured 1e-8: the difference quotient's round-off)."""
+    next step), to 1e-6 (measured 1e-8 to 1e-7 at h = 1e-7, 1e-6 at 1e-9: round-off)."""
     sample, problem, platens = build(sand(), h=20e-3, weak=0.8, law_of=gradient)
     run(sample, problem, platens, 0.02, 8)
     platens.top.value = -0.0225 * sample.height
     problem.dt = 1.0 / 8
     fields = problem.point_fields()
-    assert (fields["regime"] == 1).mean() > 0.5
     assert np.ptp(fields["eps_s"] - fields["eps_s_nonlocal"]) > 1e-4     # the coupling acts
-    errors = fd_blocks(problem, np.random.default_rng(0))
+    errors, plastic = fd_blocks(problem, np.random.default_rng(0))
+    assert plastic > 0.5
     assert max(errors) < 1e-6, errors
 
 
@@ -126,3 +133,26 @@ def test_a_coarse_mesh_is_warned_with_both_sizes():
     with warnings.catch_warnings():
         warnings.simplefilter("error", ResolutionWarning)
         build(sand(), h=10e-3, law_of=gradient)
+
+
+def test_a_users_own_nonlocal_law_has_a_consistent_block_jacobian():
+    """A hand-written law (gradient_cases.SofteningMises) through the same coupling: the whole
+    column plastic and hardening, the weak row ahead, ε̄ ≠ εp; blocks to 1e-6."""
+    from dataclasses import replace
+
+    from gradient_cases import SofteningMises, column
+
+    G = 1e6
+    law = SofteningMises(E=2 * G, nu=0.0, sigma_y=1e3, H1=0.5 * G, eps1=1.0, H2=-G, g=0.1 * G,
+                         length=0.05)
+    problem, top = column(law, 40, replace(law, sigma_y=0.95e3))
+    for k in range(1, 6):
+        top.value = 4.8e-4 + 5e-5 * k
+        assert problem.solve(1.0).converged
+        problem.commit()
+    fields = problem.point_fields()
+    assert fields["plastic"].min() == 1.0
+    assert np.ptp(fields["eps_p"] - fields["eps_s_nonlocal"]) > 1e-6
+    errors, plastic = fd_blocks(problem, np.random.default_rng(2))
+    assert plastic == 1.0
+    assert max(errors) < 1e-6, errors

@@ -14,6 +14,8 @@ from gradient_parallel import gradient
 from mpi_run import mpirun_json
 
 pytestmark = pytest.mark.dolfinx
+# the 20 mm sample meshes for speed: their longest edges exceed ℓ = 20 mm a little
+COARSE = pytest.mark.filterwarnings("ignore::fenics_granular.errors.ResolutionWarning")
 
 
 def fd_blocks(problem, rng, h=1e-7):
@@ -41,6 +43,7 @@ def fd_blocks(problem, rng, h=1e-7):
     return [float(err[r].max() / np.abs(Jd.array[r]).max()) for r in rows], plastic
 
 
+@COARSE
 def test_block_jacobian_matches_finite_differences():
     """All four blocks at a plastic, non-uniform iterate (weak disc, εa = 2 %, halfway into the
     next step), to 1e-6 (measured 1e-8 to 1e-7 at h = 1e-7, 1e-6 at 1e-9: round-off)."""
@@ -55,6 +58,7 @@ def test_block_jacobian_matches_finite_differences():
     assert max(errors) < 1e-6, errors
 
 
+@COARSE
 def test_homogeneous_compression_is_the_local_law():
     """Without an imperfection the state stays uniform, ε̄ = εs, and the gradient friction never
     acts: reactions and stresses equal the local law's to 1e-10 up to the peak (εa = 3 %)."""
@@ -72,6 +76,7 @@ def test_homogeneous_compression_is_the_local_law():
     assert np.abs(f_grad["eps_s_nonlocal"] - f_grad["eps_s"]).max() < 1e-10 * f_grad["eps_s"].max()
 
 
+@COARSE
 def test_restore_from_shuffled_rows_continues_exactly():
     """The field's nodes are matched by position like the displacement's (another partition).
     The replayed return map starts its local Newton afresh, so the next step agrees to the
@@ -91,6 +96,7 @@ def test_restore_from_shuffled_rows_continues_exactly():
         assert np.abs(fb.x.array - fa.x.array).max() < 1e-12 * np.abs(fa.x.array).max()
 
 
+@COARSE
 def test_a_local_checkpoint_is_refused_by_a_gradient_problem():
     a = build(sand(), h=20e-3, weak=0.8)
     run(*a, 0.005, 1)
@@ -99,6 +105,7 @@ def test_a_local_checkpoint_is_refused_by_a_gradient_problem():
         b[1].restore(a[1].checkpoint())
 
 
+@COARSE
 def test_mixed_and_mismatched_laws_are_refused():
     with pytest.raises(ParameterError, match="a local law beside a nonlocal one"):
         build(sand(), h=40e-3, weak=0.8, law_of=lambda m: m if m.mu_l < 1.1 else gradient(m))

@@ -169,7 +169,7 @@ def merge_taggings(tractions: Sequence[tuple]) -> list[tuple]:
     if len(datas) <= 1:
         return list(tractions)
     domain = measures[0].ufl_domain()
-    mesh = datas[0].mesh                             # the C++ mesh: topology and comm
+    mesh = domain.ufl_cargo()                        # the C++ mesh: topology and comm
     keys = list(dict.fromkeys((id(m.subdomain_data()), _ids(m)) for m in measures
                               if m.subdomain_data() is not None and _ids(m) is not None))
     by_id = {id(d): d for d in datas}
@@ -290,7 +290,7 @@ class _LoadTags:
         known = {c for c in codes if c > 0}
         if not known and -1 not in codes:
             self.parts += 1
-            values[facets] = self.parts
+            compat.set_tag_values(self.tags, facets, self.parts)
             return self.parts
         k = known.pop() if len(known) == 1 else -1
         here = self._code(values, facets) == k or (len(facets) == 0 and not (values == k).any())

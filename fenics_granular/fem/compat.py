@@ -10,7 +10,8 @@ upgrade touches this file alone:
 - ``apply_lifting/set_bc(..., scale=)`` (0.5) vs ``(..., alpha=)`` (0.9);
 - the basix cell of a mesh, the cell→dof array of a space (AdjacencyList vs 2D array);
 - ``gmshio`` and ``XDMFFile`` imports;
-- the cell diameters (``cpp.mesh.h(mesh, ...)`` vs ``Mesh.h``);
+- the cell diameters (``cpp.mesh.h(mesh, ...)`` vs ``Mesh.h``); MeshTags values (writable in
+  0.5, read-only in 0.9: `set_tag_values`);
 - what ufl raises on a value that is not an expression (``UFLException`` in 2022.2, ``ValueError`` later).
 """
 from __future__ import annotations
@@ -71,10 +72,25 @@ def domain_meshtags(domain: ufl.Mesh, dim: int, indices: np.ndarray, values: np.
                     ) -> MeshTags:
     """Integer MeshTags on the mesh of a UFL domain (`measure.ufl_domain()`), whose cargo is the
     C++ mesh in both versions: the C++ tags with UFL's `ufl_id` (0.5), wrapped in the Python
-    class (0.9, not tried here)."""
+    class (0.9)."""
     indices, values = np.asarray(indices, dtype=np.int32), np.asarray(values, dtype=np.int32)
-    cpp = dolfinx.cpp.mesh.MeshTags_int32(domain.ufl_cargo(), dim, indices, values)
-    return dolfinx.mesh.MeshTags(cpp) if NEW else cpp
+    if NEW:       # 0.9's C++ tags hold the topology, not the mesh
+        cpp = dolfinx.cpp.mesh.MeshTags_int32(domain.ufl_cargo().topology, dim, indices, values)
+        return dolfinx.mesh.MeshTags(cpp)
+    return dolfinx.cpp.mesh.MeshTags_int32(domain.ufl_cargo(), dim, indices, values)
+
+
+def set_tag_values(tags: MeshTags, entities: np.ndarray, value: int) -> None:
+    """tags.values[entities] = value, keeping the same tags object (forms that hold it see the
+    new values): in place in 0.5; 0.9's values are read-only, so the C++ tags are rebuilt
+    under the same Python object."""
+    if not NEW:
+        tags.values[entities] = value
+        return
+    values = tags.values.copy()
+    values[entities] = value
+    cpp = tags._cpp_object
+    tags._cpp_object = type(cpp)(cpp.topology, cpp.dim, cpp.indices, values)
 
 
 def basix_cell(mesh: dolfinx.mesh.Mesh) -> basix.CellType:

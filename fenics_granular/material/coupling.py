@@ -17,22 +17,18 @@ degenerate point: the Jacobian is inexact, the residual exact).
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from .tensors import SQRT32
 
-if TYPE_CHECKING:
-    from .return_map import Update, _Step
-
-CONE = 1
+CONE = 1                  # return_map.CONE (not imported: return_map imports this module)
 SQRT6 = np.sqrt(6.0)
 
 
-def coupling_blocks(keep: np.ndarray, upd: Update, step: _Step) -> dict[str, np.ndarray]:
-    """The blocks above for every point of `upd` (`keep`: the return map's per-point rows
-    str, qtr, a, β + β'Δλ, μ, r' of its cone points).  Returns source (N,) = εs,
+def coupling_blocks(keep: np.ndarray, upd, step) -> dict[str, np.ndarray]:
+    """The blocks above for every point of `upd` (a `return_map.Update`; `step` its moduli K,
+    G and gradient modulus g; `keep`: the return map's per-point rows str, qtr, a, β + β'Δλ,
+    μ, r' of its cone points).  Returns source (N,) = εs,
     d_source_d_strain (N, ncomp), d_stress_d_nonlocal (N, ncomp) [Pa] and
     d_source_d_nonlocal (N,)."""
     n, nc = upd.stress.shape

@@ -14,8 +14,8 @@ responses (`Response.coupling`).  c = scale (default: the elastic C₁₁ of the
 the field's rows in units of force, so that one stopping test and one factorisation serve both.
 
 A user with a coupled field of their own (another regularisation, a diffusion) subclasses
-this class and overrides `field_residual` and `field_jacobian`; the coupling through the laws
-stays as it is.  Degree 1 by default: ε̄ is a smoothed plastic strain, one order below u.
+this class and overrides `field_residual` (its Jacobian follows by UFL's derivative); the
+coupling through the laws stays as it is.  Degree 1 by default: ε̄ is a smoothed plastic strain, one order below u.
 """
 from __future__ import annotations
 
@@ -64,9 +64,9 @@ class NonlocalField:
         return self.scale * (e * w + self.length ** 2 * ufl.inner(ufl.grad(e), ufl.grad(w))) * dx
 
     def field_jacobian(self, w: ufl.Argument, de: ufl.Argument) -> ufl.Form:
-        """d(field_residual)/dε̄ in direction de."""
-        dx = self.rule.dx
-        return self.scale * (de * w + self.length ** 2 * ufl.inner(ufl.grad(de), ufl.grad(w))) * dx
+        """d(field_residual)/dε̄ in direction de (UFL's derivative: a subclass that changes the
+        field equation overrides `field_residual` alone)."""
+        return ufl.derivative(self.field_residual(w), self.function, de)
 
     def residual(self, w: ufl.Argument) -> ufl.Form:
         """The field's row of the residual: `field_residual` − c ∫ s w."""

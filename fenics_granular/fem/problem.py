@@ -282,8 +282,10 @@ class PlasticityProblem(PlasticEquations):
     def _tangent_predictor(self):
         """u (and the field) ← x − J⁻¹ r(x) with the committed stress and tangent (no law
         evaluation)."""
-        x = compat.petsc_vec(self.u) if self.field is None else self._x
-        self._pack(x)
+        x = compat.petsc_vec(self.u)
+        if self.field is not None:          # the block unknowns: u and the field together
+            x = self._x
+            self._pack(x)
         b, d = self._b.duplicate(), x.duplicate()
         self._failures = 0
         self._timed("constitutive", self._write_committed)

@@ -248,7 +248,18 @@ def _checked_facets(mesh, facets):
 
 
 def _mean_outward_normal(mesh, facets):
-    """∫ n ds / ∫ ds over `facets` (summed over ranks), on a tagging of its own."""
+    """∫ n ds / ∫ ds over `facets` (summed over ranks), on a tagging of its own; kept on the
+    mesh per set of facets (a load loop asks every step, and each ask compiles three forms)."""
+    cache = mesh.__dict__.setdefault("_fenics_granular_normals", {})
+    # the key names the facets of every rank: each rank then hits or misses alike (the miss
+    # is collective), and a rank with no facet here cannot mistake one part for another
+    key = tuple(mesh.comm.allgather(hash(np.asarray(facets).tobytes())))
+    if key not in cache:
+        cache[key] = _integrate_normal(mesh, facets)
+    return cache[key]
+
+
+def _integrate_normal(mesh, facets):
     ones = np.ones(len(facets), dtype=np.int32)
     tags = dolfinx.mesh.meshtags(mesh, mesh.topology.dim - 1, facets, ones)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=tags)(1)

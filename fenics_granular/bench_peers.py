@@ -51,8 +51,9 @@ def edited(text, h, version):
         for old, new in RENAMES:
             text = re.sub(old, new, text)
         lines = text.split("\n")
-        text = "\n".join(line.replace("scale=", "alpha=") if re.search(r"apply_lifting|set_bc", line)
-                         else line for line in lines)
+        lifting = re.compile(r"apply_lifting|set_bc")
+        text = "\n".join(line.replace("scale=", "alpha=") if lifting.search(line) else line
+                         for line in lines)
     text, n = re.subn(r"^hsize = .*$", f"hsize = {h!r}", text, flags=re.M)
     return text if n == 1 else None
 

@@ -15,7 +15,8 @@ the field's rows in units of force, so that one stopping test and one factorisat
 
 A user with a coupled field of their own (another regularisation, a diffusion) subclasses
 this class and overrides `field_residual` (its Jacobian follows by UFL's derivative); the
-coupling through the laws stays as it is.  Degree 1 by default: ε̄ is a smoothed plastic strain, one order below u.
+coupling through the laws stays as it is.  Degree 1 by default: ε̄ is a smoothed plastic
+strain, one order below u.
 """
 from __future__ import annotations
 
@@ -137,7 +138,7 @@ class NonlocalField:
         self.increment = np.array(arrays["field_increment"], dtype=float) if has_increment else None
 
 
-RESOLVES = 1.0      # h <= RESOLVES ℓ: a band (~5ℓ wide, README "Band width") spans >= 5 cells
+RESOLVES = 1.0      # h <= RESOLVES ℓ: a band (~5ℓ wide, docs/internal_length.md) spans >= 5 cells
 
 
 def check_resolution(rule: QuadratureRule, length: float) -> float:
@@ -147,8 +148,9 @@ def check_resolution(rule: QuadratureRule, length: float) -> float:
     h = rule.mesh.comm.allreduce(float(sizes.max()) if len(sizes) else 0.0, op=MPI.MAX)
     if h > RESOLVES * length:
         warnings.warn(f"mesh size h = {1e3 * h:.3g} mm does not resolve the internal length "
-                      f"length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x length: a band "
-                      "then spans several cells; coarser, it is as narrow as the mesh allows)",
+                      f"length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x length: "
+                      "a band then spans several cells; coarser, it is as narrow as the mesh "
+                      "allows)",
                       ResolutionWarning, stacklevel=4)
     return h
 

@@ -7,12 +7,13 @@
 # The serial OpenBLAS takes over the alternative on install (priority 100 > 10) and uses one
 # thread per MPI rank, which is what a rank-per-core run wants.
 # python3-sphinx, python3-myst-parser: `make docs` and its test (tests/test_docs.py).
+# python3-flake8: the linter the suite runs (tests/test_lint.py, configured in .flake8).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=/usr/bin/python3
 PKGS="python3-dolfinx-real python3-gmsh python3-meshio python3-matplotlib python3-pytest python3-h5py
-  python3-venv python3-wheel python3-sphinx python3-myst-parser openmpi-bin libopenblas0-serial"
-MODS="dolfinx, gmsh, meshio, matplotlib, pytest, h5py, ensurepip, wheel, sphinx, myst_parser"
+  python3-venv python3-wheel python3-sphinx python3-myst-parser python3-flake8 openmpi-bin libopenblas0-serial"
+MODS="dolfinx, gmsh, meshio, matplotlib, pytest, h5py, ensurepip, wheel, sphinx, myst_parser, flake8"
 if ! "$PY" -c "import $MODS" >/dev/null 2>&1 \
    || ! command -v mpirun >/dev/null 2>&1 \
    || ! dpkg -s libopenblas0-serial >/dev/null 2>&1; then

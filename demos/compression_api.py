@@ -116,7 +116,7 @@ writer.close()
 
 # %%
 assert len(history) == n_steps, "a step was cut back: the driver below takes equal steps"
-ref = driver.plane_strain(material, sigma_lateral=-105e3, sigma_axial0=-210e3, axial_rate=rate,
+ref = driver.plane_strain(material.law, sigma_lateral=-105e3, sigma_axial0=-210e3, axial_rate=rate,
                           axial_strain=eps_end, n_steps=n_steps)
 axial = np.array([s for _, s in history])
 err = np.abs(axial - ref["stress"][:, 1]).max() / np.abs(ref["stress"][:, 1]).max()

@@ -85,7 +85,7 @@ say(f"finite-difference tangent column {j}: max error {np.abs(fd - response.tang
 
 # %%
 for rate in (1e-4, 0.0085, 0.1):
-    path = driver.triaxial(material, axial_rate=rate, axial_strain=0.5, n_steps=800)
+    path = driver.triaxial(law, axial_rate=rate, axial_strain=0.5, n_steps=800)
     ratio = path["stress_ratio"]
     say(f"rate {rate:g} /s: peak -q/p {ratio.max():.4f} at eps_s {path['eps_s'][np.argmax(ratio)]:.3f}, "
         f"residual {ratio[-1]:.4f}, Eq 2.10 {float(material.mu_bar_law(rate)[0]):.4f}")

@@ -28,7 +28,7 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from fenics_granular import (Eq29Dilatancy, IndirectControl, Material, PlasticityProblem,
+from fenics_granular import (PeakDilatancy, IndirectControl, Material, PlasticityProblem,
                              boundary_measure, cells_in_disc, displacement_space, force_on,
                              lateral_pressure, msh_sample, platen_bcs)
 
@@ -51,7 +51,7 @@ def say(*args):
 # %%
 eta, R = 0.0025, 1e6
 sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.15 + eta * R, rate_star=R,
-                dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02))
+                dilatancy=PeakDilatancy(np.tan(np.radians(15.0)), 0.02))
 # the committed 8 mm mesh (meshes/rect80x140_h8_delaunay.msh): another gmsh would triangulate
 # differently, and where a coarse sample's band turns back depends on its triangles
 MESH = Path(__file__).resolve().parents[1] / "meshes" / "rect80x140_h8_delaunay.msh"

@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 
 _MATERIAL = ("Material", "triaxial_calibration", "MODELS", "Law", "LawState", "Response",
              "IsotropicElastic", "MisesLaw", "GranularLaw", "RateDependentLaw",
-             "RateIndependentLaw", "NoDilatancyLaw", "Implex", "Eq29Dilatancy", "NoDilatancy",
+             "RateIndependentLaw", "NoDilatancyLaw", "Implex", "PeakDilatancy", "NoDilatancy",
              "ResidualFriction", "TableDilatancy", "psi_to_beta", "driver", "mixed_control",
              "DriverError")
 _FEM = ("PlasticityProblem", "StepResult", "displacement_space", "Sample", "Disc", "Box",

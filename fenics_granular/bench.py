@@ -82,12 +82,12 @@ def _specimen(h_mm, degree, petsc_options):
 
     from mpi4py import MPI
 
-    from .material import Eq29Dilatancy, Material
+    from .material import PeakDilatancy, Material
     from .scenes.plane_strain.setup import PlaneStrainSetup
     from .scenes.plane_strain.specimen import Specimen
 
     sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
-                    dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
+                    dilatancy=PeakDilatancy(math.tan(math.radians(15.0)), 0.02))
     setup = replace(PlaneStrainSetup.from_scene("plane_strain", "rate-dependent", h_mm), material=sand,
                     weak=replace(sand, mu_l=0.9 * sand.mu_l, mu_u=0.9 * sand.mu_u), disc_radius=0.008,
                     degree=degree, mesh_algorithm="frontal-delaunay")

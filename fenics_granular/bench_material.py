@@ -5,13 +5,14 @@ import time
 
 import numpy as np
 
-from .material import CONE, Eq29Dilatancy, Material, State, return_map
+from .material import CONE, GranularLaw, LawState, Material, PeakDilatancy, return_map
 
 
 def cone_points(n, ncomp, seed=0):
     """Confined points whose random deviatoric strain increment puts every one on the cone."""
     rng = np.random.default_rng(seed)
-    state = State.initial(n, ncomp, stress=np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)])
+    stress = np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)]
+    state = LawState.initial(n, ncomp, GranularLaw.history, stress=stress)
     state.eps_s[:] = rng.uniform(0.0, 0.1, n)
     state.rate[:] = rng.uniform(0.0, 1.0, n)
     strain = rng.normal(0.0, 1e-2, (n, ncomp))
@@ -21,7 +22,7 @@ def cone_points(n, ncomp, seed=0):
 
 
 def material_throughput(sizes=(10**4, 10**5, 10**6), ncomps=(6, 4), repeats=3):
-    mat = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
+    mat = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=PeakDilatancy(0.27, 0.02))
     rows = []
     for ncomp in ncomps:
         for n in sizes:
@@ -29,7 +30,7 @@ def material_throughput(sizes=(10**4, 10**5, 10**6), ncomps=(6, 4), repeats=3):
             best, cpu, upd = np.inf, np.inf, None
             for _ in range(repeats):
                 t0, c0 = time.perf_counter(), time.process_time()
-                upd = return_map(mat, state, strain, 0.01, out=upd)
+                upd = return_map(mat.law, state, strain, 0.01, out=upd)
                 upd.tangent  # built lazily: force it inside the timing
                 best = min(best, time.perf_counter() - t0)
                 cpu = min(cpu, time.process_time() - c0)

@@ -108,7 +108,8 @@ def _fourier_map():
     phi = np.radians(np.arange(9) * 20.0)
     c, s = np.cos(phi), np.sin(phi)
     mono = np.stack([c**4, c**3 * s, c**2 * s**2, c * s**3, s**4], axis=-1)
-    four = np.stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi), np.cos(4 * phi), np.sin(4 * phi)], axis=-1)
+    four = np.stack([np.ones_like(phi), np.cos(2 * phi), np.sin(2 * phi), np.cos(4 * phi),
+                     np.sin(4 * phi)], axis=-1)
     return np.linalg.lstsq(four, mono, rcond=None)[0]
 
 
@@ -175,7 +176,8 @@ def localization(tangent, scale=None, resolution_deg=2.0):
     det_best = np.where(found, det_best, np.nan)
     out = {
         # the refined minima where there are any (a grid value would depend on the resolution)
-        "det_min": np.where(found.any(axis=1), np.where(found, det_best, np.inf).min(axis=1), det.min(axis=1) / norm),
+        "det_min": np.where(found.any(axis=1), np.where(found, det_best, np.inf).min(axis=1),
+                            det.min(axis=1) / norm),
         "phi_deg": best,
         "inclination_deg": inclination_from_normal(best),
         "det_at": det_best,
@@ -198,7 +200,8 @@ def rudnicki_rice(mu, beta, N, nu):
     h = −p·dμ/dεs / 3 (see `hardening_modulus`)."""
     mu_r, beta_r = np.asarray(mu) / np.sqrt(3.0), np.asarray(beta) / np.sqrt(3.0)
     N = np.asarray(N, dtype=float)
-    alpha = ((2.0 / 3.0) * (1.0 + nu) * (mu_r + beta_r) - N * (1.0 - 2.0 * nu)) / np.sqrt(4.0 - 3.0 * N**2)
+    alpha = (((2.0 / 3.0) * (1.0 + nu) * (mu_r + beta_r) - N * (1.0 - 2.0 * nu))
+             / np.sqrt(4.0 - 3.0 * N**2))
     with np.errstate(invalid="ignore"):
         theta = 45.0 + 0.5 * np.degrees(np.arcsin(alpha))
     h_crit = ((1.0 + nu) / (9.0 * (1.0 - nu)) * (beta_r - mu_r) ** 2

@@ -81,7 +81,8 @@ def _principal_axis(xy, w):
     cov = (w[:, None, None] * d[:, :, None] * d[:, None, :]).sum(axis=0) / np.sum(w)
     vals, vecs = np.linalg.eigh(cov)
     t = vecs[:, 1]
-    return c, float(np.mod(np.degrees(np.arctan2(t[1], t[0])), 180.0)), float(np.sqrt(max(vals[0], 0.0)))
+    angle = float(np.mod(np.degrees(np.arctan2(t[1], t[0])), 180.0))
+    return c, angle, float(np.sqrt(max(vals[0], 0.0)))
 
 
 def _hough_peak(xy, w, bin_width, angle_res_deg):
@@ -171,8 +172,9 @@ def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
             center, incl, _ = _robust_line(xy[core], weight[core], center, incl, scale, refine)
         along = _along(xy[pick], center, incl)
         length = float(np.ptp(along)) + cell_size
-        segments.append(Segment(incl, float(min(incl, 180.0 - incl)), tuple(float(c) for c in center),
-                                length, float(area[pick].sum() / length),
+        segments.append(Segment(incl, float(min(incl, 180.0 - incl)),
+                                tuple(float(c) for c in center), length,
+                                float(area[pick].sum() / length),
                                 float(weight[pick].sum() / total), int(len(pick))))
         left[pick] = False
     segments.sort(key=lambda s: -s.weight_fraction)
@@ -212,6 +214,7 @@ def analyse(xy, area, rate, mu_bar, beta, cell_size, k=2.0, fit=True, **fit_opti
 
     segments = []
     if fit and mask.sum() >= 3:
-        segments = fit_segments(xy[mask], area[mask], area[mask] * rate[mask], cell_size, **fit_options)
+        segments = fit_segments(xy[mask], area[mask], area[mask] * rate[mask], cell_size,
+                                **fit_options)
     return BandReport(float(area[mask].sum() / area.sum()), avg(mu_bar, mask), avg(mu_bar, out),
                       avg(beta, mask), avg(beta, out), avg(rate, mask), avg(rate, out), segments)

@@ -71,7 +71,8 @@ def ridge_rays(xy, area, rate, nucleus, r_inner, r_outer, cell_size, min_share=0
     rays = []
     for sel, _, share, flip in _quadrants(xy, area, rate, nucleus, r_inner, r_outer, min_share):
         if np.ptp(rate[sel]) > 0:
-            rays.append((_ridge_inclination(d[sel] * flip, area[sel], rate[sel], cell_size, r_outer), share))
+            incl = _ridge_inclination(d[sel] * flip, area[sel], rate[sel], cell_size, r_outer)
+            rays.append((incl, share))
     return sorted(rays, key=lambda ray: -ray[1])
 
 
@@ -98,7 +99,8 @@ def _ridge_inclination(p, w, f, cell_size, r_outer):
     for i, t in enumerate(np.radians(angles)):
         along = p @ [np.cos(t), np.sin(t)]
         across = np.where(along > 0, np.abs(p @ [-np.sin(t), np.cos(t)]), r)
-        g = without_background(np.exp(-0.5 * (across[None, :] / widths[:, None]) ** 2))   # (widths, points)
+        # (widths, points)
+        g = without_background(np.exp(-0.5 * (across[None, :] / widths[:, None]) ** 2))
         cov, var = g @ fr, np.einsum("ij,ij->i", g, g)
         gain = np.where((cov > 0) & (var > 0), cov * cov / np.where(var > 0, var, 1.0), 0.0)
         loss[i] = -gain.max()                      # SSE = |fr|² − cov²/var

@@ -1,6 +1,6 @@
 """Checkpoint/restart of a `PlasticityProblem` at a committed step, exactly, on any partition.
 
-The committed `Update` (stress, tangent, μ̄, β, regime) is not stored: `restore` replays the
+The committed `Response` (stress, tangent, μ̄, β, regime) is not stored: `restore` replays the
 last committed return map from the state before that step, at the committed strain and Δt, so
 a restarted run continues as if it had never stopped (to the local return-map tolerance).
 

@@ -4,7 +4,7 @@ stress/tangent written into the quadrature functions that the forms read.
 Each zone is one `material.law.Law` on the points of some cells, with its own committed state
 (`law.initial_state`), so a weak disc can be another law object, or another law altogether.
 Rows are the 4-component plane-strain Mandel rows [xx, yy, zz, √2 xy]; the forms see the
-in-plane part (`IN_PLANE`).  The merged view over all points (`Trial.merged`) is built only
+in-plane part (`IN_PLANE`).  The merged view over all points (`ZoneResponses.merged`) is built only
 when asked for (commit-time measures, output), not at every Newton iteration.
 """
 from __future__ import annotations
@@ -24,7 +24,6 @@ if TYPE_CHECKING:
 
     from ..material.law import Law, Response
     from ..material.params import Material
-    from ..material.return_map import Update
     from .quadrature import QuadratureRule
 
 IN_PLANE = [0, 1, 3]          # Mandel indices xx, yy, √2xy of the 4-component rows
@@ -43,7 +42,8 @@ def as_law(obj: Law | Material, what: str = "law") -> Law:
 class Zone:
     """One law on a set of owned points (`idx` None: all of them) with its committed state."""
 
-    def __init__(self, law: Law, idx: np.ndarray | None, n: int, stress0: np.ndarray | None) -> None:
+    def __init__(self, law: Law, idx: np.ndarray | None, n: int,
+                 stress0: np.ndarray | None) -> None:
         self.law, self.idx = law, idx
         rows = stress0 if idx is None or stress0 is None or np.ndim(stress0) == 1 else stress0[idx]
         self.state = law.initial_state(n if idx is None else len(idx), NCOMP, rows)
@@ -76,24 +76,24 @@ class LawPoints:
         else:
             self.zones = [Zone(laws[k], np.flatnonzero(pts == k), rule.size, stress0) for k in used]
 
-    def evaluate(self, strain: np.ndarray, dt: float, guess: Trial | None = None,
-                 nonlocal_value: np.ndarray | None = None) -> Trial:
-        """Every zone's law from its committed state to `strain` (N, 4) → `Trial`.  `guess`:
-        the previous Trial (warm start of the local solves); `nonlocal_value` (N,): the
+    def evaluate(self, strain: np.ndarray, dt: float, guess: ZoneResponses | None = None,
+                 nonlocal_value: np.ndarray | None = None) -> ZoneResponses:
+        """Every zone's law from its committed state to `strain` (N, 4) → `ZoneResponses`.  `guess`:
+        the previous ZoneResponses (warm start of the local solves); `nonlocal_value` (N,): the
         nonlocal field at the points, passed to every zone's (nonlocal) law."""
         parts = []
         for k, z in enumerate(self.zones):
             prev = None if guess is None else guess.parts[k]
             extra = {} if nonlocal_value is None else {"nonlocal_value": z.select(nonlocal_value)}
             parts.append(z.law.evaluate(z.select(strain), z.state, dt, prev, **extra))
-        return Trial(self, parts)
+        return ZoneResponses(self, parts)
 
     @property
     def laws(self) -> list[Law]:
         """The laws of this rank's zones."""
         return [z.law for z in self.zones]
 
-    def commit(self, trial: Trial) -> None:
+    def commit(self, trial: ZoneResponses) -> None:
         """Commit each zone's part of the trial into that zone's state."""
         for z, part in zip(self.zones, trial.parts):
             z.state.commit(part)
@@ -101,14 +101,16 @@ class LawPoints:
     def follow_loading(self, ratio: float | None, dt: float, last_dt: float) -> None:
         """Tell every zone's law the step's loading ratio (`Law.follow_loading`)."""
         for z in self.zones:
-            follow = getattr(z.law, "follow_loading", None)     # optional for a law not derived from Law
+            # optional for a law not derived from Law
+            follow = getattr(z.law, "follow_loading", None)
             if follow is not None:
                 follow(ratio, dt, last_dt)
 
     # -- committed state as flat arrays over all points (checkpoints) -----------------------
     def state_arrays(self) -> dict[str, np.ndarray]:
         """{name: (N, ...) array} of every zone's committed state, merged by name."""
-        return merge([z.state.arrays() for z in self.zones], [z.idx for z in self.zones], self.rule.size)
+        return merge([z.state.arrays() for z in self.zones], [z.idx for z in self.zones],
+                     self.rule.size)
 
     def assign_state(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
         """Overwrite every zone's committed state from merged `arrays` (as `state_arrays`)."""
@@ -116,7 +118,7 @@ class LawPoints:
             z.state.assign({k: z.select(np.asarray(v)) for k, v in arrays.items()})
 
     # -- into the quadrature functions ------------------------------------------------------
-    def write_stress(self, trial: Trial, sigma: dolfinx.fem.Function) -> None:
+    def write_stress(self, trial: ZoneResponses, sigma: dolfinx.fem.Function) -> None:
         """In-plane stress into the owned entries of `sigma`, ghosts updated."""
         n = self.rule.size
         sig = sigma.x.array[: 3 * n].reshape(n, 3)
@@ -126,7 +128,8 @@ class LawPoints:
                 sig[sel, i] = part.stress[:, a]
         sigma.x.scatter_forward()
 
-    def write_tangent(self, trial: Trial, tangent: dolfinx.fem.Function, apex_stiffness: float) -> None:
+    def write_tangent(self, trial: ZoneResponses, tangent: dolfinx.fem.Function,
+                      apex_stiffness: float) -> None:
         """In-plane tangent block (+ apex_stiffness·C at the law's degenerate points: the
         Jacobian only) into the owned entries of `tangent`, ghosts updated."""
         n = self.rule.size
@@ -144,29 +147,31 @@ class LawPoints:
         tangent.x.scatter_forward()
 
 
-class Trial:
-    """The per-zone responses of one evaluation; `merged` is their view over all points."""
+class ZoneResponses:
+    """The responses of one evaluation, one per zone (`parts`, in the order of
+    `LawPoints.zones`); `merged` is their merge over all the owned quadrature points."""
 
-    def __init__(self, points: LawPoints, parts: Sequence[Response | Update]) -> None:
+    def __init__(self, points: LawPoints, parts: Sequence[Response]) -> None:
         self.points, self.parts = points, parts
         self.failed = int(sum(p.failed for p in parts))
         self._merged = None
 
     @property
-    def merged(self) -> Merged:
+    def merged(self) -> MergedResponse:
         """The zones' responses merged into arrays over all points (built once, on first access)."""
         if self._merged is None:
-            self._merged = Merged(self.points, self.parts)
+            self._merged = MergedResponse(self.points, self.parts)
         return self._merged
 
 
-class Merged:
-    """Stress, strain, tangent and the laws' per-point fields of all zones, by point.
+class MergedResponse:
+    """The zones' responses merged over all owned quadrature points: stress, strain, tangent
+    and the laws' per-point fields, by point.
 
     Fields are attributes too (``merged.eps_s``, ``merged.regime``); a field that some zone's
     law does not have is NaN on its points."""
 
-    def __init__(self, points: LawPoints, parts: Sequence[Response | Update]) -> None:
+    def __init__(self, points: LawPoints, parts: Sequence[Response]) -> None:
         self._points, self._parts = points, parts
         zones = points.zones
         idx, n = [z.idx for z in zones], points.rule.size
@@ -181,8 +186,8 @@ class Merged:
         """The laws' material dσ/dε (N, 4, 4) of every point (built on first access)."""
         if self._tangent is None:
             zones = self._points.zones
-            self._tangent = merge([{"t": _material_tangent(z.law, p)} for z, p in zip(zones, self._parts)],
-                                  [z.idx for z in zones], self._points.rule.size)["t"]
+            tangents = [{"t": _material_tangent(z.law, p)} for z, p in zip(zones, self._parts)]
+            self._tangent = merge(tangents, [z.idx for z in zones], self._points.rule.size)["t"]
         return self._tangent
 
     def __getattr__(self, name: str) -> np.ndarray:

@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 
     from ..material.law import Law
     from ..material.params import Material
-    from .constitutive import Merged
+    from .constitutive import MergedResponse
 
 SQRT2 = np.sqrt(2.0)
 
@@ -130,17 +130,17 @@ class PlasticEquations:
 
     # -- views of the response and the state -----------------------------------------------
     @property
-    def update(self) -> Merged | None:
-        """Merged response of the last evaluation of the current solve (None outside one)."""
+    def update(self) -> MergedResponse | None:
+        """The merged response of the last evaluation of the current solve (None outside one)."""
         return None if self.trial is None else self.trial.merged
 
     @property
-    def committed(self) -> Merged:
-        """Merged response of the last committed step (or the initial state)."""
+    def committed(self) -> MergedResponse:
+        """The merged response of the last committed step (or the initial state)."""
         return self.committed_trial.merged
 
     @property
-    def current(self) -> Merged:
+    def current(self) -> MergedResponse:
         """The last solved values if a solve is pending, else the committed ones."""
         return (self.trial or self.committed_trial).merged
 
@@ -263,7 +263,7 @@ class PlasticEquations:
         return norm
 
     # -- measures ------------------------------------------------------------------------------
-    def point_fields(self, upd: Merged | None = None) -> dict[str, np.ndarray]:
+    def point_fields(self, upd: MergedResponse | None = None) -> dict[str, np.ndarray]:
         """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
         fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa].
         This rank's Gauss points only: reduce over ranks (``problem.comm.allreduce(f.max(),

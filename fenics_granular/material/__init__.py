@@ -1,27 +1,37 @@
 """The constitutive model, pure numpy (no dolfinx, no gmsh).
 
     law        the interface a law implements: Law, LawState, Response, IsotropicElastic
-    granular   the paper's law, one class per model variant (Material(...).law builds one)
+    tensors    Mandel rows of symmetric tensors (p, q, deviator, elastic matrix)
+    evolution  the cone's evolution laws: dilatancy β(εs) (PeakDilatancy, Eq 2.9; tables),
+               residual friction μ̄(ε̇s) (ResidualFriction, Eq 2.10)
+    return_map the cone's blocked backward-Euler kernel and consistent tangent
+    granular   the paper's law, one class per model variant (MODELS), and return_map
+    params     Material (parameters by name, checked; .law builds its variant),
+               triaxial_calibration (paper §3)
     mises      von Mises with linear hardening (a second, small law)
-    params     Material (parameters by name, checked), triaxial_calibration (paper §3)
-    driver     homogeneous material-point paths (triaxial, plane_strain, mixed_control)
+    implex     IMPL-EX of a cone law;  gradient  the cone with an internal length
+    driver     homogeneous material-point paths of any law (triaxial, plane_strain,
+               mixed_control)
+
+Each module imports only from those above it in this list.
 """
 from __future__ import annotations
 
 from ..errors import ParameterError, PlaneStrainBoundWarning
 from . import driver
 from .driver import DriverError, mixed_control
-from .granular import GranularLaw, NoDilatancyLaw, RateDependentLaw, RateIndependentLaw
+from .evolution import NoDilatancy, PeakDilatancy, ResidualFriction, TableDilatancy, psi_to_beta
+from .granular import (MODELS, GranularLaw, NoDilatancyLaw, RateDependentLaw, RateIndependentLaw,
+                       return_map)
 from .implex import Implex
 from .law import IsotropicElastic, Law, LawState, Response
-from .laws import Eq29Dilatancy, NoDilatancy, ResidualFriction, TableDilatancy, psi_to_beta
 from .mises import MisesLaw
-from .params import MODELS, Material, triaxial_calibration
-from .return_map import APEX, CONE, ELASTIC, State, Update, return_map
+from .params import Material, triaxial_calibration
+from .return_map import APEX, CONE, ELASTIC
 
-__all__ = ["ParameterError", "PlaneStrainBoundWarning", "Eq29Dilatancy", "NoDilatancy",
+__all__ = ["ParameterError", "PlaneStrainBoundWarning", "PeakDilatancy", "NoDilatancy",
            "ResidualFriction", "TableDilatancy", "psi_to_beta", "MODELS", "Material",
-           "triaxial_calibration", "APEX", "CONE", "ELASTIC", "State", "Update", "return_map",
+           "triaxial_calibration", "APEX", "CONE", "ELASTIC", "return_map",
            "Implex", "driver", "DriverError", "mixed_control", "GranularLaw", "NoDilatancyLaw",
            "RateDependentLaw", "RateIndependentLaw", "IsotropicElastic", "Law", "LawState",
            "Response", "MisesLaw"]

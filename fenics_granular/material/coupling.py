@@ -26,9 +26,9 @@ SQRT6 = np.sqrt(6.0)
 
 
 def coupling_blocks(keep: np.ndarray, upd, step) -> dict[str, np.ndarray]:
-    """The blocks above for every point of `upd` (a `return_map.Update`; `step` its moduli K,
-    G and gradient modulus g; `keep`: the return map's per-point rows str, qtr, a, β + β'Δλ,
-    μ, r' of its cone points).  Returns source (N,) = εs,
+    """The blocks above for every point of `upd` (a `Response` of `return_map.cone_return`;
+    `step` its moduli K, G and gradient modulus g; `keep`: the return map's per-point rows str,
+    qtr, a, β + β'Δλ, μ, r' of its cone points).  Returns source (N,) = εs,
     d_source_d_strain (N, ncomp), d_stress_d_nonlocal (N, ncomp) [Pa] and
     d_source_d_nonlocal (N,)."""
     n, nc = upd.stress.shape

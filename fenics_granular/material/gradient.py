@@ -37,13 +37,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import require
+from .granular import return_map
 from .law import Law
-from .return_map import return_map
 
 if TYPE_CHECKING:
     from .granular import GranularLaw
-    from .law import LawState
-    from .return_map import Update
+    from .law import LawState, Response
 
 
 class GradientLaw(Law):
@@ -60,8 +59,9 @@ class GradientLaw(Law):
         self.ncomp, self.history, self.model = base.ncomp, base.history, base.model
         self.E, self.nu = base.E, base.nu
 
-    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess: Update | None = None,
-                 nonlocal_value: np.ndarray | None = None) -> Update:
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float,
+                 guess: Response | None = None,
+                 nonlocal_value: np.ndarray | None = None) -> Response:
         """The cone's return from `state` with the gradient friction; `nonlocal_value` is ε̄ at
         the points (None: ε̄ = εs,n, i.e. no gradient friction at the committed state)."""
         ebar = state.eps_s if nonlocal_value is None else np.asarray(nonlocal_value, dtype=float)
@@ -73,11 +73,11 @@ class GradientLaw(Law):
         """The base cone's elastic Mandel matrix (ncomp, ncomp) [Pa]."""
         return self.base.elastic_tangent(ncomp)
 
-    def fields(self, response: Update) -> dict[str, np.ndarray]:
+    def fields(self, response: Response) -> dict[str, np.ndarray]:
         """The base cone's per-point output fields (eps_s, mu_bar, beta, rate [1/s], ...)."""
         return self.base.fields(response)
 
-    def degenerate(self, response: Update) -> np.ndarray:
+    def degenerate(self, response: Response) -> np.ndarray:
         """The base cone's degenerate points (at the apex): bool (N,)."""
         return self.base.degenerate(response)
 

@@ -39,7 +39,7 @@ from .tensors import SQRT32, dev_projector, deviator, elastic_matrix, identity, 
 
 if TYPE_CHECKING:
     from .granular import GranularLaw
-    from .return_map import Update
+    from .law import Response
 
 
 class ImplexState(LawState):
@@ -60,7 +60,7 @@ class ImplexResponse:
         self.strain, self.stress, self.tangent, self.degenerate = strain, stress, tangent, apex
 
     @cached_property
-    def implicit(self) -> Update:
+    def implicit(self) -> Response:
         """The backward-Euler return map at this strain from the committed state (computed once)."""
         return self._law.evaluate(self.strain, self._state, self._dt)
 
@@ -81,9 +81,11 @@ class Implex(Law):
     """`law` (a `material.granular.GranularLaw`) integrated by IMPL-EX (module docstring)."""
 
     def __init__(self, law: GranularLaw) -> None:
-        if not all(hasattr(law, a) for a in ("K", "G", "beta_law")) or {"eps_s", "rate"} - set(law.history):
-            raise ParameterError(f"law = {law!r} is not allowed for Implex; expected a granular cone law "
-                                 "(material.granular: K, G, beta_law and the history eps_s, rate)")
+        cone = all(hasattr(law, a) for a in ("K", "G", "beta_law"))
+        if not cone or {"eps_s", "rate"} - set(law.history):
+            raise ParameterError(f"law = {law!r} is not allowed for Implex; expected a granular "
+                                 "cone law (material.granular: K, G, beta_law and the history "
+                                 "eps_s, rate)")
         self.base = law
         self.ncomp, self.history = law.ncomp, law.history
         self.K, self.G, self.beta_law = law.K, law.G, law.beta_law
@@ -154,4 +156,3 @@ class Implex(Law):
     def material_tangent(self, response: ImplexResponse) -> np.ndarray:
         """The implicit (backward-Euler consistent) tangent: what the acoustic analysis reads."""
         return response.implicit.tangent
-

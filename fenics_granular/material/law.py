@@ -29,8 +29,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Callable, Union
 
 import numpy as np
 
@@ -39,7 +38,7 @@ from .tensors import elastic_matrix
 if TYPE_CHECKING:
     import numpy.typing as npt
 
-    from .return_map import Update
+Lazy = Union[Any, Callable[[], Any], None]     # a value, or a callable that builds it
 
 
 class LawState:
@@ -82,7 +81,7 @@ class LawState:
         for k, v in self.arrays().items():
             v[...] = arrays[k]
 
-    def commit(self, response: Response | Update) -> None:
+    def commit(self, response: Response) -> None:
         """Take the trial values of a converged step: stress, strain and each history array."""
         self.stress[...] = response.stress
         self.strain[...] = response.strain
@@ -90,24 +89,62 @@ class LawState:
             v[...] = getattr(response, k)
 
 
-@dataclass
 class Response:
-    """A law's trial values for one step (see the module docstring); `history` by name."""
+    """A law's trial values for one step (see the module docstring): history arrays and extra
+    per-point arrays by name as attributes (``response.eps_s``, ``response.regime``).
 
-    stress: np.ndarray
-    strain: np.ndarray
-    tangent: np.ndarray
-    history: dict
-    failed: int = 0
-    degenerate: np.ndarray | None = None
-    extra: dict = field(default_factory=dict)
-    coupling: dict | None = None    # a nonlocal law's blocks (`fem.nonlocal_field`), else None
+    `tangent` and `coupling` may be given as callables that build them: they are built on first
+    access (a Newton loop's last residual evaluation, which needs no Jacobian, never pays for
+    them).  `iterations` (N,) and `residuals` (max relative residual per iteration) report a
+    law's local solve, if it has one (else None and [])."""
+
+    def __init__(self, stress: np.ndarray, strain: np.ndarray, tangent: Lazy, history: dict,
+                 failed: int = 0, degenerate: np.ndarray | None = None, extra: dict | None = None,
+                 coupling: Lazy = None, iterations: np.ndarray | None = None,
+                 residuals: list | None = None) -> None:
+        self.stress, self.strain, self.history = stress, strain, history
+        self.tangent, self.coupling = tangent, coupling
+        self.failed, self.degenerate = failed, degenerate
+        self.extra = {} if extra is None else extra
+        self.iterations = iterations
+        self.residuals = [] if residuals is None else residuals
 
     def __getattr__(self, name: str) -> np.ndarray:
-        history = self.__dict__.get("history", {})
-        if name in history:
-            return history[name]
+        for arrays in (self.__dict__.get("history", {}), self.__dict__.get("extra", {})):
+            if name in arrays:
+                return arrays[name]
         raise AttributeError(name)
+
+    @property
+    def ok(self) -> bool:
+        """True when every point's local solve converged."""
+        return self.failed == 0
+
+    @property
+    def tangent(self) -> np.ndarray | None:
+        """dσ/dε (N, ncomp, ncomp), built on first access if it was given as a callable."""
+        if callable(self._tangent):
+            self._tangent = self._tangent()
+        return self._tangent
+
+    @tangent.setter
+    def tangent(self, value: Lazy) -> None:
+        self._tangent = value
+
+    def tangent_built(self) -> np.ndarray | None:
+        """The tangent array if it was built (None while it is still a callable)."""
+        return None if callable(self._tangent) else self._tangent
+
+    @property
+    def coupling(self) -> dict | None:
+        """A nonlocal law's blocks (`fem.nonlocal_field`), built on first access; else None."""
+        if callable(self._coupling):
+            self._coupling = self._coupling()
+        return self._coupling
+
+    @coupling.setter
+    def coupling(self, value: Lazy) -> None:
+        self._coupling = value
 
     def fields(self) -> dict[str, np.ndarray]:
         """Per-point output fields: the history (scalar entries) and any extra arrays."""
@@ -122,23 +159,24 @@ class Law(ABC):
 
     @abstractmethod
     def evaluate(self, strain: np.ndarray, state: LawState, dt: float,
-                 guess: Response | Update | None = None) -> Response | Update:
+                 guess: Response | None = None) -> Response:
         """Response of all points from the committed `state` to total `strain` (N, ncomp) over
         `dt` [s].  `guess`: this law's previous response for the same points (a warm start)."""
 
     @abstractmethod
     def elastic_tangent(self, ncomp: int) -> np.ndarray:
-        """The elastic stiffness C (ncomp, ncomp) [Pa]: kept in the Jacobian at degenerate points."""
+        """The elastic stiffness C (ncomp, ncomp) [Pa]: kept in the Jacobian at degenerate
+        points."""
 
     def initial_state(self, n: int, ncomp: int, stress: npt.ArrayLike | None = None) -> LawState:
         """The state before the first step (zero strain and history, `stress` [Pa])."""
         return LawState.initial(n, ncomp, self.history, stress)
 
-    def fields(self, response: Response | Update) -> dict[str, np.ndarray]:
+    def fields(self, response: Response) -> dict[str, np.ndarray]:
         """Per-point output arrays (N,) by name (for cell averages, XDMF)."""
         return response.fields()
 
-    def material_tangent(self, response: Response | Update) -> np.ndarray:
+    def material_tangent(self, response: Response) -> np.ndarray:
         """dσ/dε of the material (N, ncomp, ncomp) for analysis (loss of ellipticity): the
         response's tangent, unless the law hands the Jacobian another one (`implex.Implex`)."""
         return response.tangent
@@ -149,7 +187,7 @@ class Law(ABC):
         step's dt.  Laws that extrapolate their state in time (`implex.Implex`) use it;
         others ignore it."""
 
-    def degenerate(self, response: Response | Update) -> np.ndarray | None:
+    def degenerate(self, response: Response) -> np.ndarray | None:
         """Mask of points whose tangent is singular (or None): the Jacobian keeps a small
         fraction of `elastic_tangent` there; the residual stays exact."""
         return response.degenerate

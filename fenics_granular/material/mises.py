@@ -7,7 +7,8 @@ strain; associative flow; radial return, one step per point (no local iteration)
 
     Δεp = ⟨q_tr − σy − H εp,n⟩ / (3G + H),   dev σ = (1 − a) dev σ_tr,   a = 3G Δεp / q_tr,
 
-and the consistent tangent  K 1⊗1 + 2G(1 − a) I_dev + (2Ga − 6G²/(3G + H)) n̂⊗n̂,  n̂ = dev σ_tr / ‖dev σ_tr‖.
+and the consistent tangent  K 1⊗1 + 2G(1 − a) I_dev + (2Ga − 6G²/(3G + H)) n̂⊗n̂,
+n̂ = dev σ_tr / ‖dev σ_tr‖.
 """
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class MisesLaw(IsotropicElastic, Law):
-    """E [Pa], nu [-], sigma_y [Pa] (initial yield stress in q), H [Pa] (hardening modulus, >= 0)."""
+    """E [Pa], nu [-], sigma_y [Pa] (initial yield stress in q), H [Pa] (hardening modulus,
+    >= 0)."""
 
     E: float
     nu: float
@@ -43,7 +45,8 @@ class MisesLaw(IsotropicElastic, Law):
         require("sigma_y", self.sigma_y, self.sigma_y > 0, "> 0 (Pa)")
         require("H", self.H, self.H >= 0, ">= 0 (Pa)")
 
-    def evaluate(self, strain: np.ndarray, state: LawState, dt: float, guess: Response | None = None) -> Response:
+    def evaluate(self, strain: np.ndarray, state: LawState, dt: float,
+                 guess: Response | None = None) -> Response:
         """Radial return with linear isotropic hardening: Mandel strain rows (N, ncomp) → stress
         [Pa], consistent tangent [Pa] and the new state; dt [s] is not read."""
         K, G, H = self.K, self.G, self.H

@@ -17,22 +17,20 @@ compresses its arrays only when points converge and keeps the laws' values at th
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ParameterError, require
 from .coupling import coupling_blocks
+from .law import Response
 from .tensors import SQRT32, elastic_matrix
 
 if TYPE_CHECKING:
-    from .granular import GranularLaw
+    from collections.abc import Callable
+
     from .law import LawState
-    from .params import Material
-    import numpy.typing as npt
 
 ELASTIC, CONE, APEX = 0, 1, 2
 SQRT6 = np.sqrt(6.0)
@@ -40,107 +38,18 @@ EPS8 = 8 * np.finfo(float).eps
 BLOCK = 8192   # points per block (64 KiB a temporary): 4096 to 32768 measured within noise
 
 
-@dataclass
-class State:
-    """Per-point state at the last accepted step (committed only after convergence).
-
-    stress, strain: Mandel rows (N, ncomp) [Pa], [-]; eps_s: accumulated plastic shear strain;
-    eps_v: plastic volumetric strain (> 0 dilation); rate: last plastic ε̇s [1/s]."""
-
-    stress: np.ndarray
-    strain: np.ndarray
-    eps_s: np.ndarray
-    eps_v: np.ndarray
-    rate: np.ndarray
-
-    @classmethod
-    def initial(cls, n: int, ncomp: int = 6, stress: npt.ArrayLike | None = None) -> State:
-        """The state of n points at rest: stress a Mandel row [Pa] (or zero), no strain, no
-        plastic history."""
-        s = np.zeros((n, ncomp))
-        if stress is not None:
-            s[:] = stress
-        return cls(s, np.zeros((n, ncomp)), np.zeros(n), np.zeros(n), np.zeros(n))
-
-    def commit(self, update: Update) -> None:
-        """Copy the update's stress [Pa], strain, εs, εv [-] and rate [1/s] into this state, in
-        place."""
-        self.stress[:] = update.stress
-        self.strain[:] = update.strain
-        self.eps_s[:] = update.eps_s
-        self.eps_v[:] = update.eps_v
-        self.rate[:] = update.rate
-
-    def copy(self) -> State:
-        """A deep copy of the five arrays."""
-        return State(*(a.copy() for a in (self.stress, self.strain, self.eps_s, self.eps_v, self.rate)))
-
-
-@dataclass
-class Update:
-    """Result of one return map: trial values for the step, not yet committed."""
-
-    strain: np.ndarray
-    stress: np.ndarray
-    _tangent: object            # (N, nc, nc) array, or a callable that builds it on first use
-    eps_s: np.ndarray
-    eps_v: np.ndarray
-    rate: np.ndarray
-    mu_bar: np.ndarray
-    beta: np.ndarray
-    regime: np.ndarray          # ELASTIC, CONE or APEX per point
-    iterations: np.ndarray      # local Newton iterations per point
-    residuals: list = field(default_factory=list)  # max relative |r| over points, per iteration
-    failed: int = 0             # points whose local Newton did not converge
-    _coupling: object = None    # nonlocal coupling blocks (dict), or a callable that builds them
-
-    @property
-    def ok(self) -> bool:
-        """True when every point's local Newton converged."""
-        return self.failed == 0
-
-    @property
-    def tangent(self) -> np.ndarray | None:
-        """dσ/dε (N, ncomp, ncomp), built on first access: a Newton loop's last residual
-        evaluation, which needs no Jacobian, then never pays for it."""
-        if callable(self._tangent):
-            self._tangent = self._tangent()
-        return self._tangent
-
-    @tangent.setter
-    def tangent(self, value: np.ndarray | Callable[[], np.ndarray] | None) -> None:
-        self._tangent = value
-
-    @property
-    def coupling(self) -> dict | None:
-        """The gradient coupling blocks (`material.coupling`), built on first access; None for
-        the local law."""
-        if callable(self._coupling):
-            self._coupling = self._coupling()
-        return self._coupling
-
-    @coupling.setter
-    def coupling(self, value: dict | Callable[[], dict] | None) -> None:
-        self._coupling = value
-
-
 @dataclass(frozen=True)
-class _Step:
-    """What every block of one return map shares: the moduli, the two laws (fetched once:
-    `Material` builds them anew on every access) and the time step."""
+class ConeStep:
+    """What every block of one return map shares: the moduli K, G [Pa], the two evolution laws
+    β(εs) and μ̄(ε̇s) (fetched once) and the time step dt [s]."""
 
     K: float
     G: float
-    beta: object
-    mu_bar: object
+    beta: Callable
+    mu_bar: Callable
     dt: float
     rate_scale: float   # 1/(Δt ε̇s*), the weight that clears Eq 2.10's pole; 0 if rate-independent
     g: float = 0.0      # gradient modulus of `material.gradient` (0: the local law)
-
-    @classmethod
-    def of(cls, mat: Material | GranularLaw, dt: float, g: float = 0.0) -> _Step:
-        scale = 1.0 / (dt * mat.rate_star) if mat.model != "rate-independent" else 0.0
-        return cls(mat.K, mat.G, mat.beta_law, mat.mu_bar_law, dt, scale, g)
 
     def consistency(self, p_tr: np.ndarray, q_tr: np.ndarray, eps_s0: np.ndarray,
                     dl: np.ndarray, c0: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
@@ -160,30 +69,25 @@ class _Step:
         return r, dr, b, db, mu, m, p
 
 
-def return_map(mat: Material | GranularLaw, state: State | LawState, strain: npt.ArrayLike, dt: float, *, tangent: bool = True,
-               guess: np.ndarray | None = None, out: Update | None = None, tol: float = 1e-12,
-               maxiter: int = 30, gradient: tuple[np.ndarray, float] | None = None) -> Update:
-    """Return-map all points of `state` to total strain `strain` (N, ncomp) over time step `dt` [s].
+def cone_return(step: ConeStep, state: LawState, strain: np.ndarray, *, tangent: bool = True,
+                guess: np.ndarray | None = None, out: Response | None = None,
+                tol: float = 1e-12, maxiter: int = 30,
+                ebar: np.ndarray | None = None) -> Response:
+    """Return-map all points of `state` (history eps_s, eps_v, rate) to the finite total strain
+    `strain` (N, ncomp) with the moduli and laws of `step` (`granular.return_map` checks the
+    input and builds it).  `guess`, `out`, `tol`, `maxiter`: as `granular.return_map`; `ebar`
+    (N,): ε̄ of the gradient friction g(εs − ε̄), g = step.g (None: the local law).
 
-    `guess` (N,) optional starting Δλ per point (only its cone points are used).
-    `out`: an earlier `Update` of the same shape whose tangent array is overwritten (saves
-    allocating and first-touching N·ncomp² floats at every Newton iteration).
-    The tangent is built lazily, on the first access of `Update.tangent`.
-    `gradient` = (ε̄ (N,), g): μ gains the gradient friction g(εs − ε̄) (`material.gradient`);
-    the `Update` then also carries its coupling blocks (lazily, `Update.coupling`).
-    Returns an `Update`; `tangent` (N, ncomp, ncomp) is dσ/dε, non-symmetric on the cone."""
-    strain = np.asarray(strain, dtype=float)
-    require("dt", dt, np.isfinite(dt) and dt > 0, "> 0 (s)")
-    if not np.isfinite(strain).all():   # the per-point test (a slow row reduction) only then
-        bad = ~np.isfinite(strain).all(axis=1)
-        raise ParameterError(f"strain is not finite at {int(bad.sum())} point(s), first index "
-                             f"{int(np.argmax(bad))}; expected finite numbers")
+    The `Response` has history eps_s, eps_v, rate, extra mu_bar, beta, regime per point, the
+    local `iterations` and `residuals`; its tangent (and, with `ebar`, its coupling blocks)
+    is built on first access."""
     n, nc = strain.shape
-    ebar, g = (None, 0.0) if gradient is None else gradient
-    step = _Step.of(mat, dt, g)
-    upd = Update(strain.copy(), np.empty((n, nc)), None, state.eps_s.copy(), state.eps_v.copy(),
-                 np.zeros(n), np.empty(n), np.empty(n), np.zeros(n, dtype=np.int8),
-                 np.zeros(n, dtype=np.int32))
+    g = step.g
+    upd = Response(np.empty((n, nc)), strain.copy(), None,
+                   {"eps_s": state.eps_s.copy(), "eps_v": state.eps_v.copy(), "rate": np.zeros(n)},
+                   extra={"mu_bar": np.empty(n), "beta": np.empty(n),
+                          "regime": np.zeros(n, dtype=np.int8)},
+                   iterations=np.zeros(n, dtype=np.int32))
     keep = np.empty((nc + 5, n)) if tangent else None   # what the lazy tangent needs, per point
     for start in range(0, max(n, 1), BLOCK):
         sl = slice(start, min(start + BLOCK, n))
@@ -192,7 +96,7 @@ def return_map(mat: Material | GranularLaw, state: State | LawState, strain: npt
         upd.residuals = _merge_max(upd.residuals, residuals)
         upd.failed += failed
     if tangent:
-        upd.tangent = partial(_tangent, _buffer(out, n, nc), elastic_matrix(mat.K, mat.G, nc),
+        upd.tangent = partial(_tangent, _buffer(out, n, nc), elastic_matrix(step.K, step.G, nc),
                               upd.regime, keep, step)
         if ebar is not None:
             upd.coupling = partial(coupling_blocks, keep, upd, step)
@@ -203,7 +107,8 @@ def _map_block(step, state, upd, sl, guess, keep, tol, maxiter, c0=None):
     """Return-map the points `sl` of `state` into the same rows of `upd` (and of `keep`, the
     tangent's data); `c0`: the points' gradient friction at Δλ = 0 (None: local).  Returns
     the block's residual history and its count of failed points."""
-    s_tr, p_tr, q_tr = _trial(step, state.stress[sl], upd.strain[sl] - state.strain[sl], upd.stress[sl])
+    d_eps = upd.strain[sl] - state.strain[sl]
+    s_tr, p_tr, q_tr = _trial(step, state.stress[sl], d_eps, upd.stress[sl])
     eps_s0, beta, mu_bar = state.eps_s[sl], upd.beta[sl], upd.mu_bar[sl]
     beta[:] = step.beta(eps_s0)[0]
     mu_bar[:] = float(step.mu_bar(0.0)[0])
@@ -212,7 +117,8 @@ def _map_block(step, state, upd, sl, guess, keep, tol, maxiter, c0=None):
         f_tr += c0 * p_tr
     plastic = f_tr > 1e-14 * (q_tr + np.abs(p_tr))
     dl_max = q_tr / (3.0 * step.G)
-    apex = plastic & ((p_tr - step.K * step.beta(eps_s0 + dl_max)[0] * dl_max >= 0.0) | (q_tr <= 0.0))
+    p_end = p_tr - step.K * step.beta(eps_s0 + dl_max)[0] * dl_max    # p where q reaches 0
+    apex = plastic & ((p_end >= 0.0) | (q_tr <= 0.0))
     cone = _select(plastic & ~apex)
     pc, qc, e0, hi = p_tr[cone], q_tr[cone], eps_s0[cone], dl_max[cone]
     # warm start: the caller's Δλ (e.g. from the previous global iteration), else the last
@@ -344,7 +250,7 @@ def _merge_max(a, b):
 
 def _buffer(out, n, nc):
     """The tangent array of `out` if it was built and has the shape, else a new one."""
-    T = None if out is None or callable(out._tangent) else out._tangent
+    T = None if out is None else out.tangent_built()
     return T if T is not None and T.shape == (n, nc, nc) else np.empty((n, nc, nc))
 
 
@@ -370,7 +276,8 @@ def _cone_tangent(keep, step):
 
         α n̂⊗n̂ + γ n̂⊗1 + δ 1⊗n̂ + ε 1⊗1 + d I = n̂⊗(α n̂ + γ 1) + 1⊗(δ n̂ + ε 1) + d I,
 
-    d = 2G(1 − a), α = 6G²/r' + 2Ga, γ = √6 GKμ/r', δ = √6 GK(β + β'Δλ)/r', ε = K²(β + β'Δλ)μ/r' + K − d/3."""
+    d = 2G(1 − a), α = 6G²/r' + 2Ga, γ = √6 GKμ/r', δ = √6 GK(β + β'Δλ)/r',
+    ε = K²(β + β'Δλ)μ/r' + K − d/3."""
     K, G = step.K, step.G
     nc = len(keep) - 5
     q, a, slope, mu, dr = keep[nc:]

@@ -20,11 +20,11 @@ COLUMNS = ("sweep", "setting", "h_or_steps", "wall_time_s") + ERRORS
 
 def triaxial_sweep(steps=(25, 50, 100, 200, 400, 800, 1600), ref_steps=25600, rate=0.002, strain=0.4):
     mat = triaxial_calibration()
-    ref = triaxial(mat, axial_rate=rate, axial_strain=strain, n_steps=ref_steps)
+    ref = triaxial(mat.law, axial_rate=rate, axial_strain=strain, n_steps=ref_steps)
     rows = []
     for n in steps:
         t0 = time.perf_counter()
-        h = triaxial(mat, axial_rate=rate, axial_strain=strain, n_steps=n)
+        h = triaxial(mat.law, axial_rate=rate, axial_strain=strain, n_steps=n)
         wall = time.perf_counter() - t0
         err = curve_errors(h["axial_strain"], h["stress_ratio"], ref["axial_strain"], ref["stress_ratio"])
         rows.append({"sweep": "triaxial load steps", "setting": f"{n} steps (d eps_a = {strain / n:.2g})",

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import require
 from ..material import Implex, Material, TableDilatancy
-from ..material.laws import plane_strain_sin_phi
+from ..material.evolution import plane_strain_sin_phi
 from ..material.return_map import CONE
 
 INNER, OUTER, BOTTOM_SYM, LEFT_SYM = 1, 2, 3, 4          # cavity facet groups

@@ -10,7 +10,7 @@ import numpy as np
 
 import dolfinx  # noqa: F401  (ImportError here means: no FE cases on this machine)
 
-from ..material.laws import plane_strain_sin_phi
+from ..material.evolution import plane_strain_sin_phi
 from ..scenes.plane_strain.setup import PlaneStrainSetup
 from .cases import Outcome
 from .runs import run_plane_strain, scene_variant

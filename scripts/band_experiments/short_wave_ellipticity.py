@@ -16,7 +16,7 @@ import numpy as np
 from fenics_granular.analysis.acoustic import localization
 from fenics_granular.material.driver import mixed_control
 from fenics_granular.material.gradient import GradientLaw
-from fenics_granular.material.return_map import State, return_map
+from fenics_granular.material.granular import return_map
 from fenics_granular.scenes.plane_strain.setup import PlaneStrainSetup
 
 STEPS = 400
@@ -27,11 +27,11 @@ def path(setup):
     mat = setup.material
     axial = -np.linspace(0.0, setup.axial_strain_end, STEPS + 1)[1:]
     dt = setup.total_time / STEPS
-    state = State.initial(1, 4, stress=setup.initial_stress)
+    state = mat.law.initial_state(1, 4, stress=setup.initial_stress)
     states, strains, strain = [], [], np.zeros(4)
     for eps in axial:
         before = state.copy()
-        upd = mixed_control(mat, state, strain, [eps], dt, [0], [setup.sigma_r])[0][0]
+        upd = mixed_control(mat.law, state, strain, [eps], dt, [0], [setup.sigma_r])[0][0]
         strain = upd.strain[0].copy()
         states.append(before)
         strains.append(upd.strain.copy())

@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 
 from fenics_granular.analysis.acoustic import (acoustic_det, hardening_modulus, intermediate_deviator_ratio,
                                                localization, rudnicki_rice)
-from fenics_granular.material import Material, State, TableDilatancy, return_map
+from fenics_granular.material import Material, TableDilatancy, return_map
 from fenics_granular.material.tensors import deviator, elastic_matrix, identity, norm, p_q
 
 MU_L, NU, P0 = 1.15, 0.2, -150e3
@@ -31,7 +31,8 @@ def cone_tangent(beta0, slope, s_zz, angle_deg=0.0):
     m2 = R @ np.diag(princ[:2]) @ R.T
     stress = np.array([m2[0, 0], m2[1, 1], princ[2], np.sqrt(2.0) * m2[0, 1]])
     grad_f = np.sqrt(1.5) * deviator(stress) / norm(deviator(stress)) + mu / 3.0 * identity(4)
-    up = return_map(mat, State.initial(1, 4, stress=stress), 1e-10 * grad_f[None], 1.0)
+    up = return_map(mat.law, mat.law.initial_state(1, 4, stress=stress), 1e-10 * grad_f[None],
+                    1.0)
     assert up.regime[0] == 1
     return mat, stress, up.tangent
 

@@ -12,7 +12,7 @@ import dolfinx.fem
 
 from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
                                  platen_bcs, rectangle_sample)
-from fenics_granular.material import Eq29Dilatancy, Material
+from fenics_granular.material import PeakDilatancy, Material
 
 SIGMA_R, SIGMA_A = -105e3, -210e3     # Pa, lateral (held) and initial axial stress
 WEAK_RADIUS = 0.012                   # m, the weak disc at mid-height of the left side
@@ -21,7 +21,7 @@ WEAK_RADIUS = 0.012                   # m, the weak disc at mid-height of the le
 def sand(model="rate-dependent"):
     """§4.2 elasticity and friction, Eq 2.9 dilatancy with β* = tan 15°, εs* = 0.02."""
     return Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
-                    dilatancy=Eq29Dilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
+                    dilatancy=PeakDilatancy(np.tan(np.radians(15.0)), 0.02), model=model)
 
 
 def build(mat, h=20e-3, weak=None, quads=False, rough=False, degree=2, offset=0.0, law_of=None,

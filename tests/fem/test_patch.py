@@ -25,7 +25,7 @@ HISTORY = {"rate-dependent": (0.06, 60), "rate-independent": (0.05, 50), "no-dil
 def test_homogeneous_compression_matches_driver(model, quads):
     mat = sand(model)
     AXIAL, STEPS = HISTORY[model]
-    ref = driver.plane_strain(mat, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
+    ref = driver.plane_strain(mat.law, sigma_lateral=SIGMA_R, sigma_axial0=SIGMA_A,
                               axial_rate=AXIAL, axial_strain=AXIAL, n_steps=STEPS)
     sample, problem, platens = build(mat, quads=quads)
     right = sample.facet_tags.find(RIGHT)
@@ -101,8 +101,8 @@ def test_unloading_and_reloading_match_the_driver(model):
         problem.commit()
         axial.append(problem.reaction(platens.top_facets, 1) / sample.width)
         regimes.append(problem.current.regime.copy())
-    state = driver.State.initial(1, 4, stress=np.array([SIGMA_R, SIGMA_A, SIGMA_R, 0.0]))
-    updates, _ = driver.mixed_control(mat, state, np.zeros(4), [-e for e in path], dt, [0], [SIGMA_R])
+    state = mat.law.initial_state(1, 4, stress=np.array([SIGMA_R, SIGMA_A, SIGMA_R, 0.0]))
+    updates, _ = driver.mixed_control(mat.law, state, np.zeros(4), [-e for e in path], dt, [0], [SIGMA_R])
     ref = np.array([u.stress[0][1] for u in updates])
     assert np.abs(np.array(axial) - ref).max() <= 1e-8 * np.abs(ref).max()
     unload = slice(20, 25)

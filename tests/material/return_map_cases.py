@@ -10,12 +10,14 @@ from pathlib import Path
 import numpy as np
 
 from fenics_granular.bench_material import cone_points
-from fenics_granular.material import Eq29Dilatancy, Material, State, TableDilatancy, return_map
+from fenics_granular.material import GranularLaw, LawState, Material, PeakDilatancy, TableDilatancy
+from fenics_granular.material import return_map
 
 FIXTURE = Path(__file__).with_name("return_map_fixture.npz")
 POINTS = 1200
 FIELDS = ("stress", "tangent", "eps_s", "eps_v", "rate", "mu_bar", "beta", "regime", "iterations")
-BASE = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
+BASE = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+                dilatancy=PeakDilatancy(0.27, 0.02))
 TABLE = TableDilatancy.from_psi([0.0, 0.02, 0.05, 0.1, 0.3], [0.0, 12.0, 16.0, 6.0, 0.0])
 MATERIALS = {
     "rate-dependent": BASE,
@@ -35,7 +37,7 @@ def inputs(ncomp, seed, n=POINTS):
     """A confined random history, increments of three sizes: elastic, cone and apex points."""
     rng = np.random.default_rng(seed)
     s0 = np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)]
-    st = State.initial(n, ncomp, stress=s0 + rng.normal(0, 2e4, (n, ncomp)))
+    st = LawState.initial(n, ncomp, GranularLaw.history, stress=s0 + rng.normal(0, 2e4, (n, ncomp)))
     st.strain[:] = rng.normal(0, 1e-3, (n, ncomp))
     st.eps_s[:] = rng.uniform(0.0, 0.15, n)
     st.eps_v[:] = rng.uniform(0.0, 0.01, n)
@@ -47,13 +49,14 @@ def inputs(ncomp, seed, n=POINTS):
 
 
 def case(index):
-    """(material, state, strain, dt, keywords of return_map) of CASES[index]."""
+    """(law, state, strain, dt, keywords of return_map) of CASES[index]."""
     name, model, ncomp, dt, guess, maxiter = CASES[index]
     if name.startswith("all-cone"):
         st, strain = cone_points(POINTS, ncomp, seed=index)
-        return MATERIALS[model], st, strain, dt, {"maxiter": maxiter}
+        return MATERIALS[model].law, st, strain, dt, {"maxiter": maxiter}
     st, strain, warm = inputs(ncomp, seed=100 + index)
-    return MATERIALS[model], st, strain, dt, {"guess": warm if guess else None, "maxiter": maxiter}
+    return (MATERIALS[model].law, st, strain, dt,
+            {"guess": warm if guess else None, "maxiter": maxiter})
 
 
 def outputs(upd):

@@ -7,7 +7,8 @@ import pytest
 
 from fenics_granular.errors import ParameterError
 from fenics_granular.material.gradient import GradientLaw, width_from_slope, zone_width
-from fenics_granular.material.return_map import CONE, return_map
+from fenics_granular.material.granular import return_map
+from fenics_granular.material.return_map import CONE
 
 from test_tangent import MATERIALS, random_states
 

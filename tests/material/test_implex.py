@@ -4,7 +4,8 @@ state; and what it refuses, it names."""
 import numpy as np
 import pytest
 
-from fenics_granular.material import Implex, Material, ParameterError, TableDilatancy, triaxial_calibration
+from fenics_granular.material import (Implex, Material, ParameterError, TableDilatancy,
+                                      triaxial_calibration)
 from fenics_granular.material.driver import plane_strain
 from fenics_granular.material.mises import MisesLaw
 
@@ -12,7 +13,8 @@ S0 = np.array([-105e3, -210e3, -105e3, 0.0])
 
 
 def flat_cone(beta=0.3):
-    """Rate-independent cone with constant β (a flat table): a plane-strain path ends in steady flow."""
+    """Rate-independent cone with constant β (a flat table): a plane-strain path ends in steady
+    flow."""
     mat = triaxial_calibration("rate-independent")
     return Material(E=mat.E, nu=mat.nu, mu_l=mat.mu_l, mu_u=mat.mu_l, rate_star=1.0,
                     dilatancy=TableDilatancy((0.0, 1.0), (beta, beta)), model="rate-independent")
@@ -29,7 +31,8 @@ def replay(law, strains, dt):
 @pytest.fixture(scope="module")
 def path():
     mat = flat_cone()
-    h = plane_strain(mat, sigma_lateral=S0[0], sigma_axial0=S0[1], axial_rate=1.0, axial_strain=0.5, n_steps=250)
+    h = plane_strain(mat.law, sigma_lateral=S0[0], sigma_axial0=S0[1], axial_rate=1.0,
+                     axial_strain=0.5, n_steps=250)
     return mat, h["strain"], 0.5 / 250
 
 
@@ -43,7 +46,8 @@ def test_the_explicit_stress_tends_to_the_implicit_one_in_steady_flow(path):
         implicit = law.evaluate(e[None], state, dt)
         if k in (10, 40, 160, len(strain) - 1):
             implex = Implex(law).evaluate(e[None], state, dt)
-            gaps.append(np.abs(implex.stress - implicit.stress).max() / np.abs(implicit.stress).max())
+            gap = np.abs(implex.stress - implicit.stress).max()
+            gaps.append(gap / np.abs(implicit.stress).max())
         state.commit(implicit)
     assert implicit.regime[0] == 1 and gaps[0] > 1e-3                    # flowing on the cone
     assert all(b < a / 10 for a, b in zip(gaps, gaps[1:])) and gaps[-1] <= 1e-9, gaps
@@ -60,7 +64,8 @@ def test_tangent_is_the_derivative_of_the_explicit_stress(path):
     for j in range(4):
         d = np.zeros((1, 4))
         d[0, j] = h
-        fd[:, j] = (law.evaluate(e + d, state, dt).stress - law.evaluate(e - d, state, dt).stress)[0] / (2 * h)
+        up, down = (law.evaluate(x, state, dt).stress for x in (e + d, e - d))
+        fd[:, j] = (up - down)[0] / (2 * h)
     assert np.abs(r.tangent[0] - fd).max() <= 1e-6 * np.abs(fd).max()
     assert np.allclose(r.tangent[0], r.tangent[0].T)                   # symmetric
     assert np.linalg.eigvalsh(r.tangent[0]).min() > 0                  # positive definite

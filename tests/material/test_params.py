@@ -4,15 +4,17 @@ import math
 import numpy as np
 import pytest
 
-from fenics_granular.material import (Eq29Dilatancy, Material, ParameterError, PlaneStrainBoundWarning,
-                                      ResidualFriction, TableDilatancy, psi_to_beta)
-from fenics_granular.material.laws import plane_strain_sin_phi
+from fenics_granular.material import (Material, ParameterError, PeakDilatancy,
+                                      PlaneStrainBoundWarning, ResidualFriction, TableDilatancy,
+                                      psi_to_beta)
+from fenics_granular.material.evolution import plane_strain_sin_phi
 
 GOOD = dict(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0)
 
 
 @pytest.mark.parametrize("key,value,allowed", [
-    ("E", 0.0, "> 0"), ("E", -1.0, "> 0"), ("nu", 0.5, r"\(-1, 0.5\)"), ("nu", -1.0, r"\(-1, 0.5\)"),
+    ("E", 0.0, "> 0"), ("E", -1.0, "> 0"),
+    ("nu", 0.5, r"\(-1, 0.5\)"), ("nu", -1.0, r"\(-1, 0.5\)"),
     ("mu_u", 1.0, ">= mu_l"), ("rate_star", 0.0, "> 0"), ("E", float("nan"), "finite"),
     ("model", "bingham", "one of"),
 ])
@@ -25,14 +27,15 @@ def test_bad_material_parameters_are_named(key, value, allowed):
                                      ({"beta_star": 0.2, "eps_star": 0.0}, "eps_star")])
 def test_bad_dilatancy_parameters_are_named(kw, name):
     with pytest.raises(ParameterError, match=name):
-        Eq29Dilatancy(**kw)
+        PeakDilatancy(**kw)
 
 
 def test_bad_tables_are_refused(tmp_path):
     with pytest.raises(ParameterError, match="strictly increasing"):
         TableDilatancy.from_psi([0.0, 0.05, 0.03], [0, 10, 5])
     # the column at fault is named (a NaN beta was reported as the eps_s column)
-    with pytest.raises(ParameterError, match=r"^dilatancy table beta = \[0.0, nan\] is not allowed; expected finite"):
+    message = r"^dilatancy table beta = \[0.0, nan\] is not allowed; expected finite"
+    with pytest.raises(ParameterError, match=message):
         TableDilatancy(eps_s=(0.0, 0.02), beta=(0.0, float("nan")))
     bad = tmp_path / "bad.csv"
     bad.write_text("eps_s,psi_deg\n0.0,0\n0.1,ten\n")
@@ -44,11 +47,12 @@ def test_bad_tables_are_refused(tmp_path):
 
 
 def test_eq29_peaks_at_eps_star_and_integrates_to_e_beta_eps():
-    law = Eq29Dilatancy(0.2, 0.05)
+    law = PeakDilatancy(0.2, 0.05)
     e = np.linspace(0, 2.0, 200001)
     b, db = law(e)
     assert abs(e[np.argmax(b)] - 0.05) < 1e-4 and abs(b.max() - 0.2) < 1e-12
-    np.testing.assert_allclose(getattr(np, "trapezoid", getattr(np, "trapz", None))(b, e), 0.2 * 0.05 * math.e, rtol=1e-6)
+    trapezoid = getattr(np, "trapezoid", getattr(np, "trapz", None))
+    np.testing.assert_allclose(trapezoid(b, e), 0.2 * 0.05 * math.e, rtol=1e-6)
     np.testing.assert_allclose(db[1:-1], np.gradient(b, e)[1:-1], atol=1e-4)
 
 
@@ -68,8 +72,9 @@ def test_psi_mappings():
 
 
 def test_plane_strain_bound():
-    np.testing.assert_allclose(math.degrees(math.asin(plane_strain_sin_phi(1.15, 0.0))), 41.6, atol=0.05)
-    mat = Material(**GOOD, dilatancy=Eq29Dilatancy(math.tan(math.radians(15)), 0.02))
+    phi_ps = math.degrees(math.asin(plane_strain_sin_phi(1.15, 0.0)))
+    np.testing.assert_allclose(phi_ps, 41.6, atol=0.05)
+    mat = Material(**GOOD, dilatancy=PeakDilatancy(math.tan(math.radians(15)), 0.02))
     with pytest.warns(PlaneStrainBoundWarning, match="mu_u = 1.5"):
         mat.check_plane_strain()
     with pytest.raises(ParameterError, match="sin\\(phi_ps\\)"):

@@ -2,17 +2,19 @@
 import numpy as np
 import pytest
 
-from fenics_granular.material import (APEX, CONE, ELASTIC, Eq29Dilatancy, Material, ParameterError,
-                                      State, return_map)
+from fenics_granular.material import (APEX, CONE, ELASTIC, Material, ParameterError,
+                                      PeakDilatancy, return_map)
 from fenics_granular.material.tensors import (SQRT23, SQRT32, deviator, elastic_matrix, identity,
                                               norm, p_q)
 
-MAT = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
+MAT = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+               dilatancy=PeakDilatancy(0.27, 0.02))
+LAW = MAT.law
 
 
 def compressed(n, ncomp=6, seed=0):
     rng = np.random.default_rng(seed)
-    st = State.initial(n, ncomp, stress=np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)])
+    st = LAW.initial_state(n, ncomp, stress=np.r_[[-1e5] * 3, [0.0] * (ncomp - 3)])
     st.eps_s[:] = rng.uniform(0, 0.1, n)
     strain = rng.normal(0, 3e-3, (n, ncomp))
     return st, strain
@@ -21,7 +23,7 @@ def compressed(n, ncomp=6, seed=0):
 def test_cone_points_satisfy_yield_and_flow_rule():
     st, strain = compressed(4000)
     dt = 0.02
-    u = return_map(MAT, st, strain, dt)
+    u = return_map(LAW, st, strain, dt)
     c = u.regime == CONE
     assert c.sum() > 1000
     p, q = p_q(u.stress[c])
@@ -42,7 +44,7 @@ def test_cone_points_satisfy_yield_and_flow_rule():
 
 def test_local_newton_converges_quadratically_below_1e12():
     st, strain = compressed(4000, seed=3)
-    u = return_map(MAT, st, strain, 1e-3)
+    u = return_map(LAW, st, strain, 1e-3)
     assert u.ok and u.iterations.max() <= 6
     r = np.array(u.residuals)
     assert r[-1] <= 1e-12
@@ -53,14 +55,14 @@ def test_local_newton_converges_quadratically_below_1e12():
 
 def test_apex_returns_zero_stress_without_nan():
     n = 6
-    st = State.initial(n, 6)
+    st = LAW.initial_state(n, 6)
     strain = np.zeros((n, 6))
     strain[1, :3] = 1e-3                       # pure tension from zero stress
     strain[2] = [1e-3, -1e-4, 0, 0, 0, 1e-4]   # tension with shear
     st.stress[3, :3] = -1e3                     # confined point pulled into tension
     strain[3, :3] = 1e-3
     st.stress[4, :3] = -1e3                     # zero increment at a confined point
-    u = return_map(MAT, st, strain, 0.1)
+    u = return_map(LAW, st, strain, 0.1)
     assert np.isfinite(u.stress).all() and np.isfinite(u.tangent).all()
     assert list(u.regime) == [ELASTIC, APEX, APEX, APEX, ELASTIC, ELASTIC]
     assert np.all(u.stress[1:4] == 0.0) and np.all(u.tangent[1:4] == 0.0)
@@ -74,10 +76,10 @@ def test_apex_returns_zero_stress_without_nan():
 
 def test_vectorised_equals_point_by_point():
     st, strain = compressed(50, seed=5)
-    u = return_map(MAT, st, strain, 0.01)
+    u = return_map(LAW, st, strain, 0.01)
     for i in range(0, 50, 7):
-        one = State(*(a[i:i + 1] for a in (st.stress, st.strain, st.eps_s, st.eps_v, st.rate)))
-        ui = return_map(MAT, one, strain[i:i + 1], 0.01)
+        one = st.take(slice(i, i + 1))
+        ui = return_map(LAW, one, strain[i:i + 1], 0.01)
         np.testing.assert_allclose(ui.stress[0], u.stress[i], rtol=1e-13, atol=1e-9)
         np.testing.assert_allclose(ui.tangent[0], u.tangent[i], rtol=1e-12, atol=1e-6)
 
@@ -85,7 +87,7 @@ def test_vectorised_equals_point_by_point():
 def test_commit_only_on_request():
     st, strain = compressed(10)
     before = st.copy()
-    u = return_map(MAT, st, strain, 0.01)
+    u = return_map(LAW, st, strain, 0.01)
     np.testing.assert_array_equal(st.stress, before.stress)
     st.commit(u)
     np.testing.assert_array_equal(st.stress, u.stress)
@@ -95,9 +97,9 @@ def test_non_finite_strain_and_bad_dt_are_refused():
     st, strain = compressed(5)
     strain[2, 1] = np.nan
     with pytest.raises(ParameterError, match="strain is not finite.*index 2"):
-        return_map(MAT, st, strain, 0.1)
+        return_map(LAW, st, strain, 0.1)
     with pytest.raises(ParameterError, match="dt = 0"):
-        return_map(MAT, st, np.zeros((5, 6)), 0.0)
+        return_map(LAW, st, np.zeros((5, 6)), 0.0)
 
 
 @pytest.mark.parametrize("old_rate", [0.0, 10.0])
@@ -106,12 +108,12 @@ def test_a_trial_beyond_the_static_cone_flows_whatever_the_last_rate(old_rate):
     that flowed fast in the last step (μ̄(10/s) = 1.47 > μ̄l = 1.15) and whose trial lies 0.05|p|
     beyond the static cone must flow back onto the cone of its new rate."""
     p0, beta = -1e5, 0.27                            # β(εs*) = β* at εs = εs* = 0.02
-    st = State.initial(1, 6, stress=np.r_[[p0] * 3, [0.0] * 3])
+    st = LAW.initial_state(1, 6, stress=np.r_[[p0] * 3, [0.0] * 3])
     st.eps_s[:], st.rate[:] = 0.02, old_rate
     q_tr = (beta + MAT.mu_l + 0.05) * -p0            # inside the cone of μ̄(old rate) at 10/s
     strain = np.zeros((1, 6))
     strain[0, :2] = np.array([1.0, -1.0]) * q_tr / (2.0 * np.sqrt(3.0) * MAT.G)
-    u = return_map(MAT, st, strain, 0.01)
+    u = return_map(LAW, st, strain, 0.01)
     assert u.regime[0] == CONE and u.eps_s[0] > 0.02
     p, q = p_q(u.stress)
     mu = MAT.dilatancy(u.eps_s)[0] + MAT.mu_bar_law(u.rate)[0]

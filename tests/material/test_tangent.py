@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fenics_granular.material import (APEX, CONE, ELASTIC, Eq29Dilatancy, Material, State,
+from fenics_granular.material import (APEX, CONE, ELASTIC, Material, PeakDilatancy,
                                       TableDilatancy, return_map)
 
 H = 1e-8
@@ -12,16 +12,17 @@ def random_states(mat, n, ncomp, rng):
     """Points around a confined state with random history, strain increments of both signs."""
     s0 = np.zeros(ncomp)
     s0[:3] = -1e5
-    st = State.initial(n, ncomp, stress=s0 + rng.normal(0, 2e4, (n, ncomp)))
+    st = mat.law.initial_state(n, ncomp, stress=s0 + rng.normal(0, 2e4, (n, ncomp)))
     st.eps_s[:] = rng.uniform(0.0, 0.15, n)
     st.rate[:] = np.where(rng.random(n) < 0.5, rng.uniform(0, 0.5, n), 0.0)
     # scaled so some points stay elastic, most reach the cone and some pass the apex
     scale = rng.choice([2e-4, 2e-3, 2e-2], size=(n, 1))
-    return st, rng.normal(0, 1, (n, ncomp)) * scale + np.where(rng.random((n, 1)) < 0.15, 0.02, 0.0) * (np.arange(ncomp) < 3)
+    tension = np.where(rng.random((n, 1)) < 0.15, 0.02, 0.0) * (np.arange(ncomp) < 3)
+    return st, rng.normal(0, 1, (n, ncomp)) * scale + tension
 
 
 def fd_error(mat, st, strain, dt):
-    upd = return_map(mat, st, strain, dt)
+    upd = return_map(mat.law, st, strain, dt)
     n, nc = strain.shape
     err = np.zeros(n)
     same = np.ones(n, bool)
@@ -29,7 +30,7 @@ def fd_error(mat, st, strain, dt):
         hi, lo = strain.copy(), strain.copy()
         hi[:, j] += H
         lo[:, j] -= H
-        up, dn = (return_map(mat, st, e, dt, tangent=False) for e in (hi, lo))
+        up, dn = (return_map(mat.law, st, e, dt, tangent=False) for e in (hi, lo))
         same &= (up.regime == upd.regime) & (dn.regime == upd.regime)
         fd = (up.stress - dn.stress) / (2 * H)
         err = np.maximum(err, np.abs(fd - upd.tangent[:, :, j]).max(axis=1) / mat.E)
@@ -39,10 +40,11 @@ def fd_error(mat, st, strain, dt):
 TABLE = TableDilatancy.from_psi([0.0, 0.02, 0.05, 0.1, 0.3], [0.0, 12.0, 16.0, 6.0, 0.0])
 MATERIALS = {
     "rate-dependent": Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
-                               dilatancy=Eq29Dilatancy(0.27, 0.02)),
+                               dilatancy=PeakDilatancy(0.27, 0.02)),
     "rate-independent": Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
-                                 dilatancy=Eq29Dilatancy(0.27, 0.02), model="rate-independent"),
-    "no-dilatancy": Material(E=20e6, nu=0.3, mu_l=0.9, mu_u=1.6, rate_star=0.0085, model="no-dilatancy"),
+                                 dilatancy=PeakDilatancy(0.27, 0.02), model="rate-independent"),
+    "no-dilatancy": Material(E=20e6, nu=0.3, mu_l=0.9, mu_u=1.6, rate_star=0.0085,
+                             model="no-dilatancy"),
     "table": Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=TABLE),
 }
 
@@ -75,10 +77,10 @@ def test_cone_tangent_is_not_symmetric_and_rate_term_matters():
     mat = MATERIALS["rate-dependent"]
     rng = np.random.default_rng(1)
     st, strain = random_states(mat, 500, 6, rng)
-    upd = return_map(mat, st, strain, 0.05)
+    upd = return_map(mat.law, st, strain, 0.05)
     T = upd.tangent[upd.regime == CONE]
     asym = np.abs(T - T.transpose(0, 2, 1)).max(axis=(1, 2)) / mat.E
     assert asym.min() > 1e-3  # non-associative: β ≠ μ
-    slow = return_map(mat, st, strain, 1e6)  # rate term vanishes as Δt → ∞
+    slow = return_map(mat.law, st, strain, 1e6)  # rate term vanishes as Δt → ∞
     cone = (upd.regime == CONE) & (slow.regime == CONE)
     assert np.abs(slow.tangent[cone] - upd.tangent[cone]).max() > 1e-3 * mat.E

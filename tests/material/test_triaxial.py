@@ -6,7 +6,7 @@ import pytest
 
 from fenics_granular.material import TableDilatancy, triaxial_calibration
 from fenics_granular.material.driver import plane_strain, triaxial
-from fenics_granular.material.laws import plane_strain_sin_phi
+from fenics_granular.material.evolution import plane_strain_sin_phi
 from fenics_granular.material.tensors import SQRT23, deviator, elastic_matrix, norm
 
 
@@ -15,7 +15,8 @@ def runs():
     out = {}
     for model in ("rate-dependent", "rate-independent", "no-dilatancy"):
         mat = triaxial_calibration(model)
-        out[model] = {r: triaxial(mat, axial_rate=r, axial_strain=0.6, n_steps=600) for r in (1e-3, 8.5e-3, 0.1)}
+        out[model] = {r: triaxial(mat.law, axial_rate=r, axial_strain=0.6, n_steps=600)
+                      for r in (1e-3, 8.5e-3, 0.1)}
     return out
 
 
@@ -70,7 +71,8 @@ def test_rate_independent_has_no_rate_effect(runs):
 def test_no_dilatancy_has_no_softening_and_no_volume_change(runs):
     for rate, h in runs["no-dilatancy"].items():
         assert np.all(np.diff(h["stress_ratio"]) > -1e-9)
-        np.testing.assert_allclose(h["stress_ratio"][-1], triaxial_calibration().mu_bar_law(rate)[0], rtol=1e-6)
+        mu_bar = triaxial_calibration().mu_bar_law(rate)[0]
+        np.testing.assert_allclose(h["stress_ratio"][-1], mu_bar, rtol=1e-6)
         assert np.abs(h["eps_v"]).max() == 0.0
 
 
@@ -94,7 +96,7 @@ def test_plane_strain_limit_state_matches_the_closed_form(beta):
     from dataclasses import replace
     mat = triaxial_calibration("rate-independent")
     mat = replace(mat, mu_u=mat.mu_l, dilatancy=TableDilatancy((0.0, 1.0), (beta, beta)))
-    h = plane_strain(mat, axial_rate=1.0, axial_strain=0.5, n_steps=200)
+    h = plane_strain(mat.law, axial_rate=1.0, axial_strain=0.5, n_steps=200)
     s = plane_strain_sin_phi(mat.mu_l + beta, beta)
     np.testing.assert_allclose(h["sigma1_sigma3"][-1], (1 + s) / (1 - s), rtol=1e-6)
     assert np.abs(h["strain"][:, 2]).max() == 0.0

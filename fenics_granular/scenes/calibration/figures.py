@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ... import plots
-from ...material.laws import Eq29Dilatancy, ResidualFriction
+from ...material.evolution import PeakDilatancy, ResidualFriction
 from .fit import dilatancy_samples
 
 
@@ -35,7 +35,7 @@ def plot(report, data, path):
         ax.legend(fontsize=8)
     if "dilatancy" in report:
         fit = report["dilatancy"]["params"]
-        law = Eq29Dilatancy(fit["beta_star"], fit["eps_star"])
+        law = PeakDilatancy(fit["beta_star"], fit["eps_star"])
         ax_b, ax_v = axes
         for label, es, ev in data["curves"]:
             ax_b.plot(es, dilatancy_samples(es, ev), ".", ms=3, label=f"{label}: dεv/dεs")

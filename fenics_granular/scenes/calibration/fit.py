@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ...errors import ParameterError, require
-from ...material.laws import Eq29Dilatancy, ResidualFriction
+from ...material.evolution import PeakDilatancy, ResidualFriction
 
 RESIDUAL_PARAMS = ("mu_l", "mu_u", "rate_star")
 DILATANCY_PARAMS = ("beta_star", "eps_star")
@@ -166,7 +166,7 @@ def fit_dilatancy(curves, fix=None, method="slope"):
 
     eps_star = _nonlinear(solve, "eps_star", fix, math.log10(es[es > 0].min()) - 1, math.log10(es.max()) + 1)
     beta_star, res = solve(eps_star)
-    law = Eq29Dilatancy(float(beta_star), float(eps_star))  # validates
+    law = PeakDilatancy(float(beta_star), float(eps_star))  # validates
     shape = _eq29_shape(es, eps_star, method)
     x = es / eps_star
     if method == "slope":

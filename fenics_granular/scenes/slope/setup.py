@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ...errors import require
-from ...material.laws import Eq29Dilatancy
+from ...material.evolution import PeakDilatancy
 from ..config import load_scene
 from .schema import SCHEMA
 from .solver import SCHEMES, Layer
@@ -48,10 +48,10 @@ def configure(args):
             overrides[table, key] = ("--" + flag.replace("_", "-"), value)
     scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
     if material["dilatancy"]:
-        require("--beta-star/--eps-star", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, Eq29Dilatancy),
-                "an Eq29Dilatancy (law = \"eq29\") in the scene's [material]")
+        require("--beta-star/--eps-star", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, PeakDilatancy),
+                "an PeakDilatancy (law = \"eq29\") in the scene's [material]")
         d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star, **material["dilatancy"]}
-        material["material"]["dilatancy"] = Eq29Dilatancy(**d)
+        material["material"]["dilatancy"] = PeakDilatancy(**d)
     mat = replace(mat, **material["material"])
     return mat, scene["layer"], scene["run"], scene["figures"]
 

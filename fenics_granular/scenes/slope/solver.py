@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import require, require_positive
-from ...material.laws import ConstantFriction, Eq29Dilatancy, NoDilatancy, TableDilatancy
+from ...material.evolution import ConstantFriction, PeakDilatancy, NoDilatancy, TableDilatancy
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,7 @@ class LayerState:
 
 def max_hardening_slope(beta_law):
     """max over εs of dβ/dεs [-]: the stiffest 'spring' the explicit β term can make."""
-    if isinstance(beta_law, Eq29Dilatancy):
+    if isinstance(beta_law, PeakDilatancy):
         return beta_law.beta_star * math.e / beta_law.eps_star  # at εs = 0
     if isinstance(beta_law, TableDilatancy):
         return max(0.0, float(np.max(np.diff(beta_law.beta) / np.diff(beta_law.eps_s))))

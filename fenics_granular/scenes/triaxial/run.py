@@ -18,7 +18,7 @@ def run_one(mat, loading):
     """One triaxial path of `mat` under the [loading] table; the driver's history dict with its
     wall time [s]."""
     t0 = time.perf_counter()
-    h = triaxial(mat, confining=loading["confining"], axial_rate=loading["axial_rate"],
+    h = triaxial(mat.law, confining=loading["confining"], axial_rate=loading["axial_rate"],
                  axial_strain=loading["axial_strain"], n_steps=loading["steps"])
     h["wall_time_s"] = time.perf_counter() - t0
     return h

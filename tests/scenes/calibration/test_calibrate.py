@@ -11,7 +11,7 @@ import pytest
 
 from fenics_granular.material.driver import triaxial
 from fenics_granular.errors import ParameterError
-from fenics_granular.material.laws import ResidualFriction
+from fenics_granular.material.evolution import ResidualFriction
 from fenics_granular.material.params import triaxial_calibration
 from fenics_granular.scenes.calibration.data import load_data
 from fenics_granular.scenes.calibration.fit import fit_dilatancy, fit_residual_friction
@@ -142,7 +142,7 @@ def test_end_to_end_from_the_material_driver():
     mat = triaxial_calibration()
     rates, mu_bar, curves = [], [], []
     for rate in (0.002, 0.0085, 0.04):
-        h = triaxial(mat, confining=25e3, axial_rate=rate, axial_strain=0.8, n_steps=320)
+        h = triaxial(mat.law, confining=25e3, axial_rate=rate, axial_strain=0.8, n_steps=320)
         rates.append(h["rate"][-1])
         mu_bar.append(h["stress_ratio"][-1])
         es, first = np.unique(h["eps_s"], return_index=True)  # elastic steps repeat εs = 0

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fenics_granular.material.laws import TableDilatancy
+from fenics_granular.material.evolution import TableDilatancy
 from fenics_granular.scenes.plane_strain.dilation import mooney_table, table_text
 from fenics_granular.scenes.plane_strain.report import against_experiment
 from fenics_granular.scenes.plane_strain.tracking import chord_fraction

@@ -12,7 +12,7 @@ import pytest
 from dataclasses import replace
 
 from fenics_granular.errors import ParameterError
-from fenics_granular.material.laws import TableDilatancy
+from fenics_granular.material.evolution import TableDilatancy
 from fenics_granular.scenes.config import load_scene
 from fenics_granular.scenes.slope.report import summarize
 from fenics_granular.scenes.slope.schema import SCHEMA

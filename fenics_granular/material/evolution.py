@@ -1,5 +1,5 @@
-"""Evolution laws of the paper: dilatancy β(εs) (Eq 2.9 or a measured table) and
-residual friction μ̄(ε̇s) (Eq 2.10).
+"""The evolution laws of the paper's cone: dilatancy β(εs) (`PeakDilatancy`, Eq 2.9, or a
+measured table) and residual friction μ̄(ε̇s) (`ResidualFriction`, Eq 2.10).
 
 Every law returns its value and its derivative, vectorised over numpy arrays, because the
 return map needs both for the consistent tangent.  εs is the accumulated plastic shear strain
@@ -23,8 +23,9 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class Eq29Dilatancy:
-    """β(εs) = β* (εs/εs*) exp(1 − εs/εs*)  (Eq 2.9): peak β* at εs = εs*, zero at 0 and ∞."""
+class PeakDilatancy:
+    """β(εs) = β* (εs/εs*) exp(1 − εs/εs*), Eq 2.9 of the paper: a single peak β* at εs = εs*,
+    zero at 0 and ∞."""
 
     beta_star: float
     eps_star: float
@@ -58,7 +59,8 @@ def psi_to_beta(psi_rad: npt.ArrayLike, mapping: str = "tan") -> np.ndarray:
     if mapping == "plane-strain":
         s = np.sin(psi)
         return 3.0 * s / np.sqrt(3.0 + s * s)
-    raise ParameterError(f"psi_mapping = {mapping!r} is not allowed; expected 'tan' or 'plane-strain'")
+    raise ParameterError(f"psi_mapping = {mapping!r} is not allowed; expected 'tan' or "
+                         "'plane-strain'")
 
 
 @dataclass(frozen=True)
@@ -80,7 +82,8 @@ class TableDilatancy:
         require("dilatancy table beta", b.tolist(), bool(np.all(np.isfinite(b))), "finite numbers")
         require("dilatancy table eps_s", e.tolist(), bool(e[0] >= 0 and np.all(np.diff(e) > 0)),
                 "values >= 0, strictly increasing")
-        require("dilatancy table beta", b.tolist(), bool(np.all(b >= 0)), ">= 0 (psi in [0, 90) degrees)")
+        require("dilatancy table beta", b.tolist(), bool(np.all(b >= 0)),
+                ">= 0 (psi in [0, 90) degrees)")
 
     @classmethod
     def from_psi(cls, eps_s: Iterable[float], psi_deg: npt.ArrayLike, mapping: str = "tan",
@@ -88,7 +91,8 @@ class TableDilatancy:
         """A table from dilation angles ψ [°] at plastic shear strains εs [-], mapped to β by
         `psi_to_beta` ("tan": β = tan ψ, Eq 4.3)."""
         psi = np.asarray(psi_deg, dtype=float)
-        require("dilatancy table psi_deg", psi.tolist(), bool(np.all((psi >= 0) & (psi < 90))), "in [0, 90)")
+        require("dilatancy table psi_deg", psi.tolist(), bool(np.all((psi >= 0) & (psi < 90))),
+                "in [0, 90)")
         beta = psi_to_beta(np.radians(psi), mapping)
         return cls(tuple(float(v) for v in eps_s), tuple(float(v) for v in beta), source)
 
@@ -98,7 +102,8 @@ class TableDilatancy:
         path = Path(path)
         try:
             with path.open() as f:
-                rows = [r for r in csv.reader(line for line in f if not line.lstrip().startswith("#")) if r]
+                lines = (line for line in f if not line.lstrip().startswith("#"))
+                rows = [r for r in csv.reader(lines) if r]
         except OSError as exc:
             raise ParameterError(f"dilatancy table {str(path)!r} cannot be read: {exc}") from None
         header = [c.strip() for c in rows[0]] if rows else []
@@ -107,7 +112,8 @@ class TableDilatancy:
         try:
             data = [(float(r[0]), float(r[1])) for r in rows[1:]]
         except (ValueError, IndexError):
-            raise ParameterError(f"dilatancy table {path.name} has a malformed row; expected two numbers per row") from None
+            raise ParameterError(f"dilatancy table {path.name} has a malformed row; expected "
+                                 "two numbers per row") from None
         e, psi = zip(*data) if data else ((), ())
         return cls.from_psi(e, psi, mapping, source=str(path))
 

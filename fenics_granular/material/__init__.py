@@ -4,6 +4,7 @@
     tensors    Mandel rows of symmetric tensors (p, q, deviator, elastic matrix)
     evolution  the cone's evolution laws: dilatancy β(εs) (PeakDilatancy, Eq 2.9; tables),
                residual friction μ̄(ε̇s) (ResidualFriction, Eq 2.10)
+    coupling   the blocks of the return map with a gradient friction (nonlocal laws)
     return_map the cone's blocked backward-Euler kernel and consistent tangent
     granular   the paper's law, one class per model variant (MODELS), and return_map
     params     Material (parameters by name, checked; .law builds its variant),

@@ -14,6 +14,10 @@ Speed (issue 12): a block's temporaries are small and malloc reuses them, where 
 N points would be fresh memory at every call (page faults cost more than the arithmetic); a
 block whose points are all on the cone works on slices, not gathers; the local Newton
 compresses its arrays only when points converge and keeps the laws' values at the root.
+
+This module is the kernel, `cone_return(step, state, strain)` on a `ConeStep` (the moduli, the
+two evolution laws, dt); `granular.return_map(law, state, strain, dt)` checks its input and
+builds the step from a `GranularLaw`, which evaluates through it.
 """
 from __future__ import annotations
 

@@ -196,7 +196,7 @@ def rudnicki_rice(mu, beta, N, nu):
                               compression; NaN when |α| > 1),
       h_crit/G = (1+ν)/(9(1−ν))·(β_R−μ_R)² − (1+ν)/2·(N + (β_R+μ_R)/3)².
 
-    h is the slope dτ̄/dγ̄ᵖ of the yield stress at fixed pressure, γ̄ᵖ = √3 εs; for this model
+    h is the slope dτ̄/dγ̄ᵖ of the yield stress at fixed pressure, γ̄ᵖ = √3 εs; for this cone
     h = −p·dμ/dεs / 3 (see `hardening_modulus`)."""
     mu_r, beta_r = np.asarray(mu) / np.sqrt(3.0), np.asarray(beta) / np.sqrt(3.0)
     N = np.asarray(N, dtype=float)

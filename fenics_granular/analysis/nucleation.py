@@ -10,10 +10,10 @@ area × max(rate − mean, 0) (a quadrant outside the sample, or without a band,
 Two readings, each [(acute inclination [deg], share)] sorted by share:
 
 - `incipient_rays`: weighted principal axes of the excess, then a Tukey-weighted line;
-- `ridge_rays`: a ridge model over a sloping background, f ≈ b0 + b1·φ + b2·r + A·exp(−d²/2s²)
+- `ridge_rays`: a ridge profile over a sloping background, f ≈ b0 + b1·φ + b2·r + A·exp(−d²/2s²)
   (d the distance to a ray from the nucleus).  Principal axes lean towards wherever the
   background is higher (near a platen or a free side the diffuse rate is not flat) and towards
-  the far end of a band that steepens; the ridge model takes the background out and fits the
+  the far end of a band that steepens; the ridge fit takes the background out and fits the
   ray itself (tests: within 0.4° on synthetic rays over sloping backgrounds, where the principal
   axes are off by up to 6°).
 
@@ -63,7 +63,7 @@ def incipient_rays(xy, area, rate, nucleus, r_inner, r_outer, cell_size, min_sha
 
 
 def ridge_rays(xy, area, rate, nucleus, r_inner, r_outer, cell_size, min_share=0.1):
-    """Ridge-model reading of the nucleating band (module docstring), same arguments and return
+    """Ridge-fit reading of the nucleating band (module docstring), same arguments and return
     as `incipient_rays`; every cell of the quadrant's annulus enters the fit (the background is
     fitted, not thresholded away), weighted by its area."""
     xy, area, rate = _as_arrays(xy, area, rate)

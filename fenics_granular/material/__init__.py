@@ -1,4 +1,4 @@
-"""The constitutive model, pure numpy (no dolfinx, no gmsh).
+"""The constitutive laws, pure numpy (no dolfinx, no gmsh).
 
     law        the interface a law implements: Law, LawState, Response, IsotropicElastic
     tensors    Mandel rows of symmetric tensors (p, q, deviator, elastic matrix)

@@ -18,7 +18,7 @@ with ε̄ a nodal field that the finite-element problem solves for beside u
   β'(1 − m ℓ²k²/(1 + ℓ²k²)) instead, which turns the *hardening* branch of β (before its
   peak, where this cone localizes, being non-associative) into softening at every short
   wave: measured on the 80 × 140 mm sample at h = ℓ = 10 mm, its weak disc failed at
-  εa = 1.4 %, where the local model runs to the end (2026-12-18);
+  εa = 1.4 %, where the local law runs to the end (2026-12-18);
 - the gradient term acts on the friction only (yield), not on the dilatancy of the flow:
   Q = q + β(εs)p keeps the paper's plastic potential, and μ̄ keeps its local rate.
 
@@ -96,7 +96,7 @@ class GradientLaw(Law):
 
 
 def zone_width(length: float, g: float, softening: float) -> float:
-    """Width [m] of the plastic zone of the gradient model in 1D when the stress in the zone is
+    """Width [m] of the plastic zone of the gradient law in 1D when the stress in the zone is
     uniform and the friction alone sets it, with the friction's slope `softening` = dβ/dεs < 0
     at the state and the gradient modulus g > −softening.
 

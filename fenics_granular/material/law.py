@@ -16,7 +16,8 @@ A response carries `stress` (N, ncomp), `strain` (N, ncomp), the history arrays 
 attributes, `tangent` (N, ncomp, ncomp) dσ/dε (it may be built lazily, on first access),
 `failed` (points whose local solve did not converge), `degenerate` (a bool mask of points whose
 tangent is singular, e.g. the apex of a cohesionless cone, or None) and `fields()` (per-point
-output arrays by name).  `Response` below is a plain container laws may use.
+output arrays by name).  `Response` below is that container (the cone's return map
+returns one, with mu_bar, beta, regime and its local iterations); `LawState` the state.
 
 A nonlocal law (one with an internal length) also has `nonlocal_variable` (the history array
 it averages, e.g. "eps_s") and `length` [m]; its `evaluate` takes `nonlocal_value` (N,), the
@@ -29,16 +30,19 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, Callable, Union
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .tensors import elastic_matrix
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import numpy.typing as npt
 
-Lazy = Union[Any, Callable[[], Any], None]     # a value, or a callable that builds it
+    Tangent = np.ndarray | Callable[[], np.ndarray] | None    # an array, or what builds it
+    Coupling = dict | Callable[[], dict] | None
 
 
 class LawState:
@@ -98,9 +102,9 @@ class Response:
     them).  `iterations` (N,) and `residuals` (max relative residual per iteration) report a
     law's local solve, if it has one (else None and [])."""
 
-    def __init__(self, stress: np.ndarray, strain: np.ndarray, tangent: Lazy, history: dict,
+    def __init__(self, stress: np.ndarray, strain: np.ndarray, tangent: Tangent, history: dict,
                  failed: int = 0, degenerate: np.ndarray | None = None, extra: dict | None = None,
-                 coupling: Lazy = None, iterations: np.ndarray | None = None,
+                 coupling: Coupling = None, iterations: np.ndarray | None = None,
                  residuals: list | None = None) -> None:
         self.stress, self.strain, self.history = stress, strain, history
         self.tangent, self.coupling = tangent, coupling
@@ -128,7 +132,7 @@ class Response:
         return self._tangent
 
     @tangent.setter
-    def tangent(self, value: Lazy) -> None:
+    def tangent(self, value: Tangent) -> None:
         self._tangent = value
 
     def tangent_built(self) -> np.ndarray | None:
@@ -143,7 +147,7 @@ class Response:
         return self._coupling
 
     @coupling.setter
-    def coupling(self, value: Lazy) -> None:
+    def coupling(self, value: Coupling) -> None:
         self._coupling = value
 
     def fields(self) -> dict[str, np.ndarray]:

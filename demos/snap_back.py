@@ -28,7 +28,7 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from fenics_granular import (PeakDilatancy, IndirectControl, Material, PlasticityProblem,
+from fenics_granular import (IndirectControl, Material, PeakDilatancy, PlasticityProblem,
                              boundary_measure, cells_in_disc, displacement_space, force_on,
                              lateral_pressure, msh_sample, platen_bcs)
 

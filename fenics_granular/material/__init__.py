@@ -1,7 +1,8 @@
-"""The constitutive laws, pure numpy (no dolfinx, no gmsh).
+"""The constitutive laws, pure numpy (no dolfinx, no gmsh).  The modules, each importing
+only from those above it in this list::
 
-    law        the interface a law implements: Law, LawState, Response, IsotropicElastic
     tensors    Mandel rows of symmetric tensors (p, q, deviator, elastic matrix)
+    law        the interface a law implements: Law, LawState, Response, IsotropicElastic
     evolution  the cone's evolution laws: dilatancy β(εs) (PeakDilatancy, Eq 2.9; tables),
                residual friction μ̄(ε̇s) (ResidualFriction, Eq 2.10)
     coupling   the blocks of the return map with a gradient friction (nonlocal laws)
@@ -13,8 +14,6 @@
     implex     IMPL-EX of a cone law;  gradient  the cone with an internal length
     driver     homogeneous material-point paths of any law (triaxial, plane_strain,
                mixed_control)
-
-Each module imports only from those above it in this list.
 """
 from __future__ import annotations
 

@@ -49,7 +49,7 @@ def configure(args):
     scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
     if material["dilatancy"]:
         require("--beta-star/--eps-star", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, PeakDilatancy),
-                "an PeakDilatancy (law = \"eq29\") in the scene's [material]")
+                "a PeakDilatancy (law = \"eq29\") in the scene's [material]")
         d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star, **material["dilatancy"]}
         material["material"]["dilatancy"] = PeakDilatancy(**d)
     mat = replace(mat, **material["material"])

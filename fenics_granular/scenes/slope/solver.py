@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import require, require_positive
-from ...material.evolution import ConstantFriction, PeakDilatancy, NoDilatancy, TableDilatancy
+from ...material.evolution import ConstantFriction, NoDilatancy, PeakDilatancy, TableDilatancy
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fenics_granular.material import (APEX, CONE, ELASTIC, Material, ParameterError,
+from fenics_granular.material import (APEX, CONE, ELASTIC, MODELS, Material, ParameterError,
                                       PeakDilatancy, return_map)
 from fenics_granular.material.tensors import (SQRT23, SQRT32, deviator, elastic_matrix, identity,
                                               norm, p_q)
@@ -100,6 +100,15 @@ def test_non_finite_strain_and_bad_dt_are_refused():
         return_map(LAW, st, strain, 0.1)
     with pytest.raises(ParameterError, match="dt = 0"):
         return_map(LAW, st, np.zeros((5, 6)), 0.0)
+
+
+def test_the_return_map_takes_a_granular_law_not_a_material():
+    """One input type: a `Material` is refused by name (its `.law` is the one to pass), and
+    each of `MODELS` is the model of the law class its Material builds."""
+    st, strain = compressed(5)
+    with pytest.raises(ParameterError, match="law = 'Material' is not allowed.*GranularLaw"):
+        return_map(MAT, st, strain, 0.1)
+    assert tuple(type(MAT.with_model(m).law).model for m in MODELS) == MODELS
 
 
 @pytest.mark.parametrize("old_rate", [0.0, 10.0])

@@ -55,8 +55,10 @@ sample = rectangle_sample(width=0.08, height=0.14, h=10e-3)
 
 # %%
 V = displacement_space(sample.mesh)
-material = triaxial_calibration()            # μ̄l = 0.9, μ̄u = 1.6, ε̇s* = 0.0085 /s, β* = 0.2, εs* = 0.05
-say(f"{comm.size} rank(s), {V.dofmap.index_map.size_global * 2} dofs; law: {type(material.law).__name__}")
+# μ̄l = 0.9, μ̄u = 1.6, ε̇s* = 0.0085 /s, β* = 0.2, εs* = 0.05
+material = triaxial_calibration()
+say(f"{comm.size} rank(s), {V.dofmap.index_map.size_global * 2} dofs; law: "
+    f"{type(material.law).__name__}")
 
 # %% [markdown]
 # ## Boundary conditions and loads
@@ -121,5 +123,6 @@ ref = driver.plane_strain(material, sigma_lateral=-105e3, sigma_axial0=-210e3, a
 axial = np.array([s for _, s in history])
 err = np.abs(axial - ref["stress"][:, 1]).max() / np.abs(ref["stress"][:, 1]).max()
 say(f"platen stress against the material-point driver: max relative difference {err:.1e}")
-say(f"wrote {out}/eps_s.xdmf, mu_bar.xdmf, q.xdmf, displacement.xdmf (open with ParaView's Xdmf3 reader)")
+say(f"wrote {out}/eps_s.xdmf, mu_bar.xdmf, q.xdmf, displacement.xdmf (open with ParaView's Xdmf3 "
+    "reader)")
 assert err < 1e-6, err

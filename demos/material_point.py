@@ -44,8 +44,8 @@ def say(*args):
 # %%
 material = triaxial_calibration()
 law = material.law
-say(f"{type(law).__name__}: history {law.history}, "
-    f"variants {[type(material.with_model(m).law).__name__ for m in ('rate-independent', 'no-dilatancy')]}")
+say(f"{type(law).__name__}: history {law.history}, variants "
+    f"{[type(material.with_model(m).law).__name__ for m in ('rate-independent', 'no-dilatancy')]}")
 
 # %% [markdown]
 # ## One call, many points
@@ -61,8 +61,9 @@ strain = rng.normal(0.0, 2e-3, (n, 6))
 strain[:, :3] -= strain[:, :3].mean(axis=1, keepdims=True)
 response = law.evaluate(strain, state, dt)
 cone = response.regime == CONE
-say(f"{cone.sum()} of {n} points on the cone; max local Newton iterations {response.iterations.max()}; "
-    f"tangent asymmetry {np.abs(response.tangent - response.tangent.transpose(0, 2, 1)).max() / law.E:.1e} E")
+say(f"{cone.sum()} of {n} points on the cone; max local Newton iterations "
+    f"{response.iterations.max()}; tangent asymmetry "
+    f"{np.abs(response.tangent - response.tangent.transpose(0, 2, 1)).max() / law.E:.1e} E")
 
 # %% [markdown]
 # The tangent is the derivative of the returned stress: a central difference in one strain
@@ -74,7 +75,8 @@ hi, lo = strain.copy(), strain.copy()
 hi[:, j] += h
 lo[:, j] -= h
 fd = (law.evaluate(hi, state, dt).stress - law.evaluate(lo, state, dt).stress) / (2 * h)
-say(f"finite-difference tangent column {j}: max error {np.abs(fd - response.tangent[:, :, j]).max() / law.E:.1e} E")
+say(f"finite-difference tangent column {j}: max error "
+    f"{np.abs(fd - response.tangent[:, :, j]).max() / law.E:.1e} E")
 
 # %% [markdown]
 # ## Triaxial compression at three rates
@@ -87,6 +89,7 @@ say(f"finite-difference tangent column {j}: max error {np.abs(fd - response.tang
 for rate in (1e-4, 0.0085, 0.1):
     path = driver.triaxial(material, axial_rate=rate, axial_strain=0.5, n_steps=800)
     ratio = path["stress_ratio"]
-    say(f"rate {rate:g} /s: peak -q/p {ratio.max():.4f} at eps_s {path['eps_s'][np.argmax(ratio)]:.3f}, "
+    say(f"rate {rate:g} /s: peak -q/p {ratio.max():.4f} at eps_s "
+        f"{path['eps_s'][np.argmax(ratio)]:.3f}, "
         f"residual {ratio[-1]:.4f}, Eq 2.10 {float(material.mu_bar_law(rate)[0]):.4f}")
     assert abs(ratio[-1] / float(material.mu_bar_law(rate)[0]) - 1) < 2e-3

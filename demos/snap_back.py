@@ -114,7 +114,8 @@ say(f"displacement control: {len(path)} steps to eps_a = {100 * eps:.3f} %, "
 # the axial strain first runs *back* while the stress ratio drops — the snap-back.
 
 # %%
-dc = 0.25 * (control.value() - control.value(problem.committed_displacement - problem.last_increment))
+previous = problem.committed_displacement - problem.last_increment
+dc = 0.25 * (control.value() - control.value(previous))
 lateral = []
 while len(lateral) < 80 and (not lateral or lateral[-1][1] <= eps + 2 * d_eps):
     control.target = control.value(problem.committed_displacement) + dc
@@ -130,8 +131,9 @@ while len(lateral) < 80 and (not lateral or lateral[-1][1] <= eps + 2 * d_eps):
     assert abs(control.value() - control.target) <= 1e-9 * abs(control.target), "target missed"
     lateral.append(("lateral", *measure()))
 low = min(p[1] for p in lateral)
-say(f"lateral control: {len(lateral)} steps; eps_a ran back from {100 * eps:.3f} % to {100 * low:.3f} % "
-    f"while sigma1/sigma3 fell to {lateral[-1][2]:.3f}; Newton {result.iterations} its in the last step")
+say(f"lateral control: {len(lateral)} steps; eps_a ran back from {100 * eps:.3f} % to "
+    f"{100 * low:.3f} % while sigma1/sigma3 fell to {lateral[-1][2]:.3f}; Newton "
+    f"{result.iterations} its in the last step")
 assert low < eps - 1e-5, "no snap-back followed"
 # a snap-back softens: the stress ratio ends below the peak of the displacement-controlled path
 assert lateral[-1][2] < max(p[2] for p in path), "the stress ratio did not fall"

@@ -95,7 +95,8 @@ mine, shipped = (m.evaluate(strain, m.initial_state(200, 4), dt=1.0)
                  for m in (Mises(E, nu, sigma_y, H=20e9), MisesLaw(E, nu, sigma_y, H=20e9)))
 assert np.allclose(mine.stress, shipped.stress, rtol=1e-12, atol=1e-3)
 assert np.allclose(mine.tangent, shipped.tangent, rtol=1e-12, atol=1e-3)
-say(f"own law = MisesLaw at {len(strain)} points, {int(mine.extra['plastic'].sum())} of them plastic")
+say(f"own law = MisesLaw at {len(strain)} points, {int(mine.extra['plastic'].sum())} of them "
+    "plastic")
 
 # %% [markdown]
 # ## The mesh: a quarter annulus from gmsh

@@ -24,7 +24,8 @@ peers: the thick cylinder of bleyerj/comet-fenicsx (the user's copy of its plast
 the same problem through our API, side by side (`bench_peers`; dolfinx >= 0.8, docs/peers.md).
 
 Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N]
-       mpirun -n 2 python3 -m fenics_granular bench plane-strain --petsc "-ksp_type gmres -pc_type gamg"
+       mpirun -n 2 python3 -m fenics_granular bench plane-strain \\
+           --petsc "-ksp_type gmres -pc_type gamg"
        python3 -m fenics_granular bench limit-loads [--beta 0.95] [--scheme implex]
        python3 -m fenics_granular bench peers --peer PATH [--refined-h M] [--ranks 1 2]
 """
@@ -53,10 +54,11 @@ def add_arguments(parser):
                         help="axial strain reached, in %% (plane-strain; default 1.2)")
     parser.add_argument("--degree", type=int, default=2, help="displacement degree (default 2)")
     parser.add_argument("--beta", type=float, default=0.5,
-                        help="dilatancy β of the cone problems (limit-loads; friction μ = 1; default 0.5)")
+                        help="dilatancy β of the cone problems (limit-loads; friction μ = 1; "
+                             "default 0.5)")
     parser.add_argument("--scheme", choices=SCHEMES, default="implicit",
-                        help="integration of the cone problems (limit-loads): backward Euler in the Newton "
-                             "loop, or IMPL-EX (material.Implex); default implicit")
+                        help="integration of the cone problems (limit-loads): backward Euler in "
+                             "the Newton loop, or IMPL-EX (material.Implex); default implicit")
     parser.add_argument("--peer", default=None, metavar="PATH",
                         help="peers: the peer's plasticity.py (bleyerj/comet-fenicsx, "
                              "tours/nonlinear_problems/plasticity; see docs/peers.md)")
@@ -65,7 +67,8 @@ def add_arguments(parser):
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2], metavar="N",
                         help="peers: rank counts (default 1 2)")
     parser.add_argument("--petsc", default="", metavar="OPTIONS",
-                        help='PETSc options for the Newton solver, e.g. "-ksp_type gmres -pc_type gamg"')
+                        help='PETSc options for the Newton solver, '
+                             'e.g. "-ksp_type gmres -pc_type gamg"')
 
 
 def run(args):
@@ -88,9 +91,9 @@ def _specimen(h_mm, degree, petsc_options):
 
     sand = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
                     dilatancy=Eq29Dilatancy(math.tan(math.radians(15.0)), 0.02))
-    setup = replace(PlaneStrainSetup.from_scene("plane_strain", "rate-dependent", h_mm), material=sand,
-                    weak=replace(sand, mu_l=0.9 * sand.mu_l, mu_u=0.9 * sand.mu_u), disc_radius=0.008,
-                    degree=degree, mesh_algorithm="frontal-delaunay")
+    setup = replace(PlaneStrainSetup.from_scene("plane_strain", "rate-dependent", h_mm),
+                    material=sand, weak=replace(sand, mu_l=0.9 * sand.mu_l, mu_u=0.9 * sand.mu_u),
+                    disc_radius=0.008, degree=degree, mesh_algorithm="frontal-delaunay")
     return Specimen(setup, MPI.COMM_WORLD, petsc_options)
 
 
@@ -124,7 +127,8 @@ def plane_strain(args):
 
     elastic = _elastic_reference(problem, platens, sample, comm)
     events = _PetscEvents()
-    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say, events)
+    its, linear, totals, steps, wall, cpu = _plastic_steps(problem, platens, sample, args, say,
+                                                           events)
     events = events.since()
     if not its:
         say("  no Newton iteration measured")
@@ -137,7 +141,8 @@ def plane_strain(args):
     wall, cpu = comm.allreduce(wall, op=_mpi_max()), comm.allreduce(cpu, op=_mpi_max())
     totals = {k: comm.allreduce(v, op=_mpi_max()) for k, v in totals.items()}
     per_it = wall / its
-    plastic = comm.allreduce(int((problem.current.regime > 0).sum())) / comm.allreduce(problem.rule.size)
+    plastic = (comm.allreduce(int((problem.current.regime > 0).sum()))
+               / comm.allreduce(problem.rule.size))
     say(f"  Newton: {len(steps)} steps, {its} iterations, {its / len(steps):.2f} per step {steps}; "
         f"plastic points at the end: {100 * plastic:.0f} %; {linear / its:.1f} linear iterations "
         f"per Newton iteration (elastic solve: {elastic_its})")
@@ -147,10 +152,11 @@ def plane_strain(args):
         say(f"    {key:<13s} {v / its:.4f} s/iteration  ({100 * v / wall:5.1f} %)")
         if key == "solve":
             for name, (t, n) in events.items():
-                say(f"      {name:<16s} {t / its:.4f} s/iteration  ({100 * t / wall:5.1f} %, {n} calls)")
-    say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f} wall, "
-        f"{cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure on a "
-        f"shared machine)")
+                say(f"      {name:<16s} {t / its:.4f} s/iteration  ({100 * t / wall:5.1f} %, {n} "
+                    "calls)")
+    say(f"  ratio (time per Newton iteration) / (elastic assemble + solve): {per_it / elastic:.3f} "
+        f"wall, {cpu / its / elastic_cpu:.3f} CPU  (goal <= 1.1; CPU time is the steadier figure "
+        "on a shared machine)")
     memory = peak_memory_per_rank(comm)
     say(f"  peak resident memory per rank: {', '.join(f'{m:.0f}' for m in memory or [])} MB")
     return 0
@@ -181,7 +187,8 @@ class _PetscEvents:
         return {k: (i["time"], i["count"]) for k, i in info.items()}
 
     def since(self):
-        """{label: (seconds, calls)}: the direct split when a factorisation ran, else the Krylov one."""
+        """{label: (seconds, calls)}: the direct split when a factorisation ran, else the Krylov
+        one."""
         from mpi4py import MPI
 
         now = self._read()
@@ -220,7 +227,8 @@ def _plastic_steps(problem, platens, sample, args, say, events):
     summed over the measured steps of this rank."""
     # step 0 is a warm-up (tangent predictor, symbolic factorisation of the tangent's pattern);
     # steps 1..N are measured
-    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0, "solve": 0.0}, [], 0.0, 0.0
+    its, linear, totals, steps, wall, cpu = 0, 0, {"constitutive": 0.0, "assembly": 0.0,
+                                                   "solve": 0.0}, [], 0.0, 0.0
     for k in range(args.steps + 1):
         platens.top.value = -args.strain / 100 * (k + 1) / (args.steps + 1) * sample.height
         t0, c0 = time.perf_counter(), time.process_time()
@@ -246,8 +254,9 @@ def _plastic_steps(problem, platens, sample, args, say, events):
 
 
 def _elastic_reference(problem, platens, sample, comm, repeats=3):
-    """(wall, CPU) median time and linear iterations of assemble (matrix + lifted rhs) + solve of an elastic step,
-    after one warm-up (compilation and symbolic factorisation are paid once, as in Newton)."""
+    """(wall, CPU) median time and linear iterations of assemble (matrix + lifted rhs) + solve of
+    an elastic step, after one warm-up (compilation and symbolic factorisation are paid once, as in
+    Newton)."""
     import numpy as np
     import ufl
     from petsc4py import PETSc
@@ -263,7 +272,8 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
     du, v = ufl.TrialFunction(V), ufl.TestFunction(V)
     a = dolfinx.fem.form(ufl.inner(ufl.dot(ufl.as_matrix(C.tolist()), mandel_strain(du)),
                                    mandel_strain(v)) * problem.rule.dx)
-    L = dolfinx.fem.form(ufl.inner(dolfinx.fem.Constant(V.mesh, PETSc.ScalarType((0.0, 0.0))), v) * ufl.dx)
+    L = dolfinx.fem.form(ufl.inner(dolfinx.fem.Constant(V.mesh, PETSc.ScalarType((0.0, 0.0))),
+                                   v) * ufl.dx)
     A = dolfinx.fem.petsc.create_matrix(a)
     A.setNearNullSpace(snes.rigid_body_modes(V))
     b = dolfinx.fem.petsc.create_vector(L)

@@ -21,7 +21,8 @@ def cone_points(n, ncomp, seed=0):
 
 
 def material_throughput(sizes=(10**4, 10**5, 10**6), ncomps=(6, 4), repeats=3):
-    mat = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0, dilatancy=Eq29Dilatancy(0.27, 0.02))
+    mat = Material(E=40e6, nu=0.2, mu_l=1.15, mu_u=1.5, rate_star=1.0,
+                   dilatancy=Eq29Dilatancy(0.27, 0.02))
     rows = []
     for ncomp in ncomps:
         for n in sizes:
@@ -44,5 +45,6 @@ def run(args):
     print("return map + consistent tangent, all points on the cone, one core, best of 3 "
           "(seconds: wall clock; cpu_seconds: this process's CPU time, which other jobs on "
           "shared cores inflate less)")
-    print(markdown(material_throughput(), ["ncomp", "points", "seconds", "points_per_s", "cpu_seconds",
-                                           "local_iterations_max"]))
+    print(markdown(material_throughput(),
+                   ["ncomp", "points", "seconds", "points_per_s", "cpu_seconds",
+                    "local_iterations_max"]))

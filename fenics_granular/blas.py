@@ -10,7 +10,8 @@ import os
 import re
 
 _LIB = re.compile(r"(\S*/(lib(?:open)?blas[^/\s]*|liblapack[^/\s]*|libmkl[^/\s]*|libblis[^/\s]*))$")
-# where Debian's reference netlib libraries live (alternatives point here when nothing better is installed)
+# where Debian's reference netlib libraries live (alternatives point here when nothing better is
+# installed)
 _REFERENCE_DIRS = ("/blas/", "/lapack/")
 
 

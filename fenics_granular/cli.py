@@ -25,19 +25,27 @@ OPTIONS = {
     "triaxial": {"rate": ("--rate", Key("number", rule=gt(0), unit="1/s")),
                  "rates": ("--rates", Key("numbers", rule=gt(0), unit="1/s")),
                  "steps": ("--steps", Key("integer", rule=ge(1)))},
-    "slope": {"angle": ("--angle", _ANGLE), "angles": ("--angles", Key("numbers", rule=between(0, 90), unit="degrees")),
-              "fig12_angle": ("--fig12-angle", _ANGLE), "mu_l": ("--mu-l", _POSITIVE), "mu_u": ("--mu-u", _POSITIVE),
-              "rate_star": ("--rate-star", _POSITIVE), "beta_star": ("--beta-star", Key("number", rule=ge(0))),
+    "slope": {"angle": ("--angle", _ANGLE),
+              "angles": ("--angles", Key("numbers", rule=between(0, 90), unit="degrees")),
+              "fig12_angle": ("--fig12-angle", _ANGLE), "mu_l": ("--mu-l", _POSITIVE),
+              "mu_u": ("--mu-u", _POSITIVE), "rate_star": ("--rate-star", _POSITIVE),
+              "beta_star": ("--beta-star", Key("number", rule=ge(0))),
               "eps_star": ("--eps-star", _POSITIVE)},
     "study": {"ranks": ("--np", Key("integer", rule=between(1, 64, (True, True)))),
-              "mesh_size": ("--mesh-size", Key("number", rule=between(0, 40, (False, True)), unit="mm")),
-              "levels": ("--levels", Key("numbers", rule=between(0, 40, (False, True)), unit="mm"))},
-    "bench": {"mesh_size": ("--mesh-size", Key("number", rule=between(0, 40, (False, True)),
-                                                unit="mm, at most half the bench sample's 80 mm width")),
+              "mesh_size": ("--mesh-size",
+                            Key("number", rule=between(0, 40, (False, True)), unit="mm")),
+              "levels": ("--levels",
+                         Key("numbers", rule=between(0, 40, (False, True)), unit="mm"))},
+    "bench": {"mesh_size": ("--mesh-size",
+                            Key("number", rule=between(0, 40, (False, True)),
+                                unit="mm, at most half the bench sample's 80 mm width")),
               "steps": ("--steps", Key("integer", rule=ge(1))),
               "strain": ("--strain", Key("number", rule=between(0, 50), unit="percent")),
               "degree": ("--degree", Key("integer", choices=(1, 2))),
-              "petsc": ("--petsc", Key("string", rule=Rule(lambda v: shlex.split(v) is not None, "of PETSc options in shell quoting (balanced quotes)")))},
+              "petsc": ("--petsc",
+                        Key("string",
+                            rule=Rule(lambda v: shlex.split(v) is not None,
+                                      "of PETSc options in shell quoting (balanced quotes)")))},
 }
 
 EXIT_STATUSES = {0: "success", 1: "an unexpected error (a Python traceback: please report it)",
@@ -73,9 +81,9 @@ def summary(doc):
 
 def exit_statuses():
     """The --help epilog: every exit status and what it means."""
-    return "exit status:\n" + "\n".join(textwrap.fill(f"{k}  {v}", 90, initial_indent="  ",
-                                                       subsequent_indent="     ")
-                                         for k, v in EXIT_STATUSES.items())
+    return "exit status:\n" + "\n".join(
+        textwrap.fill(f"{k}  {v}", 90, initial_indent="  ", subsequent_indent="     ")
+        for k, v in EXIT_STATUSES.items())
 
 
 def build_parser(prog=None):

@@ -7,10 +7,11 @@ commands with an earlier version of the code.  Each run is repeated, one after t
 a temporary folder (or --work DIR); then every CSV of the reference folder (history.csv,
 newton.csv, the triaxial sub-runs, the slope's profiles) is compared column by column, and
 every number of every summary.json leaf by leaf, in the same key order (wall times skipped;
-strings such as paths are not numbers); the run must also have written the same file names.  CSV differences are relative to each column's largest magnitude, summary
-differences to the larger magnitude of the two values.  Prints one line per file with its
-largest relative difference and exits 1 when any exceeds --rtol (or a column, key, row count
-or NaN pattern differs), 0 otherwise.
+strings such as paths are not numbers); the run must also have written the same file names.
+CSV differences are relative to each column's largest magnitude, summary differences to the
+larger magnitude of the two values.  Prints one line per file with its largest relative
+difference and exits 1 when any exceeds --rtol (or a column, key, row count or NaN pattern
+differs), 0 otherwise.
 """
 from __future__ import annotations
 
@@ -45,7 +46,8 @@ def rerun(name, out):
     env = {k: v for k, v in os.environ.items() if k != "PETSC_DIR"}
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     if proc.returncode != 0:
-        raise SystemExit(f"{name}: {' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+        raise SystemExit(f"{name}: {' '.join(cmd)} failed "
+                         f"({proc.returncode}):\n{proc.stderr[-2000:]}")
 
 
 def read_columns(path):
@@ -156,7 +158,8 @@ def main(argv=None):
         failed += bad
         status = problem or ("MISMATCH" if bad else "ok")
         print(f"{path:<{width}}  {count:7d}  {worst:12.3e}  {status}")
-    print(f"\n{len(rows) - failed} of {len(rows)} files within rtol = {args.rtol:g} (reruns in {work})")
+    print(f"\n{len(rows) - failed} of {len(rows)} files within rtol = {args.rtol:g} (reruns in "
+          f"{work})")
     return 1 if failed else 0
 
 

@@ -47,7 +47,8 @@ def open_field(path, array):
         names = sorted(set(reader.CellData.keys()) | set(reader.PointData.keys()))
         raise RenderError(f"no array {array!r} in {path}; arrays: {names}")
     block, association = found[0]
-    source = reader if block is None else pv.ExtractBlock(Input=reader, Selectors=[f"/Root/{block}"])
+    source = reader if block is None else pv.ExtractBlock(Input=reader,
+                                                          Selectors=[f"/Root/{block}"])
     source.UpdatePipeline(times[-1])
     return source, association, times
 
@@ -147,7 +148,8 @@ def main(argv=None):
     p.add_argument("xdmf", help="dolfinx XDMF file")
     p.add_argument("png", help="picture to write")
     p.add_argument("--array", default=DEFAULT_ARRAY,
-                   help=f"array to colour by (default {DEFAULT_ARRAY}: accumulated plastic shear strain)")
+                   help=f"array to colour by (default {DEFAULT_ARRAY}: accumulated plastic shear "
+                        "strain)")
     p.add_argument("--time", type=float, help="time step to show (default: the last)")
     p.add_argument("--size", type=int, nargs=2, default=[1000, 1200], metavar=("W", "H"),
                    help="picture size in pixels")

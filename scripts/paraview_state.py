@@ -1,7 +1,8 @@
 """ParaView GUI: load a results folder of dolfinx XDMF files, coloured by eps_s at the last step.
 
     cd CHECKOUT && paraview --script=scripts/paraview_state.py
-    cd CHECKOUT && FENICS_GRANULAR_RESULTS=/abs/path/to/results paraview --script=scripts/paraview_state.py
+    cd CHECKOUT && FENICS_GRANULAR_RESULTS=/abs/path/to/results \\
+        paraview --script=scripts/paraview_state.py
 
 or, in a running ParaView: View > Python Shell > Run Script. Start ParaView in the checkout:
 the GUI does not tell a script where it lives. The folder defaults to results/plane_strain of
@@ -23,7 +24,8 @@ HERE = os.path.dirname(os.path.abspath(_this))
 sys.path.insert(0, HERE)
 import paraview_render as render  # noqa: E402  (after the path set-up)
 
-RESULTS = os.environ.get("FENICS_GRANULAR_RESULTS", os.path.join(HERE, "..", "results", "plane_strain"))
+RESULTS = os.environ.get("FENICS_GRANULAR_RESULTS",
+                         os.path.join(HERE, "..", "results", "plane_strain"))
 SHOWN = os.environ.get("FENICS_GRANULAR_ARRAY", render.DEFAULT_ARRAY)
 
 

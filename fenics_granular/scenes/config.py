@@ -2,7 +2,8 @@
 read and checked against the scene kind's `schema.Schema` before anything runs.
 
 A scene name without a path (``triaxial``) means the default file shipped in this package: each
-scene's sub-package holds its own (``plane_strain/plane_strain_140x40.toml``, ``slope/slope.toml``, ...).
+scene's sub-package holds its own (``plane_strain/plane_strain_140x40.toml``,
+``slope/slope.toml``, ...).
 """
 from __future__ import annotations
 
@@ -23,10 +24,12 @@ MATERIAL = Schema("material", {"material": {
     "rate_star": Key("number", REQUIRED, unit="1/time"),
     "dilatancy": Key("table", {})}}, required=("material",), free_tables=())
 DILATANCY = {   # [material] dilatancy = { law = ..., ... }, by law
-    "eq29": {"law": Key("string"), "beta_star": Key("number", REQUIRED), "eps_star": Key("number", REQUIRED)},
+    "eq29": {"law": Key("string"), "beta_star": Key("number", REQUIRED),
+             "eps_star": Key("number", REQUIRED)},
     "tan-psi": {"law": Key("string"), "psi_star_deg": Key("number", REQUIRED, unit="degrees"),
                 "eps_star": Key("number", REQUIRED)},
-    "table": {"law": Key("string"), "file": Key("string", REQUIRED, unit="CSV path, relative to the scene file"),
+    "table": {"law": Key("string"),
+              "file": Key("string", REQUIRED, unit="CSV path, relative to the scene file"),
               "psi_mapping": Key("string", "tan", choices=("tan", "plane-strain"))},
 }
 
@@ -54,12 +57,13 @@ def read_text(path, what="file"):
     try:
         data = Path(path).read_bytes()
     except OSError as exc:
-        raise ParameterError(f"{what} {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+        raise ParameterError(f"{what} {str(path)!r} cannot be read: "
+                             f"{exc.strerror or exc}") from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ParameterError(f"{what} {path} is not UTF-8 text (byte {data[exc.start]:#04x} at offset "
-                             f"{exc.start}); expected a UTF-8 file") from None
+        raise ParameterError(f"{what} {path} is not UTF-8 text (byte {data[exc.start]:#04x} at "
+                             f"offset {exc.start}); expected a UTF-8 file") from None
 
 
 def read_toml(path, what="scene file"):
@@ -99,11 +103,13 @@ def material(table, path, model=None):
 def _check_dilatancy(dil, path):
     law = dil.get("law", "eq29")
     if law not in DILATANCY:
-        raise ParameterError(f"{path}: [material] dilatancy.law = {law!r} is not allowed; expected one of "
+        raise ParameterError(f"{path}: [material] dilatancy.law = {law!r} is not allowed; expected "
+                             "one of "
                              f"{', '.join(map(repr, DILATANCY))}"
                              f"{did_you_mean(str(law), DILATANCY)}")
     Schema("material", {"material.dilatancy": DILATANCY[law]}, required=(), free_tables=()).resolve(
         {"material.dilatancy": dil}, path)
     if law == "table":
         csv = Path(dil["file"])
-        read_text(csv if csv.is_absolute() else path.parent / csv, f"{path}: [material] dilatancy.file")
+        read_text(csv if csv.is_absolute() else path.parent / csv,
+                  f"{path}: [material] dilatancy.file")

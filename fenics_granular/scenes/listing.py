@@ -39,5 +39,5 @@ def run(args):
         print(f"{name:{width}s}  {command:12s}  {description(path)}")
         if args.paths:
             print(f"{'':{width}s}  {path}")
-    print(f"\nrun one with: fenics-granular SUBCOMMAND --scene NAME (or --scene path/to/your.toml)")
+    print("\nrun one with: fenics-granular SUBCOMMAND --scene NAME (or --scene path/to/your.toml)")
     return 0

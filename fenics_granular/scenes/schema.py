@@ -68,7 +68,8 @@ _TYPES = {
     "string": (lambda v: isinstance(v, str), "a string"),
     "bool": (lambda v: isinstance(v, bool), "true or false"),
     "table": (lambda v: isinstance(v, dict), "a table { key = value, ... }"),
-    "numbers": (lambda v: isinstance(v, list) and all(is_number(x) for x in v), "a list of finite numbers"),
+    "numbers": (lambda v: isinstance(v, list) and all(is_number(x) for x in v),
+                "a list of finite numbers"),
 }
 
 
@@ -155,36 +156,43 @@ class Schema:
         for name, keys in self.arrays.items():
             items = scene.get(name, [])
             if not (isinstance(items, list) and all(isinstance(x, dict) for x in items)):
-                raise ParameterError(f"{source}: {name} = {items!r} is not allowed; expected [[{name}]] tables")
-            out[name] = [self._table(x, f"[[{name}]] #{i + 1}", keys, source, {}) for i, x in enumerate(items)]
-        out.update({k: scene.get(k, spec.default) for k, spec in self.top.items() if spec.default is not OPTIONAL})
+                raise ParameterError(f"{source}: {name} = {items!r} is not allowed; expected "
+                                     f"[[{name}]] tables")
+            out[name] = [self._table(x, f"[[{name}]] #{i + 1}", keys, source, {})
+                         for i, x in enumerate(items)]
+        out.update({k: scene.get(k, spec.default) for k, spec in self.top.items()
+                    if spec.default is not OPTIONAL})
         for rule in self.cross:
             if not rule.test(out):
                 flag = overrides.get((rule.table, rule.key), (None,))[0]
                 raise ParameterError(f"{where(source, rule.table, rule.key, flag)} = "
-                                     f"{out[rule.table][rule.key]!r} is not allowed; expected {rule.allowed(out)}")
+                                     f"{out[rule.table][rule.key]!r} is not allowed; expected "
+                                     f"{rule.allowed(out)}")
         return out
 
     def defaults(self, name):
         """{key: default} of table `name` (keys without a default left out)."""
-        return {k: spec.default for k, spec in self.tables[name].items() if spec.default is not REQUIRED}
+        return {k: spec.default for k, spec in self.tables[name].items()
+                if spec.default is not REQUIRED}
 
     def _table(self, given, name, keys, source, overrides):
         """{key: value} of one table `given` against `keys`, defaults filled in."""
         label = name if name.startswith("[") else f"[{name}]"
         if not isinstance(given, dict):
-            raise ParameterError(f"{source}: {label} = {given!r} is not a table; expected a {label} table")
+            raise ParameterError(f"{source}: {label} = {given!r} is not a table; expected a "
+                                 f"{label} table")
         unknown = sorted(set(given) - set(keys))
         if unknown:
-            raise ParameterError(f"{source}: {label} keys {unknown} are not known; expected a subset of "
-                                 f"{sorted(keys)}{did_you_mean(unknown, keys)}")
+            raise ParameterError(f"{source}: {label} keys {unknown} are not known; expected a "
+                                 f"subset of {sorted(keys)}{did_you_mean(unknown, keys)}")
         table = {}
         for key, spec in keys.items():
             flag, value = overrides.get((name, key), (None, given.get(key, spec.default)))
             if value is OPTIONAL:
                 continue
             if value is REQUIRED:
-                raise ParameterError(f"{source}: {label} {key} is missing; expected {spec.allowed()}")
+                raise ParameterError(f"{source}: {label} {key} is missing; expected "
+                                     f"{spec.allowed()}")
             table[key] = self._value(spec, value, flag or f"{source}: {label} {key}")
         return table
 

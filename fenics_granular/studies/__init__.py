@@ -6,8 +6,8 @@ Each writes DIR/<study>.csv, DIR/<study>.md and PNGs; see docs/studies.md.
 import importlib
 from pathlib import Path
 
-STUDIES = {"refinement": "refinement", "cost": "cost", "stability": "stability", "experiment": "experiment",
-           "band-width": "band_width"}
+STUDIES = {"refinement": "refinement", "cost": "cost", "stability": "stability",
+           "experiment": "experiment", "band-width": "band_width"}
 
 
 def add_arguments(p):
@@ -15,10 +15,12 @@ def add_arguments(p):
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--quick", action="store_true", help="fewer/smaller cases (a smoke run)")
     p.add_argument("--all-fine", action="store_true",
-                   help="refinement: run the finest mesh (1 mm) for all three models, not only rate-dependent")
+                   help="refinement: run the finest mesh (1 mm) for all three models, not only "
+                        "rate-dependent")
     p.add_argument("--np", type=int, default=1, dest="ranks",
                    help="MPI ranks for the finite-element runs of a study (mpirun subprocesses)")
-    p.add_argument("--mesh-size", type=float, metavar="MM", help="experiment: the fit's mesh (default 4)")
+    p.add_argument("--mesh-size", type=float, metavar="MM",
+                   help="experiment: the fit's mesh (default 4)")
     p.add_argument("--levels", type=lambda s: [float(v) for v in s.split(",")], metavar="MM,MM,...",
                    help="band-width: the meshes (default 4,2,1,0.5; finished runs are reused)")
 

@@ -31,25 +31,28 @@ LEVELS = (4.0, 2.0, 1.0, 0.5)
 MODELS = ("rate-dependent", "rate-independent")
 RHO = 1650.0                 # kg/m³, dense masonry sand (an assumption: only for c = √(G/ρ))
 TIMEOUT = {4.0: 3600, 2.0: 7200, 1.0: 4 * 3600, 0.5: 12 * 3600}     # s per run
-COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg", "band_angle_at_onset_deg",
-           "band_angle_at_onset_ridge_deg",
-           "acoustic_band_angle_deg", "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg",
+COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg",
+           "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg",
+           "acoustic_band_angle_deg", "band_angle_at_localization_deg",
+           "acoustic_band_angle_at_localization_deg",
            "band_dominant_share", "localization_axial_strain", "peak_sigma1_sigma3",
-           "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final", "mean_newton_iterations",
-           "cut_backs", "wall_time_s", "reason")
+           "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",
+           "mean_newton_iterations", "cut_backs", "wall_time_s", "reason")
 
 
 def run(args):
     levels = args.levels or (LEVELS[:2] if args.quick else LEVELS)
-    runs = {(m, h): run_plane_strain(args.out / "runs" / f"{m}_h{h:g}", mesh_size=h, model=m, ranks=args.ranks,
-                                     timeout=TIMEOUT.get(h, 12 * 3600))
+    runs = {(m, h): run_plane_strain(args.out / "runs" / f"{m}_h{h:g}", mesh_size=h, model=m,
+                                     ranks=args.ranks, timeout=TIMEOUT.get(h, 12 * 3600))
             for h in sorted(levels, reverse=True) for m in MODELS}
     rows = [band_row(m, h, runs) for m in MODELS for h in sorted(levels, reverse=True)]
     slopes = {m: observed_order([r["h_mm"] for r in rows if r["model"] == m and r["ok"]],
-                                [r["band_width_mm"] for r in rows if r["model"] == m and r["ok"]]) for m in MODELS}
+                                [r["band_width_mm"] for r in rows if r["model"] == m and r["ok"]])
+              for m in MODELS}
     scales = length_scales(PlaneStrainSetup.from_scene("plane_strain"), runs)
     write_csv(args.out / "band_width.csv", {c: [r[c] for r in rows] for c in COLUMNS})
-    text = ["# Band width and angle against the mesh, plane-strain scene\n", markdown(rows, list(COLUMNS)),
+    text = ["# Band width and angle against the mesh, plane-strain scene\n",
+            markdown(rows, list(COLUMNS)),
             "\nExponent of the band width in h (1: set by the mesh, 0: mesh-objective):\n"]
     text += [f"- {m}: {s:.2f}" for m, s in slopes.items()]
     text += ["\nViscous length of Eq 2.10 (module docstring):\n", markdown(scales)]
@@ -69,8 +72,8 @@ def band_row(model, h, runs):
     localization strain and the band and acoustic angles at localization."""
     r = refinement_row(model, h, runs[model, h], runs)
     s = runs[model, h]["summary"] or {}
-    for key in ("band_dominant_share", "localization_axial_strain", "band_angle_at_localization_deg",
-                "acoustic_band_angle_at_localization_deg"):
+    for key in ("band_dominant_share", "localization_axial_strain",
+                "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg"):
         r[key] = _num(s.get(key))
     return r
 
@@ -90,17 +93,21 @@ def length_scales(setup, runs):
         return []
     res = runs["rate-dependent", done[0]]
     hist, s = res["history"], res["summary"]
-    p = -float(np.mean(hist["axial_stress"][-1] + hist["lateral_stress"][-1] + hist["out_of_plane_stress"][-1])) / 3
+    p = -float(np.mean(hist["axial_stress"][-1] + hist["lateral_stress"][-1]
+                       + hist["out_of_plane_stress"][-1])) / 3
     c = math.sqrt(setup.material.G / RHO)
     width = s["band_width_m"]
-    physical_unit = setup.axial_strain_end / (0.014 / 3600.0) / setup.total_time     # seconds per time unit
+    # seconds per time unit
+    physical_unit = setup.axial_strain_end / (0.014 / 3600.0) / setup.total_time
     out = []
     for label, unit, rate in (("scene time", physical_unit, float(hist["rate_in_band"][-1])),
-                              ("paper, seconds", 1.0, float(hist["rate_in_band"][-1]) / physical_unit)):
+                              ("paper, seconds", 1.0,
+                               float(hist["rate_in_band"][-1]) / physical_unit)):
         tau = relaxation_time(setup.material, p, rate) * unit
         out.append({"time unit": label, "seconds per unit": unit, "band rate per unit": rate,
                     "p_kPa": p / 1e3, "tau_s": tau, "c_m_s": c, "c_tau_mm": 1e3 * c * tau,
-                    "band_width_mm": 1e3 * width, "rate_star_for_width_per_s": setup.material.rate_star / unit
+                    "band_width_mm": 1e3 * width,
+                    "rate_star_for_width_per_s": setup.material.rate_star / unit
                     * c * tau / width})
     return out
 
@@ -111,15 +118,18 @@ def figure(rows, slopes, path):
     for k, m in enumerate(MODELS):
         ok = [r for r in rows if r["model"] == m and r["ok"]]
         h = [r["h_mm"] for r in ok]
-        ax[0].loglog(h, [r["band_width_mm"] for r in ok], "o-", c=f"C{k}", label=f"{m} (~h^{slopes[m]:.2f})")
-        ax[1].semilogx(h, [r["band_angle_deg"] for r in ok], "o-", c=f"C{k}", label=f"{m}: at the end")
+        ax[0].loglog(h, [r["band_width_mm"] for r in ok], "o-", c=f"C{k}",
+                     label=f"{m} (~h^{slopes[m]:.2f})")
+        ax[1].semilogx(h, [r["band_angle_deg"] for r in ok], "o-", c=f"C{k}",
+                       label=f"{m}: at the end")
         ax[1].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}",
                        label=f"{m}: at onset (principal axes)")
-        ax[1].semilogx(h, [r["band_angle_at_onset_ridge_deg"] for r in ok], "D--", c=f"C{k}", mfc="none",
-                       label=f"{m}: at onset (ridge)")
+        ax[1].semilogx(h, [r["band_angle_at_onset_ridge_deg"] for r in ok], "D--", c=f"C{k}",
+                       mfc="none", label=f"{m}: at onset (ridge)")
         ax[1].semilogx(h, [r["band_angle_at_localization_deg"] for r in ok], "^-.", c=f"C{k}",
                        label=f"{m}: at localization")
-        ax[1].semilogx(h, [r["acoustic_band_angle_deg"] for r in ok], ":", c=f"C{k}", label=f"{m}: acoustic")
+        ax[1].semilogx(h, [r["acoustic_band_angle_deg"] for r in ok], ":", c=f"C{k}",
+                       label=f"{m}: acoustic")
     ax[0].set(xlabel="h [mm]", ylabel="band width [mm]")
     ax[1].axhspan(60, 66, color="0.9", label="experiment 63 ± 3°")
     ax[1].set(xlabel="h [mm]", ylabel="band angle from horizontal [deg]")

@@ -38,7 +38,8 @@ def run_case(name, kind, fn, expect_error=None):
         expected = expect_error is not None and isinstance(exc, expect_error[0]) and \
             re.search(expect_error[1], str(exc)) is not None
         row.update(converged=False, newton_mean=0.0, newton_max=0, wall_time_s=wall,
-                   check=f"expected error: {expect_error[2]}" if expect_error else "solution expected",
+                   check=(f"expected error: {expect_error[2]}" if expect_error
+                          else "solution expected"),
                    check_passed=bool(expected), reason=message)
         return row
     wall = time.perf_counter() - t0

@@ -18,7 +18,8 @@ ERRORS = ("error_l2", "error_peak", "error_end", "error_mu_bar_in")
 COLUMNS = ("sweep", "setting", "h_or_steps", "wall_time_s") + ERRORS
 
 
-def triaxial_sweep(steps=(25, 50, 100, 200, 400, 800, 1600), ref_steps=25600, rate=0.002, strain=0.4):
+def triaxial_sweep(steps=(25, 50, 100, 200, 400, 800, 1600), ref_steps=25600, rate=0.002,
+                   strain=0.4):
     mat = triaxial_calibration()
     ref = triaxial(mat, axial_rate=rate, axial_strain=strain, n_steps=ref_steps)
     rows = []
@@ -26,8 +27,10 @@ def triaxial_sweep(steps=(25, 50, 100, 200, 400, 800, 1600), ref_steps=25600, ra
         t0 = time.perf_counter()
         h = triaxial(mat, axial_rate=rate, axial_strain=strain, n_steps=n)
         wall = time.perf_counter() - t0
-        err = curve_errors(h["axial_strain"], h["stress_ratio"], ref["axial_strain"], ref["stress_ratio"])
-        rows.append({"sweep": "triaxial load steps", "setting": f"{n} steps (d eps_a = {strain / n:.2g})",
+        err = curve_errors(h["axial_strain"], h["stress_ratio"], ref["axial_strain"],
+                           ref["stress_ratio"])
+        rows.append({"sweep": "triaxial load steps",
+                     "setting": f"{n} steps (d eps_a = {strain / n:.2g})",
                      "h_or_steps": strain / n, "wall_time_s": wall, **err,
                      "error_mu_bar_in": abs(h["mu_bar"][-1] - ref["mu_bar"][-1])})
     return rows
@@ -50,7 +53,8 @@ def run(args):
               for s in sweeps}
     front = [r for s in sweeps for r in pareto([r for r in rows if r["sweep"] == s])]
     text = ["# Error against run time\n", "Observed orders of the error against the sweep variable "
-            "(stress ratio: L2 over the run's points / at the peak / at the end; final in-band mu_bar):\n"]
+            "(stress ratio: L2 over the run's points / at the peak / at the end; final in-band "
+            "mu_bar):\n"]
     text += [f"- {s}: " + " / ".join(f"{o[e]:.2f}" for e in ERRORS) for s, o in orders.items()]
     text += ["\n## All runs\n", markdown(rows, list(COLUMNS)), "\n## Pareto-best settings\n",
              markdown(front, list(COLUMNS))]
@@ -69,9 +73,12 @@ def figure(rows, orders, path):
         r = sorted((r for r in rows if r["sweep"] == s), key=lambda r: r["wall_time_s"])
         t = [x["wall_time_s"] for x in r]
         c = f"C{k}"
-        ax.loglog(t, [x["error_l2"] for x in r], "o-", c=c, label=f"{s}: L2 (order {o['error_l2']:.2f})")
-        ax.loglog(t, [x["error_peak"] for x in r], "s--", c=c, label=f"{s}: peak (order {o['error_peak']:.2f})")
-    ax.set(xlabel="wall time [s]", ylabel="error of the stress ratio -q/p", title="Error against run time")
+        ax.loglog(t, [x["error_l2"] for x in r], "o-", c=c,
+                  label=f"{s}: L2 (order {o['error_l2']:.2f})")
+        ax.loglog(t, [x["error_peak"] for x in r], "s--", c=c,
+                  label=f"{s}: peak (order {o['error_peak']:.2f})")
+    ax.set(xlabel="wall time [s]", ylabel="error of the stress ratio -q/p",
+           title="Error against run time")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     plots.save(fig, path)

@@ -17,17 +17,18 @@ STEPS, STEPS_QUICK = (43, 85, 170, 340), (20, 40, 80)
 def fem_sweeps(args, model="rate-dependent"):
     runs = args.out / "runs"
     levels, steps = (H_QUICK, STEPS_QUICK) if args.quick else (H_LEVELS, STEPS)
-    by_h = {h: run_plane_strain(run_folder(runs, mesh_size=h, model=model), mesh_size=h, model=model,
-                                ranks=args.ranks) for h in levels}
+    by_h = {h: run_plane_strain(run_folder(runs, mesh_size=h, model=model), mesh_size=h,
+                                model=model, ranks=args.ranks) for h in levels}
     h_step = levels[0] if args.quick else 4.0
     default = PlaneStrainSetup.from_scene("plane_strain").steps   # that run is the h sweep's
     own = {n: None if n == default else n for n in steps}     # the default is the h sweep's run
     by_steps = {n: run_plane_strain(run_folder(runs, mesh_size=h_step, model=model, steps=own[n]),
-                                    mesh_size=h_step, model=model, steps=own[n], ranks=args.ranks) for n in steps}
+                                    mesh_size=h_step, model=model, steps=own[n], ranks=args.ranks)
+                for n in steps}
     # references: the finest mesh / most steps that ran to the end
     ok_h = [h for h in levels if by_h[h]["ok"]]
-    rows = _rows("plane strain: mesh size h [mm]", by_h, min(ok_h, default=min(levels)), lambda h: f"h = {h:g} mm",
-                 lambda h: h)
+    rows = _rows("plane strain: mesh size h [mm]", by_h, min(ok_h, default=min(levels)),
+                 lambda h: f"h = {h:g} mm", lambda h: h)
     rows += _rows(f"plane strain: load step (h = {h_step:g} mm)", by_steps, max(steps),
                   lambda n: f"{n} steps", lambda n: 0.085 / n)
     return rows
@@ -42,7 +43,8 @@ def _rows(sweep, runs, ref_key, label, size):
                 print(f"cost: {sweep} {label(key)} failed: {res['reason']}")
             continue
         h, r = res["history"], ref["history"]
-        err = curve_errors(h["axial_strain"], h["sigma1_sigma3"], r["axial_strain"], r["sigma1_sigma3"])
+        err = curve_errors(h["axial_strain"], h["sigma1_sigma3"], r["axial_strain"],
+                           r["sigma1_sigma3"])
         mu = abs(_last(h["mu_bar_in_band"]) - _last(r["mu_bar_in_band"]))
         rows.append({"sweep": sweep, "setting": label(key), "h_or_steps": size(key),
                      "wall_time_s": res["summary"]["wall_time_s"], **err, "error_mu_bar_in": mu})

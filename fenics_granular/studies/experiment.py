@@ -28,17 +28,20 @@ from .runs import run_plane_strain, scene_variant
 FIT_MESH_MM = 4.0
 TIMES = (1.0, 5.0, 10.0, 20.0, 40.0)   # pseudo_duration candidates; 1 = the earlier pseudo-time
 EPS_PEAK_START = 0.015                   # the earlier table's peak strain
-PSI_PEAK_DEG, EPS_DECAY = 9.5, 0.1       # fixed: peak at the plane-strain bound, slow decay (CSV header)
+# fixed: peak at the plane-strain bound, slow decay (CSV header)
+PSI_PEAK_DEG, EPS_DECAY = 9.5, 0.1
 ETA_PER_TIME = 0.0025                    # rate-independent η per unit of T (the earlier η at T = 1)
 TARGET_LOCALIZATION = 0.03               # the experiment's "about 3 %"
-TOLERANCE = 0.001                        # of the localization strain: two nominal steps (0.05 % each)
+# of the localization strain: two nominal steps (0.05 % each)
+TOLERANCE = 0.001
 MAX_ITERATIONS = 5                       # secant runs on eps_peak
 GAP_MAX = 0.01                           # |peak RD / peak RI - 1|, half of issue 15's 2 %
 MU_OUT_MAX = 0.005                       # max μ̄ outside the band - μ̄l, half of its 0.01
 COLUMNS = ("stage", "model", "pseudo_duration", "eps_peak", "ok", "peak_sigma1_sigma3", "peak_gap",
-           "mu_out_rise", "mu_in_rise_final", "localization_axial_strain", "band_angle_at_onset_deg",
-           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg", "dominant_share",
-           "residual_sigma1_sigma3", "wall_time_s")
+           "mu_out_rise", "mu_in_rise_final", "localization_axial_strain",
+           "band_angle_at_onset_deg",
+           "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg", "band_angle_deg",
+           "dominant_share", "residual_sigma1_sigma3", "wall_time_s")
 
 
 def run(args):
@@ -51,11 +54,12 @@ def run(args):
           f"mu_bar outside - mu_l <= {MU_OUT_MAX:g})", flush=True)
     first = next(r for r in rows[1:] if r["pseudo_duration"] == t_star)
     tried, eps_star = fit_peak_strain(fit, first, ri)
-    print(f"experiment: eps_peak = {eps_star:g} (localization at {100 * TARGET_LOCALIZATION:g} %)", flush=True)
+    print(f"experiment: eps_peak = {eps_star:g} (localization at {100 * TARGET_LOCALIZATION:g} %)",
+          flush=True)
     ri_check = fit.case("check", "rate-independent", t_star, eps_star)
     rows += tried + [ri_check, fit.case("check", "rate-dependent", t_star, eps_star, ri_check)]
-    chosen = {"pseudo_duration": t_star, "regularization_eta": ETA_PER_TIME * t_star, "eps_peak": eps_star,
-              "psi_peak_deg": PSI_PEAK_DEG, "eps_decay": EPS_DECAY}
+    chosen = {"pseudo_duration": t_star, "regularization_eta": ETA_PER_TIME * t_star,
+              "eps_peak": eps_star, "psi_peak_deg": PSI_PEAK_DEG, "eps_decay": EPS_DECAY}
     report(args.out, rows, chosen)
     return 0 if all(r["ok"] for r in rows) else 1
 
@@ -71,9 +75,11 @@ class Fit:
         """The default scene with pseudo_duration, η = ETA_PER_TIME·T and a table at eps_peak."""
         folder = self.out / "scenes"
         folder.mkdir(parents=True, exist_ok=True)
-        table = write_table(folder / f"dilation_eps{eps_peak:g}.csv", PSI_PEAK_DEG, eps_peak, EPS_DECAY)
+        table = write_table(folder / f"dilation_eps{eps_peak:g}.csv", PSI_PEAK_DEG, eps_peak,
+                            EPS_DECAY)
         return scene_variant(folder / f"T{duration:g}_eps{eps_peak:g}.toml",
-                             material={"dilatancy": {"law": "table", "file": str(table), "psi_mapping": "tan"}},
+                             material={"dilatancy": {"law": "table", "file": str(table),
+                                                     "psi_mapping": "tan"}},
                              loading={"pseudo_duration": duration},
                              solver={"regularization_eta": ETA_PER_TIME * duration})
 
@@ -81,8 +87,8 @@ class Fit:
         """One run as a row of the fit's table; `reference`: the rate-independent row its peak
         is compared with."""
         name = f"{model}_T{duration:g}_eps{eps_peak:g}_h{self.mesh:g}"
-        res = run_plane_strain(self.out / "runs" / name, scene=self.scene(duration, eps_peak), mesh_size=self.mesh,
-                               model=model, ranks=self.ranks)
+        res = run_plane_strain(self.out / "runs" / name, scene=self.scene(duration, eps_peak),
+                               mesh_size=self.mesh, model=model, ranks=self.ranks)
         r = measure(res, model, self.mu_l)
         r.update(stage=stage, pseudo_duration=duration, eps_peak=eps_peak)
         if reference is not None and reference["ok"] and r["ok"]:
@@ -101,13 +107,15 @@ def measure(res, model, mu_l):
     s, h = res["summary"], res["history"]
     loc = s["localization_axial_strain"]
     segs = s["band_segments"]
-    r.update(peak_sigma1_sigma3=s["peak_sigma1_sigma3"], residual_sigma1_sigma3=s["residual_sigma1_sigma3"],
+    r.update(peak_sigma1_sigma3=s["peak_sigma1_sigma3"],
+             residual_sigma1_sigma3=s["residual_sigma1_sigma3"],
              mu_out_rise=float(_finite_max(h["mu_bar_out_band"]) - mu_l),
              mu_in_rise_final=s["mu_bar_in_band_final"] - mu_l,
              localization_axial_strain=loc if loc else nan,
              band_angle_at_onset_deg=_num(s["band_angle_at_onset_deg"]),
              band_angle_at_onset_ridge_deg=_num(s.get("band_angle_at_onset_ridge_deg")),
-             acoustic_band_angle_deg=_num(s["acoustic_band_angle_deg"]), band_angle_deg=_num(s["band_angle_deg"]),
+             acoustic_band_angle_deg=_num(s["acoustic_band_angle_deg"]),
+             band_angle_deg=_num(s["band_angle_deg"]),
              dominant_share=segs[0]["weight_fraction"] if segs else nan)
     return r
 
@@ -133,10 +141,12 @@ def fit_peak_strain(fit, first, reference):
         row = fit.case("peak strain", "rate-dependent", first["pseudo_duration"], guess, reference)
         points.append(row)
         tried.append(row)
-        if not row["ok"] or abs(row["localization_axial_strain"] - TARGET_LOCALIZATION) <= TOLERANCE:
+        if (not row["ok"]
+                or abs(row["localization_axial_strain"] - TARGET_LOCALIZATION) <= TOLERANCE):
             break
         guess = secant(points)
-    best = min((r for r in points if r["ok"]), key=lambda r: abs(r["localization_axial_strain"] - TARGET_LOCALIZATION))
+    best = min((r for r in points if r["ok"]),
+               key=lambda r: abs(r["localization_axial_strain"] - TARGET_LOCALIZATION))
     return tried, best["eps_peak"]
 
 
@@ -144,7 +154,8 @@ def secant(points):
     """The next eps_peak: linear in localization strain through the nearest points on either
     side of the target (the last two while it is not bracketed), rounded to the table's 4
     decimals."""
-    miss = [(r["localization_axial_strain"] - TARGET_LOCALIZATION, r["eps_peak"]) for r in points if r["ok"]]
+    miss = [(r["localization_axial_strain"] - TARGET_LOCALIZATION, r["eps_peak"]) for r in points
+            if r["ok"]]
     below = [m for m in miss if m[0] < 0]
     above = [m for m in miss if m[0] > 0]
     (y0, x0), (y1, x1) = (max(below), min(above)) if below and above else miss[-2:]

@@ -85,7 +85,8 @@ def _annulus(a, b, h):
                  geo.addLine(p[2], p[3]), geo.addCircleArc(p[3], c, p[0])]
         surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
         geo.synchronize()
-        for tag, line in ((BOTTOM_SYM, lines[0]), (OUTER, lines[1]), (LEFT_SYM, lines[2]), (INNER, lines[3])):
+        for tag, line in ((BOTTOM_SYM, lines[0]), (OUTER, lines[1]), (LEFT_SYM, lines[2]),
+                          (INNER, lines[3])):
             gmsh.model.addPhysicalGroup(1, [line], tag)
         gmsh.model.addPhysicalGroup(2, [surf], 1)
         gmsh.option.setNumber("Mesh.Algorithm", 5)      # Delaunay
@@ -115,18 +116,21 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     g = dolfinx.fem.Function(V)                     # radial displacement δ on r = a
     inner = dolfinx.fem.locate_dofs_topological(V, fdim, facets.find(INNER))
     zero = PETSc.ScalarType(0.0)
-    bcs = [dolfinx.fem.dirichletbc(g, inner), fixed_component(V, facets, 1, BOTTOM_SYM, zero), fixed_component(V, facets, 0, LEFT_SYM, zero)]
+    bcs = [dolfinx.fem.dirichletbc(g, inner), fixed_component(V, facets, 1, BOTTOM_SYM, zero),
+           fixed_component(V, facets, 0, LEFT_SYM, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
     mat = law or cone_law(E_over_p * p_b, mu, beta, scheme)
-    problem = PlasticityProblem(V, mat, bcs, [(-p_b * n, ds(OUTER))], initial_stress=[-p_b, -p_b, -p_b, 0.0],
-                                petsc_options=petsc_options)
+    problem = PlasticityProblem(V, mat, bcs, [(-p_b * n, ds(OUTER))],
+                                initial_stress=[-p_b, -p_b, -p_b, 0.0], petsc_options=petsc_options)
     if law is None:
         kp = passive_coefficient(mu, beta)
         closed = (b / a) ** ((kp - 1.0) / kp)
-    # the elastic thick-cylinder (plane strain) radial displacement at r = a for Δp = (closed − 1) p_b
+    # the elastic thick-cylinder (plane strain) radial displacement at r = a for
+    # Δp = (closed − 1) p_b
     G, lam = mat.G, mat.K - 2.0 * mat.G / 3.0
-    u_el = (closed - 1.0) * p_b * a * b * b / (b * b - a * a) * (1.0 / (2 * G) + a * a / (b * b * 2 * (lam + G)))
+    compliance = 1.0 / (2 * G) + a * a / (b * b * 2 * (lam + G))
+    u_el = (closed - 1.0) * p_b * a * b * b / (b * b - a * a) * compliance
     w = radial_indicator(V, facets.find(INNER))
     arc = comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(-ufl.dot(w, n) * ds(INNER))))
 
@@ -146,7 +150,8 @@ def fixed_component(V, facets, sub, tag, value):
     number [m]) on the facets tagged `tag`."""
     import dolfinx.fem
 
-    dofs = dolfinx.fem.locate_dofs_topological(V.sub(sub), V.mesh.topology.dim - 1, facets.find(tag))
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(sub), V.mesh.topology.dim - 1,
+                                               facets.find(tag))
     return dolfinx.fem.dirichletbc(value, dofs, V.sub(sub))
 
 
@@ -184,7 +189,8 @@ def _block(L, H, h):
 
 
 def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3, q=20e3, steps=30,
-                kind="proportional", stretch=30.0, petsc_options=None, comm=None, scheme="implicit"):
+                kind="proportional", stretch=30.0, petsc_options=None, comm=None,
+                scheme="implicit"):
     """Move a smooth wall (x = 0) away from the soil; returns a dict (see `_summary`) with the
     thrust over Rankine's.  E = E_over_p × the mean vertical stress; lengths [m], γ [N/m³];
     `scheme`: the cone's integration (`SCHEMES`)."""
@@ -201,7 +207,8 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
     V = displacement_space(mesh)
     wall = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-    bcs = [fixed_component(V, facets, 0, WALL, wall), fixed_component(V, facets, 1, BASE, zero), fixed_component(V, facets, 0, FAR, zero)]
+    bcs = [fixed_component(V, facets, 0, WALL, wall), fixed_component(V, facets, 1, BASE, zero),
+           fixed_component(V, facets, 0, FAR, zero)]
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     sv_mean = q + 0.5 * gamma * H
     mat = cone_law(E_over_p * sv_mean, mu, beta, scheme)
@@ -218,7 +225,8 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
                                 petsc_options=petsc_options)
     rankine = (q * H + 0.5 * gamma * H * H) / kp
     at_rest = k0 * (q * H + 0.5 * gamma * H * H)
-    u_el = (at_rest - rankine) / H * H / (2.0 * mat.G)      # the order of the wall travel to the active state
+    # the order of the wall travel to the active state
+    u_el = (at_rest - rankine) / H * H / (2.0 * mat.G)
     wall_facets = facets.find(WALL)
 
     def set_travel(d):
@@ -228,8 +236,9 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
         return problem.reaction(wall_facets, 0) / rankine
 
     return _load_loop(problem, set_travel, thrust_ratio, stretch * u_el, steps, kind, 1.0,
-                      {"problem": "active_wall", "h_m": h, "E_over_p": E_over_p, "mu": mu, "beta": beta,
-                       "thrust_at_rest_over_rankine": at_rest / rankine, "scheme": scheme})
+                      {"problem": "active_wall", "h_m": h, "E_over_p": E_over_p, "mu": mu,
+                       "beta": beta, "thrust_at_rest_over_rankine": at_rest / rankine,
+                       "scheme": scheme})
 
 
 # -- Prandtl's punch -------------------------------------------------------------------------
@@ -241,8 +250,10 @@ def _half_space(b2, width, depth, h, h_edge):
 
         gmsh.model.add("half_space")
         geo = gmsh.model.geo
-        p = [geo.addPoint(x, y, 0, h) for x, y in ((0, -depth), (width, -depth), (width, 0), (b2, 0), (0, 0))]
-        lines = [geo.addLine(p[i], p[(i + 1) % 5]) for i in range(5)]       # base, far, free, foot, axis
+        p = [geo.addPoint(x, y, 0, h)
+             for x, y in ((0, -depth), (width, -depth), (width, 0), (b2, 0), (0, 0))]
+        # base, far, free, foot, axis
+        lines = [geo.addLine(p[i], p[(i + 1) % 5]) for i in range(5)]
         surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
         geo.synchronize()
         for tag, line in zip((BASE, FAR, FREE, FOOT, AXIS), lines):
@@ -252,8 +263,8 @@ def _half_space(b2, width, depth, h, h_edge):
         dist = field.add("Distance")
         field.setNumbers(dist, "PointsList", [p[3]])
         grade = field.add("Threshold")
-        for key, value in (("InField", dist), ("SizeMin", h_edge), ("SizeMax", h), ("DistMin", 0.04 * b2),
-                           ("DistMax", 3.0 * b2)):
+        for key, value in (("InField", dist), ("SizeMin", h_edge), ("SizeMax", h),
+                           ("DistMin", 0.04 * b2), ("DistMax", 3.0 * b2)):
             field.setNumber(grade, key, value)
         field.setAsBackgroundMesh(grade)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
@@ -262,8 +273,8 @@ def _half_space(b2, width, depth, h, h_edge):
     return build
 
 
-def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=30, kind="proportional",
-          stretch=12.0, petsc_options=None, comm=None):
+def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=30,
+          kind="proportional", stretch=12.0, petsc_options=None, comm=None):
     """Press a smooth rigid footing (width B [m], half modelled) into a 3B × 2.5B half-space
     to `stretch` × its elastic settlement at collapse; returns a dict (see `_summary`) with the
     mean footing pressure over (2 + π) σy/√3.  E = E_over_p × σy [Pa]; h, h_edge [m]."""
@@ -281,8 +292,10 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
     V = displacement_space(mesh)
     settle = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
     zero = PETSc.ScalarType(0.0)
-    bcs = [fixed_component(V, facets, 1, FOOT, settle),                              # smooth: ux free under it
-           fixed_component(V, facets, 0, AXIS, zero), fixed_component(V, facets, 1, BASE, zero), fixed_component(V, facets, 0, FAR, zero)]
+    # smooth: ux free under it
+    bcs = [fixed_component(V, facets, 1, FOOT, settle),
+           fixed_component(V, facets, 0, AXIS, zero), fixed_component(V, facets, 1, BASE, zero),
+           fixed_component(V, facets, 0, FAR, zero)]
     law = MisesLaw(E=E_over_p * sigma_y, nu=nu, sigma_y=sigma_y)
     problem = PlasticityProblem(V, law, bcs, petsc_options=petsc_options)
     q_u = (2.0 + math.pi) * sigma_y / math.sqrt(3.0)
@@ -294,8 +307,8 @@ def punch(h=0.2, h_edge=0.02, E_over_p=1e3, B=1.0, sigma_y=100e3, nu=0.3, steps=
     def pressure_ratio():        # the footing pushes down: the reaction in y is −q b2
         return -problem.reaction(foot, 1) / b2 / q_u
 
-    return _load_loop(problem, set_settlement, pressure_ratio, stretch * q_u * B / law.E, steps, kind, 1.0,
-                      {"problem": "punch", "h_m": h_edge, "E_over_p": E_over_p})
+    return _load_loop(problem, set_settlement, pressure_ratio, stretch * q_u * B / law.E, steps,
+                      kind, 1.0, {"problem": "punch", "h_m": h_edge, "E_over_p": E_over_p})
 
 
 # -- the load loop, as a user writes it ---------------------------------------------------------
@@ -351,7 +364,8 @@ def _summary(history, its, failed, closed, wall, info):
 
 BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3)] + \
         [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)] + \
-        [("punch", dict(h_edge=h, petsc_options=o)) for h in (0.05, 0.02, 0.01, 0.005) for o in (None, BT)]
+        [("punch", dict(h_edge=h, petsc_options=o)) for h in (0.05, 0.02, 0.01, 0.005)
+         for o in (None, BT)]
 PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
 
 
@@ -363,20 +377,21 @@ def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5,
     from mpi4py import MPI
 
     rank0 = MPI.COMM_WORLD.rank == 0
-    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} {'steps':>5s} " \
-             f"{'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
+    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} " \
+             f"{'steps':>5s} {'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
     if rank0:
         say(f"cylinder and wall: cone μ = 1, β = {beta:g}, {scheme}; punch: von Mises")
         say(header)
     for name, kw in BENCH:
-        # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of them
+        # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of
+        # them
         for E in E_over_p[:1] if name == "punch" else E_over_p:
             for kind in kinds:
                 cone_kw = {} if name == "punch" else {"beta": beta, "scheme": scheme}
                 r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_kw, **kw)
                 if rank0:
                     loop = kind + (" bt" if kw.get("petsc_options") else "")
-                    say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} {r['steps']:5d} "
-                        f"{r['mean_iterations']:5.2f} {r['max_iterations']:3d} {r['failed_steps']:6d} {r['wall_time_s']:7.2f} "
-                        f"{r['det_min']:+9.1e}")
+                    say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} "
+                        f"{r['steps']:5d} {r['mean_iterations']:5.2f} {r['max_iterations']:3d} "
+                        f"{r['failed_steps']:6d} {r['wall_time_s']:7.2f} {r['det_min']:+9.1e}")
     return 0

@@ -76,7 +76,9 @@ def run_plane_strain(out, *, scene="plane_strain", mesh_size=None, model=None, s
     out/request.json records the resolved set-up (`PlaneStrainSetup.identity`), and a folder
     holding another set-up is refused by name."""
     out = Path(out)
-    identity = PlaneStrainSetup.from_scene(scene, model, flags={"--mesh-size": mesh_size, "--steps": steps}).identity()
+    identity = PlaneStrainSetup.from_scene(scene, model,
+                                           flags={"--mesh-size": mesh_size,
+                                                  "--steps": steps}).identity()
     out.mkdir(parents=True, exist_ok=True)
     with files.locked(out / ".study.lock"):
         _claim(out, identity, reuse)
@@ -90,8 +92,8 @@ def _claim(out, identity, reuse):
         diff = differences(json.loads(request.read_text()), identity)
         if diff:
             shown = "; ".join(f"{k}: {a!r} there, {b!r} here" for k, a, b in diff[:4])
-            raise ParameterError(f"study run folder {out} holds another run ({shown}); expected a folder of "
-                                 "its own: delete it or choose another --out")
+            raise ParameterError(f"study run folder {out} holds another run ({shown}); expected a "
+                                 "folder of its own: delete it or choose another --out")
         return
     for stale in ("summary.json", "run.log"):      # results of whatever ran here before
         (out / stale).unlink(missing_ok=True)
@@ -104,8 +106,8 @@ def _run_or_reuse(out, scene, mesh_size, model, steps, ranks, timeout, reuse):
         return _result(out, True, json.loads(done.read_text()).get("wall_time_s", float("nan")), "")
     if reuse and log.exists():   # a finished failure is a result too; delete the folder to retry
         return _result(out, False, float("nan"), (log.read_text().splitlines() or [""])[0])
-    cmd = [sys.executable, "-m", "fenics_granular", "plane-strain", "--out", str(out), "--scene", str(scene),
-           "--quiet"]
+    cmd = [sys.executable, "-m", "fenics_granular", "plane-strain", "--out", str(out), "--scene",
+           str(scene), "--quiet"]
     for flag, v in (("--mesh-size", mesh_size), ("--model", model), ("--steps", steps)):
         if v is not None:
             cmd += [flag, str(v)]

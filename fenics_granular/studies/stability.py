@@ -27,8 +27,9 @@ def run(args):
         row = run_case(name, kind, fn, expect)
         rows.append(row)
         flag = "ok " if row["check_passed"] else "BAD"
-        print(f"{flag} {name:45s} converged={row['converged']!s:5} newton {row['newton_mean']:.2f}/"
-              f"{row['newton_max']} cutbacks {row['cutbacks']} {row['wall_time_s']:.2f}s  {row['check']}"
+        print(f"{flag} {name:45s} converged={row['converged']!s:5} newton "
+              f"{row['newton_mean']:.2f}/{row['newton_max']} cutbacks {row['cutbacks']} "
+              f"{row['wall_time_s']:.2f}s  {row['check']}"
               + (f"  [{row['reason']}]" if row["reason"] else ""), flush=True)
     write_csv(args.out / "stability.csv", {c: [r[c] for r in rows] for c in COLUMNS})
     (args.out / "stability.md").write_text(markdown(rows, list(COLUMNS)))

@@ -16,7 +16,8 @@ from .cases import Outcome
 from .runs import run_plane_strain, scene_variant
 
 H_MM = 16.0
-# how a run that ends in a named stepping error reports (studies.runs: exit status 3, its error line)
+# how a run that ends in a named stepping error reports (studies.runs: exit status 3, its error
+# line)
 STEPPING = r"^exit 3: fenics_granular plane-strain: error: "
 
 
@@ -24,7 +25,8 @@ class RunFailed(RuntimeError):
     """A plane-strain run ended without its summary; the message is the run's own error."""
 
 
-def _case(tag, *, mesh_size=H_MM, steps=17, ranks=1, material=None, loading=None, model=None, solver=None):
+def _case(tag, *, mesh_size=H_MM, steps=17, ranks=1, material=None, loading=None, model=None,
+          solver=None):
     def case():
         folder = Path(tempfile.mkdtemp(prefix=f"fg_stab_{tag}_"))
         tables = {"loading": {"steps": steps, **(loading or {})}}
@@ -33,8 +35,8 @@ def _case(tag, *, mesh_size=H_MM, steps=17, ranks=1, material=None, loading=None
         if solver:
             tables["solver"] = solver
         scene = scene_variant(folder / "scene.toml", **tables)
-        res = run_plane_strain(folder / "run", scene=scene, mesh_size=mesh_size, model=model, ranks=ranks,
-                               reuse=False, timeout=1800)
+        res = run_plane_strain(folder / "run", scene=scene, mesh_size=mesh_size, model=model,
+                               ranks=ranks, reuse=False, timeout=1800)
         try:
             if not res["ok"]:
                 raise RunFailed(res["reason"])
@@ -71,8 +73,10 @@ def fem_cases(quick=False):
         ("FE: reference scene (16 mm)", _case("ref")),
         ("FE: stiff E = 40 GPa (max_cuts 14)", _case("stiff", material={"E": 40e9}, solver=deep)),
         ("FE: nu = 0.499 (P2)", _case("nu499", material={"nu": 0.499})),
-        ("FE: one step of 1 % axial strain", _case("big1", steps=1, loading={"axial_strain": 0.01})),
-        ("FE: one step of 5 % axial strain", _case("big5", steps=1, loading={"axial_strain": 0.05})),
+        ("FE: one step of 1 % axial strain",
+         _case("big1", steps=1, loading={"axial_strain": 0.01})),
+        ("FE: one step of 5 % axial strain",
+         _case("big5", steps=1, loading={"axial_strain": 0.05})),
         ("FE: physical time scale, rate ~ 4e-6 /s (max_cuts 14)",
          _case("phys", loading={"time_scale": "physical"}, solver=deep)),
         ("FE: confinement 1 kPa (max_cuts 14)",
@@ -88,12 +92,14 @@ def fem_cases(quick=False):
     # lateral control then only crawls until the lateral step budget stops it
     out.append(("FE: rate-independent (regularized), E = 40 GPa (max_cuts 14)", "finite element",
                 _case("ri", material={"E": 40e9}, model="rate-independent", solver=deep),
-                (RunFailed, STEPPING + r"\d+ steps under lateral control by eps_a = .* max_steps_factor",
+                (RunFailed, STEPPING
+                 + r"\d+ steps under lateral control by eps_a = .* max_steps_factor",
                  "named stepping error after the snap-back at localization: lateral control crawls "
                  "(E/p ~ 4e5) until max_steps_factor stops it")))
     out.append(("FE: unconfined (lateral stress 0)", "finite element",
                 _case("free", loading={"sigma_r_kPa": -1e-9, "sigma_a_kPa": -2e-9}),
                 (RunFailed, STEPPING + r"load step at t = \S+ did not converge",
                  "named stepping error: a cohesionless sample has no strength unconfined (the apex "
-                 "return leaves the displacement undetermined; where Newton gives up is round-off)")))
+                 "return leaves the displacement undetermined; where Newton gives up is "
+                 "round-off)")))
     return out

@@ -23,7 +23,8 @@ def panel(ax, fn):
     near = np.all(np.abs(xy - nucleus) < VIEW, axis=1)
     excess = np.clip(rate - np.sum(rate * area) / area.sum(), 0.0, None)
     dist = np.hypot(*(xy - nucleus).T)
-    top = np.percentile(excess[(dist > inner) & (dist < outer)], 99)      # the disc's own rate off the scale
+    # the disc's own rate off the scale
+    top = np.percentile(excess[(dist > inner) & (dist < outer)], 99)
     pts = 1e3 * (xy[near] - nucleus)
     ax.scatter(pts[:, 0], pts[:, 1], c=excess[near], vmin=0.0, vmax=top, s=max(1.0, 4.0 * h / 1e-3),
                cmap="magma_r", marker="s", linewidths=0)
@@ -39,7 +40,8 @@ def panel(ax, fn):
     for radius in (inner, outer):
         t = np.linspace(0, np.pi / 2, 50)
         ax.plot(1e3 * radius * np.cos(t), 1e3 * radius * np.sin(t), ":", c="0.5", lw=0.8)
-    ax.set(xlim=(0, 1e3 * VIEW), ylim=(0, 1e3 * VIEW), aspect="equal", xlabel="x from the nucleus [mm]",
+    ax.set(xlim=(0, 1e3 * VIEW), ylim=(0, 1e3 * VIEW), aspect="equal",
+           xlabel="x from the nucleus [mm]",
            ylabel="y [mm]", title=f"{fn.rsplit('/', 1)[-1]} (h = {1e3 * h:g} mm)")
     ax.legend(fontsize=7, loc="lower right")
 

@@ -2,8 +2,8 @@
 
 Both readings of `analysis.nucleation` (principal axes and the ridge model: the summary's
 band_angle_at_onset_deg and band_angle_at_onset_ridge_deg), each ray with its share, over the
-annulus and three shells, next to the acoustic prediction at the onset step.  Input: the .npz files of
-`onset_field.py`.  Findings in docs/known_limits.md.
+annulus and three shells, next to the acoustic prediction at the onset step.  Input: the .npz
+files of `onset_field.py`.  Findings in docs/known_limits.md.
 
     PYTHONPATH=. python3 scripts/band_experiments/onset_ridge.py /tmp/onset_rd2.npz ...
 """
@@ -25,7 +25,8 @@ def main(files):
         for a, b in rings:
             scene = incipient_rays(*args, a, b, h)
             ridge = ridge_rays(*args, a, b, h)
-            print(f"  {1e3 * a:4.0f}-{1e3 * b:3.0f} mm  scene fit " + " ".join(f"{x:.1f}" for x, _ in scene)
+            print(f"  {1e3 * a:4.0f}-{1e3 * b:3.0f} mm  scene fit "
+                  + " ".join(f"{x:.1f}" for x, _ in scene)
                   + "  ridge " + " ".join(f"{x:.1f} ({w:.2f})" for x, w in ridge))
 
 

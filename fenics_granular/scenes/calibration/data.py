@@ -18,7 +18,8 @@ def parse_fix(items):
     fix = {}
     for item in items:
         name, sep, value = item.partition("=")
-        require("--fix", item, sep == "=" and name.strip() in PARAMS, f"NAME=VALUE with NAME in {list(PARAMS)}")
+        require("--fix", item, sep == "=" and name.strip() in PARAMS,
+                f"NAME=VALUE with NAME in {list(PARAMS)}")
         try:
             fix[name.strip()] = float(value)
         except ValueError:
@@ -35,9 +36,10 @@ def load_data(path):
     points = data["residual"]
     curves = [_curve(c, i, path) for i, c in enumerate(data["curve"])]
     if not (points or curves):
-        raise ParameterError(f"{path}: no [[residual]] points and no [[curve]] tables; expected [[residual]] "
-                             "points and/or [[curve]] tables")
-    return {"residual": (np.array([p["rate"] for p in points], float), np.array([p["mu_bar"] for p in points], float)),
+        raise ParameterError(f"{path}: no [[residual]] points and no [[curve]] tables; expected "
+                             "[[residual]] points and/or [[curve]] tables")
+    return {"residual": (np.array([p["rate"] for p in points], float),
+                         np.array([p["mu_bar"] for p in points], float)),
             "curves": curves, "fix": {k: float(v) for k, v in data["fix"].items()},
             "reference": dict(data["reference"]), "description": data["description"]}
 
@@ -50,9 +52,11 @@ def _curve(c, i, path):
         try:
             table = read_csv(csv)
         except (ValueError, IndexError):
-            raise ParameterError(f"{path}: [[curve]] {label} file {c['file']!r} is not a CSV table; expected "
-                                 "a header row eps_s, eps_v and rows of numbers") from None
-        require(f"{c['file']} columns", list(table), {"eps_s", "eps_v"} <= set(table), "eps_s and eps_v")
+            raise ParameterError(f"{path}: [[curve]] {label} file {c['file']!r} is not a CSV "
+                                 "table; expected a header row eps_s, eps_v and rows of "
+                                 "numbers") from None
+        require(f"{c['file']} columns", list(table), {"eps_s", "eps_v"} <= set(table),
+                "eps_s and eps_v")
         eps_s, eps_v = table["eps_s"], table["eps_v"]
     else:
         require(f"{path}: [[curve]] {label}", sorted(c), {"eps_s", "eps_v"} <= set(c),

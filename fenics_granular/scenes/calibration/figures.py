@@ -41,12 +41,14 @@ def plot(report, data, path):
             ax_b.plot(es, dilatancy_samples(es, ev), ".", ms=3, label=f"{label}: dεv/dεs")
             ax_v.plot(es, ev, ".", ms=3, label=label)
         es = np.linspace(0.0, max(c[1].max() for c in data["curves"]), 300)
-        ax_b.plot(es, law(es)[0], "k-", label=f"Eq 2.9: β* = {fit['beta_star']:.4g}, εs* = {fit['eps_star']:.4g}")
+        ax_b.plot(es, law(es)[0], "k-",
+                  label=f"Eq 2.9: β* = {fit['beta_star']:.4g}, εs* = {fit['eps_star']:.4g}")
         x = es / fit["eps_star"]
-        ax_v.plot(es, fit["beta_star"] * fit["eps_star"] * math.e * (1 - (1 + x) * np.exp(-x)), "k-",
-                  label="Eq 2.6 with Eq 2.9")
+        ax_v.plot(es, fit["beta_star"] * fit["eps_star"] * math.e * (1 - (1 + x) * np.exp(-x)),
+                  "k-", label="Eq 2.6 with Eq 2.9")
         ax_b.set(xlabel=r"$\epsilon_s$", ylabel=r"$\beta$", title="dilatancy (Fig 5b analogue)")
-        ax_v.set(xlabel=r"$\epsilon_s$", ylabel=r"$\epsilon_v$ (dilation > 0)", title="Fig 5a analogue")
+        ax_v.set(xlabel=r"$\epsilon_s$", ylabel=r"$\epsilon_v$ (dilation > 0)",
+                 title="Fig 5a analogue")
         ax_b.legend(fontsize=7)
         ax_v.legend(fontsize=7)
     plots.save(fig, path)

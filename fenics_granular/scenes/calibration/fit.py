@@ -36,9 +36,9 @@ def profile_search(sse, lo, hi, name, n_grid=241, tol=1e-12):
     values = np.array([sse(10.0**g) for g in grid])
     k = int(np.argmin(values))
     if k in (0, n_grid - 1):
-        raise ParameterError(f"{name}: the least-squares minimum lies at the edge of the search range "
-                             f"[{10**lo:.3g}, {10**hi:.3g}] ({10**grid[k]:.3g}); the data do not determine "
-                             f"{name} (fix it with --fix {name}=VALUE or add data)")
+        raise ParameterError(f"{name}: the least-squares minimum lies at the edge of the search "
+                             f"range [{10**lo:.3g}, {10**hi:.3g}] ({10**grid[k]:.3g}); the data do "
+                             f"not determine {name} (fix it with --fix {name}=VALUE or add data)")
     a, b = grid[k - 1], grid[k + 1]
     c, d = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
     fc, fd = sse(10.0**c), sse(10.0**d)
@@ -84,7 +84,8 @@ def fit_residual_friction(rates, mu_bar, fix=None):
     rates, mu_bar = np.asarray(rates, float), np.asarray(mu_bar, float)
     fix = dict(fix or {})
     _check_fix(fix, RESIDUAL_PARAMS)
-    require("residual rates", list(rates), len(rates) >= 1 and bool(np.all(rates > 0)), "at least one rate, all > 0")
+    require("residual rates", list(rates), len(rates) >= 1 and bool(np.all(rates > 0)),
+            "at least one rate, all > 0")
     free = [k for k in RESIDUAL_PARAMS if k not in fix]
     require("free parameters of Eq 2.10", free, len(free) <= len(rates),
             f"at most {len(rates)} (one per residual point); fix others with --fix NAME=VALUE")
@@ -97,7 +98,8 @@ def fit_residual_friction(rates, mu_bar, fix=None):
         c, res = _linear_fit(mu_bar, [cols[k] for k in lin], offset)
         return dict(zip(lin, c)), res
 
-    r_star = _nonlinear(solve, "rate_star", fix, math.log10(rates.min()) - 4, math.log10(rates.max()) + 4)
+    r_star = _nonlinear(solve, "rate_star", fix, math.log10(rates.min()) - 4,
+                        math.log10(rates.max()) + 4)
     coef, res = solve(r_star)
     p = {**{k: fix[k] for k in fix}, **coef, "rate_star": r_star}
     law = ResidualFriction(float(p["mu_l"]), float(p["mu_u"]), float(p["rate_star"]))  # validates
@@ -128,7 +130,8 @@ def dilatancy_samples(eps_s, eps_v):
     eps_s, eps_v = np.asarray(eps_s, float), np.asarray(eps_v, float)
     require("curve eps_s", f"{len(eps_s)} values", len(eps_s) >= 3 and len(eps_s) == len(eps_v),
             "at least 3 values, as many as eps_v")
-    require("curve eps_s", "not strictly increasing", bool(np.all(np.diff(eps_s) > 0)), "strictly increasing")
+    require("curve eps_s", "not strictly increasing", bool(np.all(np.diff(eps_s) > 0)),
+            "strictly increasing")
     return np.gradient(eps_v, eps_s, edge_order=2)
 
 
@@ -155,7 +158,8 @@ def fit_dilatancy(curves, fix=None, method="slope"):
     else:
         y = np.concatenate([np.asarray(c[1], float) for c in curves])
     free = [k for k in DILATANCY_PARAMS if k not in fix]
-    require("free parameters of Eq 2.9", free, len(free) < len(y), f"fewer than the {len(y)} samples")
+    require("free parameters of Eq 2.9", free, len(free) < len(y),
+            f"fewer than the {len(y)} samples")
 
     def solve(eps_star):
         shape = _eq29_shape(es, eps_star, method)
@@ -164,7 +168,8 @@ def fit_dilatancy(curves, fix=None, method="slope"):
         c, res = _linear_fit(y, [shape], np.zeros_like(y))
         return float(c[0]), res
 
-    eps_star = _nonlinear(solve, "eps_star", fix, math.log10(es[es > 0].min()) - 1, math.log10(es.max()) + 1)
+    eps_star = _nonlinear(solve, "eps_star", fix, math.log10(es[es > 0].min()) - 1,
+                          math.log10(es.max()) + 1)
     beta_star, res = solve(eps_star)
     law = Eq29Dilatancy(float(beta_star), float(eps_star))  # validates
     shape = _eq29_shape(es, eps_star, method)
@@ -174,6 +179,7 @@ def fit_dilatancy(curves, fix=None, method="slope"):
     else:
         d_eps = beta_star * math.e * (1.0 - (1.0 + x + x * x) * np.exp(-x))
     jac = {"beta_star": shape, "eps_star": d_eps}
-    return {"params": {"beta_star": law.beta_star, "eps_star": law.eps_star}, "free": free, "fixed": sorted(fix),
-            "method": method, "n_samples": int(len(y)), "rms": float(np.sqrt(np.mean(res**2))),
+    return {"params": {"beta_star": law.beta_star, "eps_star": law.eps_star}, "free": free,
+            "fixed": sorted(fix), "method": method, "n_samples": int(len(y)),
+            "rms": float(np.sqrt(np.mean(res**2))),
             "std_errors": _std_errors([jac[k] for k in free], res, free)}

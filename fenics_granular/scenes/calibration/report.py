@@ -12,9 +12,12 @@ def tables(report):
         fit = report.get(part)
         for k in (fit or {}).get("params", {}):
             se = fit["std_errors"].get(k)
-            rows.append({"parameter": k, "fitted": fit["params"][k], "std error": "" if se is None else se,
-                         "status": "fixed" if k in fit["fixed"] else "fitted", "reference": ref.get(k, "")})
-    text = markdown(rows, ["parameter", "fitted", "std error", "status", "reference"]) if rows else ""
+            rows.append({"parameter": k, "fitted": fit["params"][k],
+                         "std error": "" if se is None else se,
+                         "status": "fixed" if k in fit["fixed"] else "fitted",
+                         "reference": ref.get(k, "")})
+    text = markdown(rows,
+                    ["parameter", "fitted", "std error", "status", "reference"]) if rows else ""
     fit = report.get("residual_friction")
     if fit:
         refres = fit.get("reference")
@@ -29,5 +32,6 @@ def tables(report):
                 row["reference residual"] = refres["residuals"][i]
             pts.append(row)
         text += "\n" + markdown(pts)
-        text += f"\nEq 2.10 rms residual: fit {fit['rms']:.4g}" + (f", reference {refres['rms']:.4g}" if refres else "") + "\n"
+        text += (f"\nEq 2.10 rms residual: fit {fit['rms']:.4g}"
+                 + (f", reference {refres['rms']:.4g}" if refres else "") + "\n")
     return text

@@ -5,8 +5,9 @@ iteration, residual_norm of every Newton iteration of the accepted steps), summa
 XDMF + h5 per field (displacement, eps_s, shear_strain_rate, mu_bar, beta, q, p; DG0 cell
 averages), fig14_mu_bar_band.png, fig16_shear_strain.png, fig17_q.png, and checkpoint/ for
 --restart.  --compare adds the three models and a second mesh in sub-folders,
-fig15_stress_ratio.png, fig16_eps_s_models.png and fig17_q_models.png.  Ratios: sigma1_sigma3 = σa/σr (platen reaction over applied lateral
-stress), stress_ratio = −q/p of the sample-average stress.  PETSc options go after `--`:
+fig15_stress_ratio.png, fig16_eps_s_models.png and fig17_q_models.png.  Ratios: sigma1_sigma3 =
+σa/σr (platen reaction over applied lateral stress), stress_ratio = −q/p of the sample-average
+stress.  PETSc options go after `--`:
     mpirun -n 2 python3 demos/plane_strain.py --out out/ps -- -pc_type gamg -ksp_type gmres
 """
 from __future__ import annotations
@@ -22,9 +23,10 @@ from ..listing import scenes_of
 from . import restart as restarts
 from .setup import PlaneStrainSetup
 
-PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg", "acoustic_band_angle_deg",
-           "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg", "band_angle_deg",
-           "band_dominant_share", "band_dominant_chord_fraction",
+PRINTED = ("model", "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg",
+           "acoustic_band_angle_deg",
+           "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg",
+           "band_angle_deg", "band_dominant_share", "band_dominant_chord_fraction",
            "localization_axial_strain", "acoustic_onset_axial_strain", "peak_sigma1_sigma3",
            "residual_sigma1_sigma3", "mu_bar_in_band_final", "mu_bar_out_band_final",
            "mean_newton_iterations", "cut_backs", "dofs", "ranks", "wall_time_s",
@@ -37,7 +39,8 @@ def add_arguments(p):
                    help="a scene TOML file, or the name of a packaged one: "
                         f"{', '.join(scenes_of('plane-strain'))} (default: plane_strain, "
                         "80 x 140 mm; `list-scenes` says what each is)")
-    p.add_argument("--mesh-size", type=float, metavar="MM", help="element size in mm (default: the scene's)")
+    p.add_argument("--mesh-size", type=float, metavar="MM",
+                   help="element size in mm (default: the scene's)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--restart", action="store_true",
                    help="continue from DIR/checkpoint (any rank count); refused if there is none")
@@ -46,9 +49,11 @@ def add_arguments(p):
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
                         "(default: the scene's [solver] regularization_eta; 0 = plain model)")
     p.add_argument("--compare", action="store_true",
-                   help="Figs 15-17: run all three models, the rate-dependent and rate-independent ones "
-                        "also at --fine-mesh, and the rate-independent one at twice its regularization")
-    p.add_argument("--fine-mesh", type=float, metavar="MM", help="second mesh for --compare (default h/2)")
+                   help="Figs 15-17: run all three models, the rate-dependent and rate-independent "
+                        "ones also at --fine-mesh, and the rate-independent one at twice its "
+                        "regularization")
+    p.add_argument("--fine-mesh", type=float, metavar="MM",
+                   help="second mesh for --compare (default h/2)")
     p.add_argument("--quiet", action="store_true", help="no per-step progress lines")
     p.add_argument("petsc", nargs=argparse.REMAINDER, help="PETSc options after `--`")
 
@@ -56,7 +61,8 @@ def add_arguments(p):
 def setup_from_args(args, model, mesh_size_mm, mesh_flag="--mesh-size"):
     """The scene's setup for `model` and `mesh_size_mm` (None: the scene's; refused by the name
     `mesh_flag`), with --steps and --regularization-eta over the scene's values."""
-    flags = {mesh_flag: mesh_size_mm, "--steps": args.steps, "--regularization-eta": args.regularization_eta}
+    flags = {mesh_flag: mesh_size_mm, "--steps": args.steps,
+             "--regularization-eta": args.regularization_eta}
     return PlaneStrainSetup.from_scene(args.scene, model, flags=flags)
 
 
@@ -64,8 +70,8 @@ def petsc_tokens(argv):
     """The PETSc options after `--`, refused when a value follows no -option."""
     tokens = [a for a in argv if a != "--"]
     if tokens and not tokens[0].startswith("-"):
-        raise ParameterError(f"PETSc option value {tokens[0]!r} is not allowed; expected -option [value] "
-                             "pairs after `--`, e.g. -- -ksp_type gmres")
+        raise ParameterError(f"PETSc option value {tokens[0]!r} is not allowed; expected -option "
+                             "[value] pairs after `--`, e.g. -- -ksp_type gmres")
     return tokens
 
 

@@ -37,10 +37,12 @@ def compare_runs(args, comm, petsc, make_setup):
                    args.out / "fig15_stress_ratio.png")
         eps_s, q = _end_panels(args.out, fine_mesh_mm(args, base))
         figs.models_side_by_side(eps_s, args.out / "fig16_eps_s_models.png", r"$\epsilon_s$",
-                                 r"Fig 16: accumulated plastic shear strain $\epsilon_s$ at the end")
+                                 r"Fig 16: accumulated plastic shear strain $\epsilon_s$ at the "
+                                 r"end")
         figs.models_side_by_side(q, args.out / "fig17_q_models.png", "q [kPa]",
                                  "Fig 17: deviatoric stress q at the end")
-        (args.out / "compare.json").write_text(json.dumps(summaries, indent=1, default=json_default))
+        (args.out / "compare.json").write_text(json.dumps(summaries, indent=1,
+                                                          default=json_default))
     return summaries
 
 
@@ -48,8 +50,9 @@ def comparison_setups(args, make_setup):
     """{folder name: (label, setup)} of every comparison run, in order."""
     base = make_setup(None, args.mesh_size, "--mesh-size")
     if base.mesh_file:
-        raise ParameterError(f"--compare is not allowed with a [sample] mesh_file ({base.scene_path}); expected "
-                             "a scene meshed in memory (the comparison adds a mesh of half the size)")
+        raise ParameterError("--compare is not allowed with a [sample] mesh_file "
+                             f"({base.scene_path}); expected a scene meshed in memory (the "
+                             "comparison adds a mesh of half the size)")
     h_mm, fine = 1e3 * base.h, fine_mesh_mm(args, base)
     eta = float(base.solver["regularization_eta"])
     plan = {}
@@ -58,8 +61,9 @@ def comparison_setups(args, make_setup):
         if eta_run is not None:
             setup = setup.with_regularization(eta_run)
         name = f"{model}_h{mm:g}" + (f"_eta{eta_run:g}" if eta_run else "")
-        label = f"{model}, h = {mm:g} mm" + (f", eta = {eta_run:g}" if eta_run else
-                                              (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
+        label = f"{model}, h = {mm:g} mm" + (
+            f", eta = {eta_run:g}" if eta_run else
+            (f", eta = {eta:g}" if model == "rate-independent" and eta else ""))
         plan[name] = (label, setup)
     return plan
 
@@ -73,7 +77,8 @@ def planned_runs(h_mm, fine_mm, eta):
     """[(model, mesh size [mm], regularization η or None for the scene's)] of the comparison:
     the three models on the scene's mesh, the rate-dependent and rate-independent ones also on
     the fine mesh (Figs 16 and 17 show those two), the latter at 2η too."""
-    runs = [(m, h_mm, None) for m in MODELS] + [(m, fine_mm, None) for m in ("rate-dependent", "rate-independent")]
+    runs = [(m, h_mm, None) for m in MODELS] + [(m, fine_mm, None)
+                                                for m in ("rate-dependent", "rate-independent")]
     if eta > 0:
         runs.append(("rate-independent", h_mm, 2 * eta))
     return runs

@@ -18,7 +18,7 @@ RISE_ROWS = 10           # rows of the rise, evenly spaced in εs
 DECAY_ROWS = 15          # rows of the decay, spaced quadratically (denser near the peak)
 DECAY_SPAN = 0.6         # εs covered by the decay rows beyond the peak
 
-HEADER = """\
+HEADER = ("""\
 # Idealized dilation angle of the Mooney et al. (1998) plane-strain test, paper §4.2, Fig 13.
 # NOT MEASURED DATA: no digitized values of Fig 13 exist.  The paper only describes the curve:
 # inside the band the dilation angle rises to a peak and then decays towards zero after
@@ -27,7 +27,8 @@ HEADER = """\
 # since material outside the band stops straining plastically and keeps its beta.
 # Made by fenics_granular.scenes.plane_strain.dilation.write_table (edit freely, see README):
 #   peak psi = {psi_peak:g} deg (beta = tan psi by Eq 4.3) at eps_s = {eps_peak:g};
-#   rise psi = {psi_peak:g} sin^2(pi/2 eps_s/{eps_peak:g}); decay psi = {psi_peak:g} exp(-(eps_s - {eps_peak:g})/{eps_decay:g}),
+#   rise psi = {psi_peak:g} sin^2(pi/2 eps_s/{eps_peak:g}); """  # one line of the table, two here
+          """decay psi = {psi_peak:g} exp(-(eps_s - {eps_peak:g})/{eps_decay:g}),
 #   i.e. towards zero over the plastic shear strains the band reaches by 8.5 % axial strain;
 #   psi = 0 at eps_s = 1 and held beyond the last row (critical state).
 # eps_peak is calibrated (`python3 -m fenics_granular study experiment`) so that the band
@@ -42,7 +43,7 @@ HEADER = """\
 # angle in degrees; linear interpolation between rows.  Replace it by pointing
 # [material] dilatancy.file in the scene TOML at another CSV with the same two columns;
 # psi_mapping = "tan" (Eq 4.3, default) or "plane-strain".
-"""
+""")
 
 
 def mooney_table(psi_peak_deg=9.5, eps_peak=0.015, eps_decay=0.1):

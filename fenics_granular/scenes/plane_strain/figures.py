@@ -44,7 +44,8 @@ def fig15(runs, path):
     styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (1, 1))]
     for k, (label, hist) in enumerate(runs):
         h = read_csv(hist) if not isinstance(hist, dict) else hist
-        ax.plot(100 * h["axial_strain"], h["sigma1_sigma3"], linestyle=styles[k % len(styles)], label=label)
+        ax.plot(100 * h["axial_strain"], h["sigma1_sigma3"], linestyle=styles[k % len(styles)],
+                label=label)
     ax.set_xlabel(r"global axial strain $\epsilon_a$ [%]")
     ax.set_ylabel(r"global stress ratio $\sigma_1/\sigma_3 = \sigma_a/\sigma_r$")
     ax.set_title("Fig 15: stress ratio, three models, two meshes")
@@ -106,17 +107,20 @@ def end_contours(polys, fields, folder, tag):
     """Figs 16-17 from gathered cell polygons and fields (eps_s, q [Pa])."""
     contour(polys, fields["eps_s"], folder / "fig16_shear_strain.png", r"$\epsilon_s$",
             f"Fig 16: plastic shear strain at the end\n{tag}")
-    contour(polys, fields["q"] / 1e3, folder / "fig17_q.png", "q [kPa]", f"Fig 17: deviatoric stress q at the end\n{tag}")
+    contour(polys, fields["q"] / 1e3, folder / "fig17_q.png", "q [kPa]",
+            f"Fig 17: deviatoric stress q at the end\n{tag}")
 
 
-def band_evolution(frames, strains, first, path, width, height, nucleus, acoustic_deg, tag="", panels=6):
+def band_evolution(frames, strains, first, path, width, height, nucleus, acoustic_deg, tag="",
+                   panels=6):
     """log10 ε̇s at up to `panels` frames from frame `first` (the last one before the acoustic
     onset) on; each panel draws the acoustic prediction (band inclination `acoustic_deg` [deg],
     acute, leaning right) through `nucleus` [m], so a band that leaves that line shows it.
     frames: [(t, arrays)] with cell_xy [m] and rate; strains: their global axial strains."""
     import matplotlib.tri as mtri
 
-    pick = np.unique(np.linspace(first, len(frames) - 1, min(panels, len(frames) - first)).round().astype(int))
+    pick = np.unique(np.linspace(first, len(frames) - 1,
+                                 min(panels, len(frames) - first)).round().astype(int))
     plt = plots.pyplot()
     fig, axes = plt.subplots(1, len(pick), figsize=(1.9 * len(pick) + 1, 3.9), squeeze=False,
                              constrained_layout=True)
@@ -129,7 +133,8 @@ def band_evolution(frames, strains, first, path, width, height, nucleus, acousti
             slope = np.tan(np.radians(acoustic_deg))
             x = np.array([0.0, 1e3 * width])
             for sign in (1.0, -1.0):
-                ax.plot(x, 1e3 * nucleus[1] + sign * slope * (x - 1e3 * nucleus[0]), color="w", lw=0.8, ls="--")
+                ax.plot(x, 1e3 * nucleus[1] + sign * slope * (x - 1e3 * nucleus[0]), color="w",
+                        lw=0.8, ls="--")
         ax.set_xlim(0, 1e3 * width)
         ax.set_ylim(0, 1e3 * height)
         ax.set_aspect("equal")
@@ -137,7 +142,8 @@ def band_evolution(frames, strains, first, path, width, height, nucleus, acousti
         ax.set_yticks([])
         ax.set_title(f"εa {100 * strains[k]:.2f} %", fontsize=8)
     fig.colorbar(im, ax=list(axes[0]), label=r"$\log_{10}(\dot\epsilon_s/\max)$", shrink=0.8)
-    fig.suptitle(f"shear strain rate; dashed: acoustic prediction {acoustic_deg:.1f}° through the imperfection"
+    fig.suptitle(f"shear strain rate; dashed: acoustic prediction {acoustic_deg:.1f}° through the "
+                 "imperfection"
                  if acoustic_deg is not None else "shear strain rate", fontsize=9)
     if tag:
         fig.text(0.01, 0.01, tag, fontsize=7)

@@ -71,7 +71,8 @@ class FrameStore:
 
     # -- the mesh and where each rank's rows go ---------------------------------------------
     def _canonical_mesh(self, cell_xy, polys):
-        """mesh.h5 as read back, or built from the gathered cells (sorted by centroid) and written."""
+        """mesh.h5 as read back, or built from the gathered cells (sorted by centroid) and
+        written."""
         import h5py
 
         path = self.out / MESH
@@ -105,11 +106,13 @@ class FrameStore:
         parts = self.comm.gather(mine, root=0)
         if self.comm.rank == 0:
             joined = {k: np.concatenate([p[k] for p in parts]) for k in mine}
-            data = {self.cell_fields[k]: joined[k][self.at_cell].reshape(-1, 1) for k in self.cell_fields}
+            data = {self.cell_fields[k]: joined[k][self.at_cell].reshape(-1, 1)
+                    for k in self.cell_fields}
             uv = joined["u"][self.at_node]
             data[DISPLACEMENT] = np.hstack([uv, np.zeros((len(uv), 3 - uv.shape[1]))])
             frame_path(self.out, index).parent.mkdir(parents=True, exist_ok=True)
-            files.write_atomic(frame_path(self.out, index), _h5_bytes(data, {"time": float(t), "index": index}))
+            files.write_atomic(frame_path(self.out, index),
+                               _h5_bytes(data, {"time": float(t), "index": index}))
             self.times = self.times[:index] + [float(t)]
             self.write_xdmf()
         self.comm.barrier()
@@ -168,14 +171,17 @@ def read_frames(out, fields=tuple(CELL_FIELDS)):
     return frames
 
 
-_GRID = """      <Grid Name="{name}" GridType="Uniform">
-        <xi:include xpointer="xpointer(/Xdmf/Domain/Grid[@GridType='Uniform'][1]/*[self::Topology or self::Geometry])" />
+# XDMF templates: a long line of the file is split into adjacent literals (the text is unchanged)
+_GRID = ("""      <Grid Name="{name}" GridType="Uniform">
+        <xi:include xpointer="xpointer(/Xdmf/Domain/Grid[@GridType='Uniform'][1]/"""
+         """*[self::Topology or self::Geometry])" />
         <Time Value="{time!r}" />
         <Attribute Name="{name}" AttributeType="{kind}" Center="{center}">
-          <DataItem Dimensions="{rows} {cols}" Format="HDF" NumberType="Float" Precision="8">{frame}:/{name}</DataItem>
+          <DataItem Dimensions="{rows} {cols}" Format="HDF" NumberType="Float" Precision="8">"""
+         """{frame}:/{name}</DataItem>
         </Attribute>
       </Grid>
-"""
+""")
 
 
 def xdmf_text(name, n_points, cells_shape, times):
@@ -187,19 +193,21 @@ def xdmf_text(name, n_points, cells_shape, times):
     grids = "".join(_GRID.format(name=name, time=float(t), kind="Vector" if node else "Scalar",
                                  center="Node" if node else "Cell", rows=rows, cols=cols,
                                  frame=f"{FRAMES}/frame_{k:05d}.h5") for k, t in enumerate(times))
-    return f"""<?xml version="1.0"?>
+    return (f"""<?xml version="1.0"?>
 <Xdmf Version="3.0" xmlns:xi="http://www.w3.org/2001/XInclude">
   <Domain>
     <Grid Name="mesh" GridType="Uniform">
       <Topology TopologyType="{topology}" NumberOfElements="{n_cells}" NodesPerElement="{nv}">
-        <DataItem Dimensions="{n_cells} {nv}" NumberType="Int" Precision="8" Format="HDF">{MESH}:/cells</DataItem>
+        <DataItem Dimensions="{n_cells} {nv}" NumberType="Int" Precision="8" Format="HDF">"""
+            f"""{MESH}:/cells</DataItem>
       </Topology>
       <Geometry GeometryType="XY">
-        <DataItem Dimensions="{n_points} 2" Format="HDF" NumberType="Float" Precision="8">{MESH}:/points</DataItem>
+        <DataItem Dimensions="{n_points} 2" Format="HDF" NumberType="Float" Precision="8">"""
+            f"""{MESH}:/points</DataItem>
       </Geometry>
     </Grid>
     <Grid Name="{name}" GridType="Collection" CollectionType="Temporal">
 {grids}    </Grid>
   </Domain>
 </Xdmf>
-"""
+""")

@@ -60,8 +60,8 @@ class Loading:
         rate = (now - before) / self.last_dt
         if not rate > 0:
             return False
-        self.state = {"mode": "lateral", "c0": now, "t0": t, "rate": rate, "t_shift": self.state["t_shift"],
-                      "deepest": self.specimen.axial_strain()}
+        self.state = {"mode": "lateral", "c0": now, "t0": t, "rate": rate,
+                      "t_shift": self.state["t_shift"], "deepest": self.specimen.axial_strain()}
         return True
 
     def resume_axial(self, t):
@@ -89,7 +89,8 @@ class Loading:
     # -- checkpoint ------------------------------------------------------------------------
     def as_dict(self):
         """The loading state for the checkpoint's JSON."""
-        return {"loading": self.state, "lateral": self.lateral.as_dict(), "widening": list(self._widening)}
+        return {"loading": self.state, "lateral": self.lateral.as_dict(),
+                "widening": list(self._widening)}
 
     def load(self, meta):
         """Restore the state `as_dict` wrote (a checkpoint without one keeps the initial state)."""
@@ -110,4 +111,5 @@ def _lateral_control(specimen):
     sample = specimen.sample
     ds = ufl.Measure("ds", domain=sample.mesh, subdomain_data=sample.facet_tags)
     H = specimen.setup.height
-    return IndirectControl(specimen.problem, specimen.platens.top, v[0] / H * ds(RIGHT) - v[0] / H * ds(LEFT))
+    return IndirectControl(specimen.problem, specimen.platens.top,
+                           v[0] / H * ds(RIGHT) - v[0] / H * ds(LEFT))

@@ -43,16 +43,19 @@ class Measures:
         """`analysis.band.BandReport` of the committed step, identical on every rank."""
         f = fields or self.cell_fields()
         xy, area, rate, mu_bar, beta = band_analysis.gather_cells(
-            self.comm, self.specimen.centroids, self.specimen.areas, f["rate"], f["mu_bar"], f["beta"])
-        return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h, k=self.setup.band["k"])
+            self.comm, self.specimen.centroids, self.specimen.areas, f["rate"], f["mu_bar"],
+            f["beta"])
+        return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h,
+                                     k=self.setup.band["k"])
 
     def incipient(self, fields, acoustic):
         """Both readings of `analysis.nucleation` over the `onset_annulus`, identical on every
         rank: {"incipient_rays": principal axes, "ridge_rays": the ridge model}."""
-        xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids, self.specimen.areas,
-                                                    fields["rate"])
+        xy, area, rate = band_analysis.gather_cells(self.comm, self.specimen.centroids,
+                                                    self.specimen.areas, fields["rate"])
         args = (xy, area, rate, *self.onset_annulus(acoustic), self.setup.h)
-        return {"incipient_rays": nucleation.incipient_rays(*args), "ridge_rays": nucleation.ridge_rays(*args)}
+        return {"incipient_rays": nucleation.incipient_rays(*args),
+                "ridge_rays": nucleation.ridge_rays(*args)}
 
     def onset_annulus(self, acoustic):
         """(nucleus [m], r_inner, r_outer [m]) of the nucleating-band fit: the weak disc's centre
@@ -67,7 +70,8 @@ class Measures:
     def in_out_means(self, fields, name):
         """Area-weighted means of cell field `name` inside and outside the band (`band_cells`)."""
         mask, a, f = self.band_cells(fields["rate"]), self.specimen.areas, fields[name]
-        s = self.comm.allreduce(np.array([a[mask] @ f[mask], a[mask].sum(), a[~mask] @ f[~mask], a[~mask].sum()]))
+        s = self.comm.allreduce(np.array([a[mask] @ f[mask], a[mask].sum(), a[~mask] @ f[~mask],
+                                          a[~mask].sum()]))
         return s[0] / s[1] if s[1] > 0 else float("nan"), s[2] / s[3] if s[3] > 0 else float("nan")
 
     def band_cells(self, rate):
@@ -95,7 +99,8 @@ class Measures:
             i = int(np.argmin(loc["det_min"]))
             # the conjugate pair ascending: which of the two is the lower minimum is round-off
             # when the state is symmetric
-            best = (float(loc["det_min"][i]), tuple(sorted(float(a) for a in loc["inclination_deg"][i])),
+            best = (float(loc["det_min"][i]),
+                    tuple(sorted(float(a) for a in loc["inclination_deg"][i])),
                     tuple(float(c) for c in rule.coordinates[cone[i]]))
             if cell_mask is not None:
                 sel = loc["inclination_deg"][cell_mask[rule.point_cells[cone]]]
@@ -103,7 +108,8 @@ class Measures:
         sel = np.concatenate(self.comm.allgather(sel)).ravel()
         sel = sel[np.isfinite(sel)]
         right, left = sel[sel < 90.0], sel[sel >= 90.0]
-        return {"det_min": det, "inclinations_deg": incl, "point_m": xy, "n_points": int(len(sel) // 2),
+        return {"det_min": det, "inclinations_deg": incl, "point_m": xy,
+                "n_points": int(len(sel) // 2),
                 "right_deg": float(np.median(right)) if len(right) else None,
                 "left_deg": float(np.median(left)) if len(left) else None}
 

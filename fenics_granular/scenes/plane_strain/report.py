@@ -34,7 +34,8 @@ def finish(run, wall):
         h, n = read_csv(out / "history.csv"), read_csv(out / "newton.csv")
         summary = {"model": run.setup.model, **band_summary(run.tracker.d, band, run.setup),
                    **curve_summary(h),
-                   "mu_bar_in_band_final": band.mu_bar_in_band, "mu_bar_out_band_final": band.mu_bar_out_band,
+                   "mu_bar_in_band_final": band.mu_bar_in_band,
+                   "mu_bar_out_band_final": band.mu_bar_out_band,
                    "q_in_band_final_Pa": q_in, "q_out_band_final_Pa": q_out,
                    **run_summary(h, n, specimen.dofs, len(gathered["eps_s"]), comm.size, wall),
                    "peak_memory_per_rank_MB": memory, "setup": run.setup.describe()}
@@ -42,7 +43,8 @@ def finish(run, wall):
         buf = io.BytesIO()
         np.savez(buf, polygons=polys, **gathered)
         files.write_atomic(out / "contours.npz", buf.getvalue())      # for --compare's Fig 17
-        files.write_atomic(out / "summary.json", json.dumps(summary, indent=1, default=json_default))
+        files.write_atomic(out / "summary.json",
+                           json.dumps(summary, indent=1, default=json_default))
     return comm.bcast(summary, root=0)
 
 
@@ -61,7 +63,8 @@ def band_summary(tracked, band, setup):
         "band_inclination_deg": seg.inclination_deg if seg and loc else None,
         "band_segments": [s.__dict__ for s in band.segments],
         "band_dominant_share": seg.weight_fraction if seg and loc else None,
-        "band_dominant_chord_fraction": chord_fraction(seg, setup.width, setup.height) if seg and loc else None,
+        "band_dominant_chord_fraction":
+            chord_fraction(seg, setup.width, setup.height) if seg and loc else None,
         "band_width_m": seg.width if seg else None, "band_fraction": band.band_fraction,
         "localization_axial_strain": loc["axial_strain"] if loc else None,
         "band_angle_at_localization_deg": loc["band_angle_deg"] if loc else None,
@@ -75,9 +78,11 @@ def band_summary(tracked, band, setup):
                                           if loc and onset and onset.get("ridge_rays") else None),
         "band_onset_ridge_rays": onset.get("ridge_rays") if loc and onset else None,
         "acoustic_onset_axial_strain": onset["axial_strain"] if onset else None,
-        "acoustic_band_angle_deg": matching_conjugate(tracked.get("onset_band") or onset, loc or measured),
+        "acoustic_band_angle_deg": matching_conjugate(tracked.get("onset_band") or onset, loc
+                                                      or measured),
         "acoustic_band_onset": tracked.get("onset_band"),
-        "acoustic_band_angle_at_localization_deg": matching_conjugate(loc["acoustic"], loc) if loc else None,
+        "acoustic_band_angle_at_localization_deg":
+            matching_conjugate(loc["acoustic"], loc) if loc else None,
         "acoustic_onset": onset,
     }
 
@@ -95,8 +100,8 @@ def run_summary(h, n, dofs, cells, ranks, wall):
     """Size and cost of the run: dofs, cells, ranks, wall time [s], steps, cut-backs and Newton
     iterations (history `h`, Newton log `n`)."""
     its = h["newton_iterations"][1:]
-    return {"dofs": dofs, "cells": int(cells), "ranks": ranks, "wall_time_s": wall, "steps": int(h["step"][-1]),
-            "cut_backs": int(h["cuts"].sum()),
+    return {"dofs": dofs, "cells": int(cells), "ranks": ranks, "wall_time_s": wall,
+            "steps": int(h["step"][-1]), "cut_backs": int(h["cuts"].sum()),
             "mean_newton_iterations": float(its.mean()), "max_newton_iterations": int(its.max()),
             "newton_iterations_total": int(len(n["step"]) - len(its))}
 
@@ -108,14 +113,16 @@ def figures(run, h, frames, polys, gathered, summary):
     setup, out, tracked = run.setup, run.out, run.tracker.d
     loc, onset = tracked["localization"], tracked["onset"]
     tag = f"{setup.model}, h = {1e3 * setup.h:g} mm"
-    figs.fig14(h, out / "fig14_mu_bar_band.png", f"Fig 14: residual friction in/out of the band\n{tag}",
+    figs.fig14(h, out / "fig14_mu_bar_band.png",
+               f"Fig 14: residual friction in/out of the band\n{tag}",
                loc["axial_strain"] if loc else None)
     figs.end_contours(polys, gathered, out, tag)
     times = np.array([t for t, _ in frames])
     t_onset = h["time"][h["step"] == onset["step"]][0] if onset else -np.inf
     figs.band_evolution(frames, np.interp(times, h["time"], h["axial_strain"]),
-                        max(int(np.searchsorted(times, t_onset)) - 1, 0), out / "band_evolution.png",
-                        setup.width, setup.height, setup.disc_center, summary["acoustic_band_angle_deg"], tag)
+                        max(int(np.searchsorted(times, t_onset)) - 1, 0),
+                        out / "band_evolution.png", setup.width, setup.height, setup.disc_center,
+                        summary["acoustic_band_angle_deg"], tag)
 
 
 def gather_polygons(specimen, fields):
@@ -140,7 +147,8 @@ def json_default(v):
     raise TypeError(f"not JSON-able: {type(v).__name__}")
 
 
-EXPERIMENT = {"localization_axial_strain": 0.03, "band_angle_deg": 63.0}   # Mooney et al. 1998, paper §4.2
+# Mooney et al. 1998, paper §4.2
+EXPERIMENT = {"localization_axial_strain": 0.03, "band_angle_deg": 63.0}
 
 
 def against_experiment(s):
@@ -148,18 +156,20 @@ def against_experiment(s):
     εa ≈ 3 %) and its nucleating band with the acoustic (Rudnicki–Rice) prediction."""
     if not s.get("localized"):
         return ["against the experiment (paper §4.2): no band localized in this run"]
-    loc, angle, acoustic = s["localization_axial_strain"], s["band_angle_deg"], s["acoustic_band_angle_deg"]
+    loc, angle = s["localization_axial_strain"], s["band_angle_deg"]
+    acoustic = s["acoustic_band_angle_deg"]
     loc_x, angle_x = EXPERIMENT["localization_axial_strain"], EXPERIMENT["band_angle_deg"]
     lines = ["against the experiment (Mooney et al. 1998, paper §4.2):",
              f"  localization at eps_a   {100 * loc:.2f} %   experiment ≈ {100 * loc_x:g} %  "
              f"({100 * (loc - loc_x):+.2f} %)",
-             f"  band at the end         {angle:.1f}°    experiment {angle_x:g}°     ({angle - angle_x:+.1f}°;"
-             f" dominant share {s['band_dominant_share']:.2f})"]
+             f"  band at the end         {angle:.1f}°    experiment {angle_x:g}°     "
+             f"({angle - angle_x:+.1f}°; dominant share {s['band_dominant_share']:.2f})"]
     readings = [(name, s.get(key)) for name, key in (("ridge", "band_angle_at_onset_ridge_deg"),
                                                      ("principal axes", "band_angle_at_onset_deg"))]
     readings = [(name, v) for name, v in readings if v is not None]
     if readings and acoustic is not None:
-        lines.append("  band as it nucleates    " + ", ".join(f"{v:.1f}° {name} ({v - acoustic:+.1f}°)"
-                                                              for name, v in readings)
+        lines.append("  band as it nucleates    "
+                     + ", ".join(f"{v:.1f}° {name} ({v - acoustic:+.1f}°)"
+                                 for name, v in readings)
                      + f" against the acoustic {acoustic:.1f}°")
     return lines

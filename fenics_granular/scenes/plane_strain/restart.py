@@ -22,7 +22,8 @@ SHOWN = 6          # differences named in a refusal
 
 def record(setup):
     """The run's record for the checkpoint JSON (see the module docstring)."""
-    return {"identity": setup.identity(), "describe": setup.describe(), "scene_file": setup.scene_path,
+    return {"identity": setup.identity(), "describe": setup.describe(),
+            "scene_file": setup.scene_path,
             "scene_sha256": file_sha256(setup.scene_path), "version": __version__}
 
 
@@ -47,16 +48,19 @@ def check(setup, out):
     except SteppingError as exc:
         raise ParameterError(f"--restart: {exc}") from None
     if saved is None:
-        raise ParameterError(f"--restart: {checkpoint} records no scene (written by an older version); "
-                             "expected a checkpoint of this run: start afresh without --restart")
+        raise ParameterError(f"--restart: {checkpoint} records no scene (written by an older "
+                             "version); expected a checkpoint of this run: start afresh without "
+                             "--restart")
     diff = differences(saved["identity"], setup.identity())
     if diff:
-        shown = "; ".join(f"{k}: {_short(a)} in the checkpoint, {_short(b)} now" for k, a, b in diff[:SHOWN])
+        shown = "; ".join(f"{k}: {_short(a)} in the checkpoint, {_short(b)} now"
+                          for k, a, b in diff[:SHOWN])
         more = f" (and {len(diff) - SHOWN} more)" if len(diff) > SHOWN else ""
         raise ParameterError(f"--restart: {checkpoint} was written by another run (scene "
-                             f"{saved.get('scene_file')}): {shown}{more}; expected the same scene, model, "
-                             "mesh and material (only [solver] max_cuts, max_steps_factor, snap_back, "
-                             "checkpoint_every and petsc_options may change): start afresh in another folder")
+                             f"{saved.get('scene_file')}): {shown}{more}; expected the same scene, "
+                             "model, mesh and material (only [solver] max_cuts, max_steps_factor, "
+                             "snap_back, checkpoint_every and petsc_options may change): start "
+                             "afresh in another folder")
     return True
 
 
@@ -100,7 +104,8 @@ def lock(out, comm):
         fd = files.try_lock(out / ".lock")
         if fd is None:
             holder = (out / ".lock").read_text().strip() or "?"
-            err = f"--out {out} is in use by another run (process {holder} holds its .lock); expected a folder of its own"
+            err = (f"--out {out} is in use by another run (process {holder} holds its .lock); "
+                   "expected a folder of its own")
     err = comm.bcast(err, root=0)
     if err:
         raise ParameterError(err)

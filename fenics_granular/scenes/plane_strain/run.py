@@ -77,7 +77,8 @@ class PlaneStrainRun:
         self.measures = Measures(self.specimen)
         self.checkpoint, self.frames, self.lock = None, None, None       # `start` opens the folder
         self.history, self.newton = out / "history.csv", out / "newton.csv"
-        self.step, self.t, self.wall_before, self.frames_done, self.lateral_steps = 0, 0.0, 0.0, 0, 0
+        self.step, self.t, self.wall_before = 0, 0.0, 0.0
+        self.frames_done, self.lateral_steps = 0, 0
         self.tracker = Tracker()
         self.progress = Progress(setup.axial_strain_end)
         self.control = self.step_control()
@@ -97,8 +98,10 @@ class PlaneStrainRun:
         times more (it starts from the step size at which axial control gave up)."""
         sv = self.setup.solver
         cuts = int(sv["max_cuts"]) + (LATERAL_CUTS if self.loading.mode == "lateral" else 0)
-        return StepControl(**{"dt_nominal": self.setup.total_time / self.setup.steps, "grow": float(sv["grow"]),
-                              "easy_iterations": int(sv["easy_iterations"]), **kw, "max_cuts": cuts})
+        return StepControl(**{"dt_nominal": self.setup.total_time / self.setup.steps,
+                              "grow": float(sv["grow"]),
+                              "easy_iterations": int(sv["easy_iterations"]), **kw,
+                              "max_cuts": cuts})
 
     # -- start ------------------------------------------------------------------------------
     def start(self, resume):
@@ -114,7 +117,8 @@ class PlaneStrainRun:
         meta, arrays = self.checkpoint.load()
         self.specimen.problem.restore(arrays)
         self.loading.load(meta)
-        self.step, self.t, self.wall_before, self.frames_done = (meta["step"], meta["time"], meta["wall_time_s"],
+        self.step, self.t, self.wall_before, self.frames_done = (meta["step"], meta["time"],
+                                                                 meta["wall_time_s"],
                                                                  meta["frames"])
         self.lateral_steps = meta.get("lateral_steps", 0)
         # the step size comes from the checkpoint, the limits from the scene (so a run stopped
@@ -147,8 +151,8 @@ class PlaneStrainRun:
         """Take one converged step (True), or hand a snap-back over to lateral control (False)."""
         try:
             self.t, self.dt, self.its, self.norms, self.cuts = advance(
-                self.t, self.loading.end_time(), self.control, self.loading.solve, self.loading.accept,
-                self.loading.reject, self._log_cut)
+                self.t, self.loading.end_time(), self.control, self.loading.solve,
+                self.loading.accept, self.loading.reject, self._log_cut)
         except SteppingError:
             if not self._hand_over():
                 raise
@@ -157,9 +161,10 @@ class PlaneStrainRun:
         sv = self.setup.solver
         if self.lateral_steps > int(sv["max_steps_factor"]) * self.setup.steps:
             raise SteppingError(f"{self.lateral_steps} steps under lateral control by eps_a = "
-                                f"{self.specimen.axial_strain():.4g}: more than [solver] max_steps_factor = "
-                                f"{sv['max_steps_factor']} x the {self.setup.steps} nominal steps (the path "
-                                f"cannot be followed at useful step sizes)")
+                                f"{self.specimen.axial_strain():.4g}: more than [solver] "
+                                f"max_steps_factor = {sv['max_steps_factor']} x the "
+                                f"{self.setup.steps} nominal steps (the path cannot be followed at "
+                                "useful step sizes)")
         if self.loading.resume_axial(self.t):
             self.control = self.step_control(dt=self.control.dt)
             self.say(f"  axial control resumes at eps_a {100 * self.specimen.axial_strain():.3f} %")
@@ -173,11 +178,12 @@ class PlaneStrainRun:
         last converged step size (the predictor extrapolates that step's increment); False when
         the run must stop (snap_back = "stop", already lateral, or no expansion to follow)."""
         handover = self.setup.solver["snap_back"] == "lateral"
-        if not (handover and self.loading.mode == "axial" and self.loading.switch_to_lateral(self.t)):
+        if not (handover and self.loading.mode == "axial"
+                and self.loading.switch_to_lateral(self.t)):
             return False
         self.control = self.step_control(dt=self.loading.last_dt)
-        self.say(f"  snap-back at eps_a {100 * self.specimen.axial_strain():.3f} %: lateral expansion control "
-                 f"at {self.loading.state['rate']:.3g} m/time")
+        self.say(f"  snap-back at eps_a {100 * self.specimen.axial_strain():.3f} %: lateral "
+                 f"expansion control at {self.loading.state['rate']:.3g} m/time")
         return True
 
     def record_step(self):
@@ -191,8 +197,10 @@ class PlaneStrainRun:
             row["band_angle_deg"] = float("nan")
         if self.comm.rank == 0:
             write_csv(self.history, row, mode="a")
-            write_csv(self.newton, {"step": [self.step] * len(self.norms), "iteration": list(range(len(self.norms))),
-                                    "residual_norm": self.norms}, mode="a")
+            write_csv(self.newton,
+                      {"step": [self.step] * len(self.norms),
+                       "iteration": list(range(len(self.norms))),
+                       "residual_norm": self.norms}, mode="a")
         done = self.loading.finished(self.t)
         frame_dt = self.setup.total_time / max(self.setup.frames, 1)
         if self.t >= self.frames_done * frame_dt * (1 - 1e-9) or done:
@@ -213,7 +221,8 @@ class PlaneStrainRun:
                 f"  band {row['band_fraction']:.3f}  elapsed {wall:7.1f} s  {format_eta(eta)}")
 
     def _save_checkpoint(self, wall):
-        meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.as_dict(),
-                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.as_dict(),
-                "run": restarts.record(self.setup)}
+        meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done,
+                "control": self.control.as_dict(),
+                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d,
+                **self.loading.as_dict(), "run": restarts.record(self.setup)}
         self.checkpoint.save(self.step, meta, self.specimen.problem.checkpoint())

@@ -58,20 +58,24 @@ SCHEMA = Schema("plane-strain", {
         "g": Key("number", OPTIONAL, gt(0), "gradient modulus, friction per unit εs"),
     },
 }, cross=(
-    Cross("gradient", "length_mm", lambda t: "length_mm" not in t["gradient"] or "g" in t["gradient"],
+    Cross("gradient", "length_mm", lambda t: "length_mm" not in t["gradient"]
+          or "g" in t["gradient"],
           lambda t: "a [gradient] g beside it (both, or neither: the local law)"),
     Cross("gradient", "g", lambda t: "g" not in t["gradient"] or "length_mm" in t["gradient"],
           lambda t: "a [gradient] length_mm beside it (both, or neither: the local law)"),
     Cross("sample", "mesh_size_mm", lambda t: t["sample"]["mesh_size_mm"] <= _half_side(t),
           lambda t: f"at most half the sample's smaller side, {_half_side(t):g} mm"),
-    Cross("imperfection", "center_mm", lambda t: _inside(t["imperfection"]["center_mm"], t["sample"]),
+    Cross("imperfection", "center_mm",
+          lambda t: _inside(t["imperfection"]["center_mm"], t["sample"]),
           lambda t: f"a point inside the sample [0, {t['sample']['width_mm']:g}] x "
                     f"[0, {t['sample']['height_mm']:g}] mm"),
     Cross("imperfection", "radius_mm", lambda t: t["imperfection"]["radius_mm"] < _half_side(t),
           lambda t: f"a number >= 0 below half the sample's smaller side, {_half_side(t):g} mm"),
-    Cross("imperfection", "refine_mm", lambda t: t["imperfection"]["refine_mm"] <= t["sample"]["mesh_size_mm"],
+    Cross("imperfection", "refine_mm",
+          lambda t: t["imperfection"]["refine_mm"] <= t["sample"]["mesh_size_mm"],
           lambda t: f"0 or at most [sample] mesh_size_mm = {t['sample']['mesh_size_mm']:g} mm"),
-    Cross("imperfection", "refine_mm", lambda t: not (t["sample"]["mesh_file"] and t["imperfection"]["refine_mm"]),
+    Cross("imperfection", "refine_mm",
+          lambda t: not (t["sample"]["mesh_file"] and t["imperfection"]["refine_mm"]),
           lambda t: "0 with [sample] mesh_file (the file holds the mesh)"),
     Cross("solver", "petsc_options", lambda t: all(isinstance(v, (str, int, float, bool))
                                                    for v in t["solver"]["petsc_options"].values()),

@@ -2,8 +2,9 @@
 
 Geometry: x ∈ [0, width] lateral, y ∈ [0, height] axial, metres.  Stresses tension positive
 [Pa].  Time: the scene's `time_scale` ("pseudo": the test lasts `pseudo_duration` units, in
-which rate_star is given; "physical": seconds at the paper's 1.4 %/h).  `axial_strain` in outputs is the compressive global axial strain
-−u_top/height (positive in compression, as the paper's εa).
+which rate_star is given; "physical": seconds at the paper's 1.4 %/h).  `axial_strain` in
+outputs is the compressive global axial strain −u_top/height (positive in compression, as the
+paper's εa).
 """
 from __future__ import annotations
 
@@ -65,18 +66,19 @@ class PlaneStrainSetup:
         s, ld, imp, out = t["sample"], t["loading"], t["imperfection"], t["output"]
         flag, h = overrides.get(("sample", "mesh_size_mm"), (None, None))
         if flag and s["mesh_file"]:
-            raise ParameterError(f"{flag} = {h!r} is not allowed with a [sample] mesh_file ({t['_path']}: "
-                                 f"{s['mesh_file']!r}); expected no {flag} (the file is the mesh)")
+            raise ParameterError(f"{flag} = {h!r} is not allowed with a [sample] mesh_file "
+                                 f"({t['_path']}: {s['mesh_file']!r}); expected no {flag} (the "
+                                 "file is the mesh)")
         sa, sr = 1e3 * ld["sigma_a_kPa"], 1e3 * ld["sigma_r_kPa"]
         szz = sr if ld["sigma_zz"] == "sigma_r" else mat.nu * (sa + sr)
         weak = _weak_material(mat, imp, t["_path"])
         mat.check_plane_strain()          # warns when mu_u + beta can leave the plane-strain cone
         return cls(mat, weak, 1e-3 * s["width_mm"], 1e-3 * s["height_mm"], 1e-3 * s["mesh_size_mm"],
-                   s["degree"], s["platens"] == "rough", s["mesh_algorithm"], sa, sr, szz, float(ld["axial_strain"]),
-                   ld["steps"], ld["time_scale"], float(_total_time(ld)),
+                   s["degree"], s["platens"] == "rough", s["mesh_algorithm"], sa, sr, szz,
+                   float(ld["axial_strain"]), ld["steps"], ld["time_scale"], float(_total_time(ld)),
                    tuple(1e-3 * float(c) for c in imp["center_mm"]), 1e-3 * float(imp["radius_mm"]),
-                   1e-3 * float(imp["refine_mm"]), t["band"], t["solver"], out["frames"], t["_path"],
-                   _mesh_file(s["mesh_file"], t["_path"]), _gradient(t["gradient"]))
+                   1e-3 * float(imp["refine_mm"]), t["band"], t["solver"], out["frames"],
+                   t["_path"], _mesh_file(s["mesh_file"], t["_path"]), _gradient(t["gradient"]))
 
     def with_regularization(self, eta):
         """This setup with [solver] regularization_eta = `eta` (unchecked: see `regularized`)."""
@@ -107,7 +109,8 @@ class PlaneStrainSetup:
         """(material, weak material) actually handed to the solver: the scene's, except that the
         rate-independent model gets the vanishing viscous regularization (`regularized`)."""
         eta = float(self.solver["regularization_eta"])
-        return regularized(self.material, eta), None if self.weak is None else regularized(self.weak, eta)
+        material = regularized(self.material, eta)
+        return material, None if self.weak is None else regularized(self.weak, eta)
 
     def solved_laws(self):
         """(law, weak law) handed to the problem: `solved_materials`, each with the internal
@@ -120,12 +123,14 @@ class PlaneStrainSetup:
         return tuple(None if m is None else GradientLaw(m.law, length, g) for m in (mat, weak))
 
     def describe(self):
-        return {"scene": self.scene_path, "model": self.model, "width_m": self.width, "height_m": self.height,
-                "mesh_size_m": self.h, "degree": self.degree, "platens": "rough" if self.rough else "smooth",
+        return {"scene": self.scene_path, "model": self.model, "width_m": self.width,
+                "height_m": self.height, "mesh_size_m": self.h, "degree": self.degree,
+                "platens": "rough" if self.rough else "smooth",
                 "mesh_algorithm": self.mesh_algorithm,
-                "time_scale": self.time_scale, "total_time": self.total_time, "axial_rate": self.axial_rate,
-                "initial_stress_Pa": self.initial_stress.tolist(),
-                "regularization_eta": float(self.solver["regularization_eta"]) if self.model == "rate-independent" else 0.0,
+                "time_scale": self.time_scale, "total_time": self.total_time,
+                "axial_rate": self.axial_rate, "initial_stress_Pa": self.initial_stress.tolist(),
+                "regularization_eta": (float(self.solver["regularization_eta"])
+                                       if self.model == "rate-independent" else 0.0),
                 **({"mesh_file": self.mesh_file} if self.mesh_file else {}),
                 **({"gradient_length_m": self.gradient[0], "gradient_g": self.gradient[1]}
                    if self.gradient else {})}
@@ -166,7 +171,8 @@ def file_sha256(path):
 
 
 def _total_time(ld):
-    """Duration of the test: `pseudo_duration` units of pseudo-time, or seconds at the physical rate."""
+    """Duration of the test: `pseudo_duration` units of pseudo-time, or seconds at the physical
+    rate."""
     if ld["time_scale"] == "pseudo":
         return float(ld["pseudo_duration"])
     return ld["axial_strain"] / (ld["physical_rate_per_hour"] / 3600.0)
@@ -184,8 +190,8 @@ def _weak_material(mat, imp, path):
     try:
         return replace(mat, mu_l=float(imp["mu_l"]))
     except ParameterError as exc:
-        raise ParameterError(f"{path}: [imperfection] mu_l = {imp['mu_l']!r} is not allowed with the "
-                             f"[material] friction ({exc})") from None
+        raise ParameterError(f"{path}: [imperfection] mu_l = {imp['mu_l']!r} is not allowed with "
+                             f"the [material] friction ({exc})") from None
 
 
 def _mesh_file(name, scene_path):
@@ -194,17 +200,20 @@ def _mesh_file(name, scene_path):
         return ""
     path = Path(name) if Path(name).is_absolute() else Path(scene_path).parent / name
     if not path.is_file():
-        raise ParameterError(f"{scene_path}: [sample] mesh_file = {name!r} is not allowed; expected a .msh "
-                             f"file written by meshes/rectangle.py ({path} does not exist)")
+        raise ParameterError(f"{scene_path}: [sample] mesh_file = {name!r} is not allowed; "
+                             f"expected a .msh file written by meshes/rectangle.py ({path} does "
+                             "not exist)")
     return str(path.resolve())
 
 
 def check_mesh_extent(setup, width, height):
     """Refuse a [sample] mesh_file whose extent [m] is not the scene's width x height."""
-    if abs(width - setup.width) > 1e-9 * setup.width or abs(height - setup.height) > 1e-9 * setup.height:
-        raise ParameterError(f"{setup.scene_path}: [sample] mesh_file = {setup.mesh_file!r} is not allowed; "
-                             f"expected a mesh of the scene's {1e3 * setup.width:g} x {1e3 * setup.height:g} mm "
-                             f"(it is {1e3 * width:g} x {1e3 * height:g} mm)")
+    if (abs(width - setup.width) > 1e-9 * setup.width
+            or abs(height - setup.height) > 1e-9 * setup.height):
+        raise ParameterError(f"{setup.scene_path}: [sample] mesh_file = {setup.mesh_file!r} is not "
+                             f"allowed; expected a mesh of the scene's {1e3 * setup.width:g} x "
+                             f"{1e3 * setup.height:g} mm (it is {1e3 * width:g} x {1e3 * height:g} "
+                             "mm)")
 
 
 def regularized(mat, eta):
@@ -221,5 +230,7 @@ def regularized(mat, eta):
     if mat.model != "rate-independent" or eta <= 0:
         return mat
     if not np.isfinite(eta):
-        raise ParameterError(f"regularization_eta = {eta!r} is not allowed; expected a finite number >= 0")
-    return replace(mat, model="rate-dependent", mu_u=mat.mu_l + eta * _LINEAR_UP_TO, rate_star=_LINEAR_UP_TO)
+        raise ParameterError(f"regularization_eta = {eta!r} is not allowed; expected a finite "
+                             "number >= 0")
+    return replace(mat, model="rate-dependent", mu_u=mat.mu_l + eta * _LINEAR_UP_TO,
+                   rate_star=_LINEAR_UP_TO)

@@ -16,11 +16,12 @@ class Specimen:
     def __init__(self, setup, comm, petsc_options=None):
         from dolfinx.mesh import compute_midpoints
 
-        from ...fem import (Disc, PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
-                            platen_bcs, rectangle_sample)
+        from ...fem import (Disc, PlasticityProblem, cells_in_disc, displacement_space,
+                            lateral_pressure, platen_bcs, rectangle_sample)
 
         self.setup, self.comm = setup, comm
-        refine = Disc(setup.disc_center, setup.disc_radius, setup.refine_h) if setup.refine_h > 0 else None
+        refine = Disc(setup.disc_center, setup.disc_radius,
+                      setup.refine_h) if setup.refine_h > 0 else None
         if setup.mesh_file:                       # a committed mesh ([sample] mesh_file)
             from ...fem import msh_sample
             from .setup import check_mesh_extent
@@ -28,8 +29,8 @@ class Specimen:
             self.sample = msh_sample(setup.mesh_file, comm)
             check_mesh_extent(setup, self.sample.width, self.sample.height)
         else:
-            self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine, comm=comm,
-                                           algorithm=setup.mesh_algorithm)
+            self.sample = rectangle_sample(setup.width, setup.height, setup.h, refine=refine,
+                                           comm=comm, algorithm=setup.mesh_algorithm)
         mesh = self.sample.mesh
         self.V = displacement_space(mesh, setup.degree)
         self.platens = platen_bcs(self.V, self.sample, rough=setup.rough)

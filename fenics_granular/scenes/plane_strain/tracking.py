@@ -27,7 +27,8 @@ class Tracker:
     def update(self, step, ea, acoustic, band, setup, incipient):
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
             self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, **incipient()}
-        if self.d["onset"] is not None and self.d.get("onset_band") is None and acoustic["n_points"] > 0:
+        if (self.d["onset"] is not None and self.d.get("onset_band") is None
+                and acoustic["n_points"] > 0):
             self.d["onset_band"] = {"step": step, "axial_strain": ea, **acoustic}
         out_rate = band.rate_out_band if np.isfinite(band.rate_out_band) else 0.0
         self.d["diffuse"] = self.d["diffuse"] or out_rate >= 0.1 * setup.axial_rate
@@ -36,7 +37,8 @@ class Tracker:
                 and band.rate_in_band >= setup.band["localized_ratio"] * out_rate
                 and seg.length >= setup.band["min_length_fraction"] * setup.width
                 and seg.length >= 4.0 * seg.width):
-            self.d["localization"] = {"step": step, "axial_strain": ea, "band_angle_deg": seg.acute_deg,
+            self.d["localization"] = {"step": step, "axial_strain": ea,
+                                      "band_angle_deg": seg.acute_deg,
                                       "inclination_deg": seg.inclination_deg, "acoustic": acoustic}
 
 

@@ -31,15 +31,18 @@ from .solver import SCHEMES
 def add_arguments(p):
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--angle", type=float, help="inclination θ [degrees]")
-    p.add_argument("--angles", nargs="+", type=float, metavar="DEG", help="several inclinations (Figs 10, 11)")
+    p.add_argument("--angles", nargs="+", type=float, metavar="DEG",
+                   help="several inclinations (Figs 10, 11)")
     p.add_argument("--figures", action="store_true",
-                   help="Figs 10-12: the scene's angles (unless --angles) and the three models at fig12_angle")
+                   help="Figs 10-12: the scene's angles (unless --angles) and the three models at "
+                        "fig12_angle")
     p.add_argument("--fig12-angle", type=float, help="inclination of Fig 12 [degrees] (default 22)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--scheme", choices=sorted(SCHEMES), help="implicit (default) or paper (Eq 4.2)")
     p.add_argument("--scene", default="slope", help="scene TOML (default: slope.toml, documented)")
     for flag, (_, _, text) in FLAGS.items():
-        p.add_argument("--" + flag.replace("_", "-"), type=int if flag == "n_z" else float, help=text)
+        p.add_argument("--" + flag.replace("_", "-"), type=int if flag == "n_z" else float,
+                       help=text)
 
 
 def run(args):
@@ -48,7 +51,8 @@ def run(args):
     mat, layer_table, run_table, figures = configure(args)
     angles = args.angles or (figures["angles"] if args.figures else None)
     if angles is None and args.angle is None:
-        raise ParameterError("angle = None is not allowed; expected --angle DEG, --angles DEG... or --figures")
+        raise ParameterError("angle = None is not allowed; expected --angle DEG, --angles DEG... "
+                             "or --figures")
     cases = [(mat, a) for a in angles or [args.angle]]
     cases += [(mat.with_model(m), figures["fig12_angle"]) for m in MODELS] if args.figures else []
     for m, a in cases:                            # the step bound of every case, before any output
@@ -67,7 +71,8 @@ def run(args):
     if args.figures:
         a12 = figures["fig12_angle"]
         models = {m: run_case(mat.with_model(m), layer_table, run_table, a12,
-                              out / f"fig12_theta_{a12:g}" / m, t_end=figures["fig12_t_end"]) for m in MODELS}
+                              out / f"fig12_theta_{a12:g}" / m, t_end=figures["fig12_t_end"])
+                  for m in MODELS}
         figs.fig12(models, a12, out / "fig12_models.png")
         everything["fig12"] = {m: s for m, (_, s) in models.items()}
     (out / "summary.json").write_text(json.dumps(everything, indent=2))

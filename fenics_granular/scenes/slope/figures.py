@@ -25,7 +25,8 @@ def single(res, summary, path):
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     _profiles(ax[0], res, summary)
     ax[1].plot(res["time"], res["surface"])
-    ax[1].set(xlabel="time t [s]", ylabel="surface velocity [m/s]", title=f"{summary['model']}, {summary['scheme']}")
+    ax[1].set(xlabel="time t [s]", ylabel="surface velocity [m/s]",
+              title=f"{summary['model']}, {summary['scheme']}")
     plots.save(fig, path)
 
 
@@ -62,7 +63,8 @@ def fig11(runs, mat, path):
         ax[1].semilogx(rr, law(rr)[0], "k-", label="Eq 2.10 (input)")
         ax[1].semilogx(rates, [s[1] for s in steady], "o", label="steady states: μ = tan θ")
         for r, m, a in steady:
-            ax[1].annotate(f"{a:g}°", (r, m), textcoords="offset points", xytext=(4, -10), fontsize=8)
+            ax[1].annotate(f"{a:g}°", (r, m), textcoords="offset points", xytext=(4, -10),
+                           fontsize=8)
         ax[1].axhline(mat.mu_u, ls="--", c="grey", lw=0.8)
         ax[1].axhline(mat.mu_l, ls="--", c="grey", lw=0.8)
         ax[1].legend(fontsize=8)
@@ -75,11 +77,13 @@ def fig12(models, angle, path):
     """Full model vs (a) no dilatancy, (b) no rate effect: surface velocity vs time."""
     plt = plots.pyplot()
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    top = 1.3 * max(models[m][1]["max_surface_velocity"] for m in ("rate-dependent", "no-dilatancy"))
+    top = 1.3 * max(models[m][1]["max_surface_velocity"]
+                    for m in ("rate-dependent", "no-dilatancy"))
     for a, other in zip(ax, ("no-dilatancy", "rate-independent")):
         for m in ("rate-dependent", other):
             res, s = models[m]
-            tts = f", steady after {s['time_to_steady']:.2g} s" if s["steady"] else f", {s['regime']}"
+            tts = (f", steady after {s['time_to_steady']:.2g} s" if s["steady"]
+                   else f", {s['regime']}")
             a.plot(res["time"], res["surface"], label=m + tts)
         a.set(xlabel="time t [s]", ylabel="surface velocity [m/s]")
         a.legend(fontsize=8)

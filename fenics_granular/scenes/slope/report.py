@@ -54,17 +54,21 @@ def summarize(res, mat, scheme, layer_table, bound):
         "shear_rate_eq2_10": expected,
         "shear_rate_spread": float((rate.max() - rate.min()) / rate.mean()) if steady else None,
         "mu_at_steady": float(s.mu.mean()) if steady else None,
-        "inertial_number_steady": float(rate[mid] * d / math.sqrt(layer.sigma_n[mid] / layer.rho)) if steady else None,
+        "inertial_number_steady":
+            float(rate[mid] * d / math.sqrt(layer.sigma_n[mid] / layer.rho)) if steady else None,
         "time_to_steady": time_to_steady(res) if steady else None,
         "time_converged": float(t[-1]) if steady else None,
         "final_time": float(t[-1]), "final_surface_velocity": float(vs[-1]),
         "final_surface_acceleration": float((vs[-1] - vs[-2]) / res["dt"]) if len(vs) > 1 else 0.0,
         "max_surface_velocity": float(vs.max()), "layer_height": layer.H,
-        "n_steps": int(len(t) - 1), "dt": res["dt"], "dt_bound": bound if math.isfinite(bound) else None,
+        "n_steps": int(len(t) - 1), "dt": res["dt"],
+        "dt_bound": bound if math.isfinite(bound) else None,
         "mean_iterations": float(res["iterations"].mean()) if len(res["iterations"]) else 0.0,
         "params": {"mu_l": mat.mu_l, "mu_u": mat.mu_u, "rate_star": mat.rate_star,
-                   "beta_star": getattr(dil, "beta_star", None), "eps_star": getattr(dil, "eps_star", None),
-                   "rho": layer.rho, "g": layer.g, "H": layer.H, "particle_radius": layer_table["particle_radius"],
+                   "beta_star": getattr(dil, "beta_star", None),
+                   "eps_star": getattr(dil, "eps_star", None),
+                   "rho": layer.rho, "g": layer.g, "H": layer.H,
+                   "particle_radius": layer_table["particle_radius"],
                    "n_z": layer.n_z, "dt": res["dt"]},
     }
 
@@ -79,5 +83,6 @@ def write_run(res, summary, folder):
     write_csv(folder / "profiles.csv", rows)
     stride = max(1, len(res["time"]) // MAX_CSV_ROWS)
     keep = np.unique(np.append(np.arange(0, len(res["time"]), stride), len(res["time"]) - 1))
-    write_csv(folder / "surface.csv", {"time": res["time"][keep], "surface_velocity": res["surface"][keep]})
+    write_csv(folder / "surface.csv",
+              {"time": res["time"][keep], "surface_velocity": res["surface"][keep]})
     (folder / "summary.json").write_text(json.dumps(summary, indent=2))

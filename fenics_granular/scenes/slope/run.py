@@ -47,11 +47,13 @@ def simulate(scheme, dt, t_end, steady_tol, profile_times=()):
 
 
 def run_case(mat, layer_table, run_table, angle, folder=None, t_end=None):
-    """One inclination: simulate, summarise, write `folder` (if given).  Returns (result, summary)."""
+    """One inclination: simulate, summarise, write `folder` (if given).  Returns (result,
+    summary)."""
     scheme = make_scheme(mat, layer_table, angle, run_table["scheme"])
     dt, bound = choose_dt(scheme, run_table)
     t0 = time.perf_counter()
-    res = simulate(scheme, dt, t_end or run_table["t_end"], run_table["steady_tol"], run_table["profile_times"])
+    res = simulate(scheme, dt, t_end or run_table["t_end"], run_table["steady_tol"],
+                   run_table["profile_times"])
     summary = summarize(res, mat, scheme, layer_table, bound)
     summary["wall_time_s"] = time.perf_counter() - t0
     if folder is not None:

@@ -27,6 +27,8 @@ SCHEMA = Schema("slope", {
         "fig12_t_end": Key("number", 12.0, gt(0), "s"),
     },
 }, cross=(
-    Cross("layer", "particle_radius", lambda t: 2 * t["layer"]["particle_radius"] <= t["layer"]["H"],
-          lambda t: f"a number > 0 with a diameter at most the layer height H = {t['layer']['H']:g} m"),
+    Cross("layer", "particle_radius",
+          lambda t: 2 * t["layer"]["particle_radius"] <= t["layer"]["H"],
+          lambda t: "a number > 0 with a diameter at most the layer height H = "
+                    f"{t['layer']['H']:g} m"),
 ))

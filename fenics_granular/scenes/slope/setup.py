@@ -48,9 +48,11 @@ def configure(args):
             overrides[table, key] = ("--" + flag.replace("_", "-"), value)
     scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
     if material["dilatancy"]:
-        require("--beta-star/--eps-star", type(mat.dilatancy).__name__, isinstance(mat.dilatancy, Eq29Dilatancy),
+        require("--beta-star/--eps-star", type(mat.dilatancy).__name__,
+                isinstance(mat.dilatancy, Eq29Dilatancy),
                 "an Eq29Dilatancy (law = \"eq29\") in the scene's [material]")
-        d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star, **material["dilatancy"]}
+        d = {"beta_star": mat.dilatancy.beta_star, "eps_star": mat.dilatancy.eps_star,
+             **material["dilatancy"]}
         material["material"]["dilatancy"] = Eq29Dilatancy(**d)
     mat = replace(mat, **material["material"])
     return mat, scene["layer"], scene["run"], scene["figures"]
@@ -68,7 +70,8 @@ def choose_dt(scheme, run):
     bound = scheme.dt_bound()
     dt = float(run["dt"])
     if dt > 0.0:
-        require("dt", dt, dt <= bound, f"<= {bound:.6g} s, the stability bound of the {scheme.name} scheme "
+        require("dt", dt, dt <= bound,
+                f"<= {bound:.6g} s, the stability bound of the {scheme.name} scheme "
                 f"(see scenes/slope/solver.py, {type(scheme).__name__})")
         return dt, bound
     require("dt_safety", run["dt_safety"], 0 < run["dt_safety"] <= 1, "in (0, 1]")

@@ -111,7 +111,8 @@ def max_hardening_slope(beta_law):
 
 
 def max_rate_slope(mu_bar_law):
-    """max over ε̇s of dμ̄/dε̇s [s]: (μ̄u − μ̄l)/ε̇s* at ε̇s = 0 for Eq 2.10, 0 if rate-independent."""
+    """max over ε̇s of dμ̄/dε̇s [s]: (μ̄u − μ̄l)/ε̇s* at ε̇s = 0 for Eq 2.10, 0 if
+    rate-independent."""
     return float(mu_bar_law(0.0)[1])
 
 
@@ -210,7 +211,8 @@ class ImplicitScheme:
             step = -_thomas(lower, diag0 + hdrate, upper, grad)
             # stay inside |τ| < cap; accept a step that halves |grad| (the quadratic tail, where
             # the merit is flat to round-off) or passes Armijo on the convex merit; else backtrack
-            room = np.where(step != 0, (np.sign(step) * cap - tau) / np.where(step != 0, step, 1), np.inf)
+            room = np.where(step != 0, (np.sign(step) * cap - tau) / np.where(step != 0, step, 1),
+                            np.inf)
             alpha = min(1.0, 0.99 * room.min())
             slope = np.dot(grad, step)
             while True:
@@ -222,8 +224,8 @@ class ImplicitScheme:
                 alpha *= 0.5
             tau = trial
             grad, hdrate, merit, rate = out
-        raise RuntimeError(f"slope implicit step: Newton did not converge in {self.maxiter} iterations "
-                           f"(|grad| = {np.abs(grad).max():.3g} m/s)")
+        raise RuntimeError(f"slope implicit step: Newton did not converge in {self.maxiter} "
+                           f"iterations (|grad| = {np.abs(grad).max():.3g} m/s)")
 
     def _solve_rate_independent(self, tau, beta, v_old, dt):
         """Box-constrained QP |τ_e| <= σn (β + μ̄l): active set of sliding edges.
@@ -263,7 +265,8 @@ class ImplicitScheme:
         # velocities from the rates, so stuck cells are exactly rigid
         v = np.concatenate(([0.0], np.cumsum(rate * self.layer.h)))
         mu = beta + self.mu_bar_law(np.abs(rate))[0]
-        return LayerState(state.t + dt, v, state.eps_s + dt * np.abs(rate), rate, mu, beta, tau, its)
+        return LayerState(state.t + dt, v, state.eps_s + dt * np.abs(rate), rate, mu, beta, tau,
+                          its)
 
     def initial(self):
         s = LayerState.at_rest(self.layer)

@@ -20,18 +20,21 @@ from .schema import FLAGS, SCHEMA
 
 def add_arguments(p):
     p.add_argument("--out", required=True, type=Path, help="output folder")
-    p.add_argument("--scene", default="triaxial", help="scene TOML (default: the paper's §3 set-up)")
+    p.add_argument("--scene", default="triaxial",
+                   help="scene TOML (default: the paper's §3 set-up)")
     p.add_argument("--model", choices=MODELS, help="override the scene's model")
     p.add_argument("--rate", type=float, help="axial strain rate [1/s] (default from the scene)")
     p.add_argument("--rates", nargs="*", type=float, metavar="R",
-                   help="run several rates [1/s] and overlay Fig 6a/6b (no values: the scene's list)")
+                   help="run several rates [1/s] and overlay Fig 6a/6b (no values: the scene's "
+                        "list)")
     p.add_argument("--ablation", action="store_true",
                    help="Fig 7: full model vs no dilatancy vs no rate effect at --rate")
     p.add_argument("--steps", type=int, help="load steps (default from the scene)")
 
 
 def run(args):
-    overrides = {FLAGS[f]: (f, v) for f, v in (("--rate", args.rate), ("--steps", args.steps)) if v is not None}
+    overrides = {FLAGS[f]: (f, v) for f, v in (("--rate", args.rate), ("--steps", args.steps))
+                 if v is not None}
     scene, mat = load_scene(args.scene, SCHEMA, args.model, overrides)
     loading = scene["loading"]
     rates = None if args.rates is None else (args.rates or scene["figures"]["rates"])
@@ -54,7 +57,8 @@ def run(args):
             write_history(h, out / m)
             progress(m, h, mat.with_model(m))
         figures.fig_ablation(runs, mat, loading["axial_rate"], out)
-        summary["ablation"] = {m: summarize(h, mat.with_model(m), loading["axial_rate"]) for m, h in runs.items()}
+        summary["ablation"] = {m: summarize(h, mat.with_model(m), loading["axial_rate"])
+                               for m, h in runs.items()}
     h = run_one(mat, loading)
     write_history(h, out)
     progress(f"{mat.model} at {loading['axial_rate']:g}/s", h, mat)

@@ -15,12 +15,15 @@ def fig_rates(runs, mat, out):
     for m, name in ((mat.mu_l, r"$\bar\mu_l$"), (mat.mu_u, r"$\bar\mu_u$")):
         ax[0].axhline(m, ls="--", c="k", lw=0.8)
         ax[0].text(0.0, m, name, va="bottom")
-    ax[0].set(xlabel=r"shear strain $\epsilon_s$", ylabel=r"stress ratio $-q/p$", title="Fig 6a analogue")
+    ax[0].set(xlabel=r"shear strain $\epsilon_s$", ylabel=r"stress ratio $-q/p$",
+              title="Fig 6a analogue")
     ax[0].legend(fontsize=7)
     rr = np.logspace(np.log10(min(runs)) - 1, np.log10(max(runs)) + 1, 200)
     ax[1].semilogx(rr, mat.mu_bar_law(rr)[0], "k-", label="Eq 2.10 (input)")
-    ax[1].semilogx(list(runs), [h["stress_ratio"][-1] for h in runs.values()], "^", label="residual, simulated")
-    ax[1].set(xlabel=r"axial rate $\dot\epsilon_a$ [1/s]", ylabel=r"$\bar\mu$", title="Fig 6b analogue")
+    ax[1].semilogx(list(runs), [h["stress_ratio"][-1] for h in runs.values()], "^",
+                   label="residual, simulated")
+    ax[1].set(xlabel=r"axial rate $\dot\epsilon_a$ [1/s]", ylabel=r"$\bar\mu$",
+              title="Fig 6b analogue")
     ax[1].legend()
     plots.save(fig, out / "fig6_rates.png")
 

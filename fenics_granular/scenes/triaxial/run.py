@@ -33,7 +33,8 @@ def write_history(h, folder):
 def summarize(h, mat, rate):
     """Peak and residual −q/p, Eq 2.10 at `rate` [1/s], iteration counts and wall time of a run."""
     k = int(np.argmax(h["stress_ratio"]))
-    return {"axial_rate": rate, "model": mat.model, "peak_stress_ratio": float(h["stress_ratio"][k]),
+    return {"axial_rate": rate, "model": mat.model,
+            "peak_stress_ratio": float(h["stress_ratio"][k]),
             "shear_strain_at_peak": float(h["shear_strain"][k]),
             "residual_stress_ratio": float(h["stress_ratio"][-1]),
             "eq_2_10_mu_bar": float(mat.mu_bar_law(rate)[0]),

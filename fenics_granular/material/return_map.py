@@ -123,6 +123,13 @@ def _map_block(step, state, upd, sl, guess, keep, tol, maxiter, c0=None):
     dl_max = q_tr / (3.0 * step.G)
     p_end = p_tr - step.K * step.beta(eps_s0 + dl_max)[0] * dl_max    # p where q reaches 0
     apex = plastic & ((p_end >= 0.0) | (q_tr <= 0.0))
+    if c0 is not None:
+        # r(Δλ) has no root on the cone when r(q = 0) >= 0: the gradient friction can leave
+        # μ <= 0 there (ε̄ far above εs,n, seen at global Newton iterates, not at solutions);
+        # no shear strength, so the apex, as where p_end >= 0 (the same test for μ > 0)
+        at = np.flatnonzero(plastic & ~apex)
+        r_end = step.consistency(p_tr[at], q_tr[at], eps_s0[at], dl_max[at], c0[at])[0]
+        apex[at[r_end >= 0.0]] = True
     cone = _select(plastic & ~apex)
     pc, qc, e0, hi = p_tr[cone], q_tr[cone], eps_s0[cone], dl_max[cone]
     # warm start: the caller's Δλ (e.g. from the previous global iteration), else the last

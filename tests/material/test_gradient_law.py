@@ -8,7 +8,7 @@ import pytest
 from fenics_granular.errors import ParameterError
 from fenics_granular.material.gradient import GradientLaw, width_from_slope, zone_width
 from fenics_granular.material.granular import return_map
-from fenics_granular.material.return_map import CONE
+from fenics_granular.material.return_map import APEX, CONE
 
 from test_tangent import MATERIALS, random_states
 
@@ -106,3 +106,27 @@ def test_zone_width_refuses_hardening_and_a_weak_gradient():
         zone_width(1e-3, 8.0, 1.0)
     with pytest.raises(ParameterError, match="g = 4"):
         zone_width(1e-3, 4.0, -5.0)
+
+
+def test_friction_exhausted_by_the_field_returns_to_the_apex_without_failing():
+    """ε̄ far above εs,n (a global Newton iterate, not a solution): g(εs,n − ε̄) below −μ leaves
+    no root of r(Δλ) on the cone (r at q = 0 is μ p > 0); such points go to the apex (σ = 0,
+    no coupling) instead of failing the local Newton (which made the global residual NaN and
+    cut the step back: 7 of 7 cut-backs of the ℓ = 1.2 mm scene at h = 4 mm, 2026-12-18).
+    The other points are the same as without them.  (A tensile trial point with μ < 0 sits
+    inside the inverted cone: elastic, also an iterate's artefact.)"""
+    mat = MATERIALS["rate-dependent"]
+    st, strain = random_states(mat, 400, 4, np.random.default_rng(3))
+    law = GradientLaw(mat.law, 0.01, 8.0)
+    ebar = st.eps_s.copy()
+    ebar[::4] += 1.0                               # μ + g(εs,n − ε̄) ≈ 1.2 − 8: exhausted
+    upd, ref = evaluate(law, st, strain, ebar), evaluate(law, st, strain, st.eps_s)
+    assert upd.failed == 0
+    cone = ref.regime[::4] == CONE                 # compressive, plastic with the field at εs,n
+    assert cone.sum() >= 20
+    assert np.all(upd.regime[::4][cone] == APEX)
+    assert np.abs(upd.stress[::4][cone]).max() == 0.0
+    assert np.abs(upd.coupling["d_stress_d_nonlocal"][::4]).max() == 0.0
+    rest = np.ones(400, bool)
+    rest[::4] = False
+    assert np.array_equal(upd.stress[rest], ref.stress[rest])

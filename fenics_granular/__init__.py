@@ -12,9 +12,9 @@ only numpy; the finite-element names (`fenics_granular.fem`) load dolfinx on fir
 ``import fenics_granular`` stays cheap and works without dolfinx.  The same names are in the
 sub-packages: `fenics_granular.material`, `fenics_granular.fem`, `fenics_granular.stepping`.
 
-Rooms, with one-way doors: `material` (pure numpy) ← `fem` (dolfinx/PETSc glue) ← `scenes` (one
-sub-package per scene), which also use `analysis` (band, acoustic tensor) and `stepping` (step
-control, checkpoint files).
+Layers, each importing only from those below it: `material` (pure numpy) ← `fem` (dolfinx/PETSc
+glue) ← `scenes` (one scene package per scene), which also use `analysis` (band, acoustic
+tensor) and `stepping` (step control, restart files).
 """
 import importlib
 
@@ -25,7 +25,7 @@ _MATERIAL = ("Material", "triaxial_calibration", "MODELS", "Law", "LawState", "R
              "RateIndependentLaw", "NoDilatancyLaw", "Implex", "Eq29Dilatancy", "NoDilatancy",
              "ResidualFriction", "TableDilatancy", "psi_to_beta", "driver", "mixed_control",
              "DriverError")
-_FEM = ("PlasticityProblem", "StepResult", "displacement_space", "Sample", "Disc", "Box",
+_FEM = ("PlasticityProblem", "StepResult", "displacement_space", "TaggedMesh", "Disc", "Box",
         "rectangle_sample", "from_gmsh", "msh_sample", "cells_in_disc", "BODY", "BOTTOM", "TOP",
         "LEFT", "RIGHT", "Platens", "platen_bcs", "lateral_pressure", "boundary_facets",
         "dirichlet_on", "traction_on", "pressure_on", "boundary_measure", "force_on",

@@ -104,7 +104,7 @@ def material(args):
 @benchmark("plane-strain")
 def plane_strain(args):
     from .errors import require
-    from .fem.snes import options_from_argv
+    from .fem.petsc_options import options_from_argv
     from .memory import peak_memory_per_rank
 
     require("--mesh-size", args.mesh_size, args.mesh_size > 0, "> 0 (mm)")
@@ -255,7 +255,7 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
     import dolfinx.fem
     import dolfinx.fem.petsc
 
-    from .fem import compat, snes
+    from .fem import compat, solver_setup
     from .fem.equations import mandel_strain
 
     C = problem.points.zones[0].C          # the in-plane elastic block of the first zone's law
@@ -265,10 +265,10 @@ def _elastic_reference(problem, platens, sample, comm, repeats=3):
                                    mandel_strain(v)) * problem.rule.dx)
     L = dolfinx.fem.form(ufl.inner(dolfinx.fem.Constant(V.mesh, PETSc.ScalarType((0.0, 0.0))), v) * ufl.dx)
     A = dolfinx.fem.petsc.create_matrix(a)
-    A.setNearNullSpace(snes.rigid_body_modes(V))
+    A.setNearNullSpace(solver_setup.rigid_body_modes(V))
     b = dolfinx.fem.petsc.create_vector(L)
     x = b.duplicate()
-    ksp = snes.create_ksp(comm, problem.options)
+    ksp = solver_setup.create_ksp(comm, problem.options, check_spelling=True)
     top = platens.top.value.copy()
     platens.top.value = -1e-3 * sample.height
     times = []

@@ -19,7 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import gmsh  # noqa: E402
 
-from fenics_granular.fem.mesh import ALGORITHMS, Disc, build_rectangle_model  # noqa: E402
+from fenics_granular.fem.compression import Disc  # noqa: E402
+from fenics_granular.fem.mesh import ALGORITHMS, build_rectangle_model  # noqa: E402
 
 
 def main(argv=None):

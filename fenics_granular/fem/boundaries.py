@@ -23,7 +23,7 @@ or +y (a top platen) and ``+reaction`` on a part facing −x or −y (the bottom
 
 Facet taggings: UFL allows a single tag object per integral type in a form.  Every part loaded
 here gets its own value in one `MeshTags` per mesh (all its local facets, 0 = not loaded), so
-the measures of these helpers (and of `boundary.lateral_pressure`) mix in any form of yours; two
+the measures of these helpers (and of `compression.lateral_pressure`) mix in any form of yours; two
 of them on overlapping parts are refused by name.  The tractions of a `PlasticityProblem` may
 mix taggings: measures on your own tags (``ufl.Measure("ds", subdomain_data=sample.facet_tags)``)
 and on this one are merged into one tagging there (`merge_taggings`), overlaps included.
@@ -42,7 +42,7 @@ cures it: ``PlasticityProblem(..., petsc_options={"snes_linesearch_type": "bt"})
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import ufl
@@ -55,11 +55,17 @@ import dolfinx.mesh
 from ..errors import ParameterError, require
 from . import compat
 
-if TYPE_CHECKING:
-    from .problem import PlasticityProblem
-
 Marker = Callable[[np.ndarray], np.ndarray]
 XY = "xy"
+
+
+class Supported(Protocol):
+    """What `force_on` asks of a problem (a `PlasticityProblem`): its displacement space and
+    the reaction of the support of some facets."""
+
+    V: dolfinx.fem.FunctionSpace
+
+    def reaction(self, facets: np.ndarray, component: int = 1) -> float: ...
 
 
 def boundary_facets(mesh: dolfinx.mesh.Mesh, marker: Marker) -> np.ndarray:
@@ -136,7 +142,7 @@ def pressure_on(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, pressure: float
     return p, (-p * ufl.FacetNormal(mesh), boundary_measure(mesh, facets))
 
 
-def force_on(problem: PlasticityProblem, facets: np.ndarray, component: int) -> float:
+def force_on(problem: Supported, facets: np.ndarray, component: int) -> float:
     """The force [N per m of thickness] along x (0) or y (1) with which whatever holds `facets`
     (a support, a platen, a rigid footing: Dirichlet dofs) pushes into the body; > 0 in
     compression, < 0 when it pulls.  Summed over ranks.
@@ -156,6 +162,22 @@ def force_on(problem: PlasticityProblem, facets: np.ndarray, component: int) -> 
             f"problem.reaction(facets, {component}), the support's force on the body along "
             f"+{axis})")
     return -float(np.sign(n[component])) * problem.reaction(facets, component)
+
+
+def boundary_indicator(V: dolfinx.fem.FunctionSpace, facets: np.ndarray, component: int
+                       ) -> dolfinx.fem.Function:
+    """Function of V equal to 1 in `component` at every dof on `facets`, 0 elsewhere, on every
+    rank (a dof can sit on a rank that does not hold the facet: summed over ranks first)."""
+    w = dolfinx.fem.Function(V)
+    fdim = V.mesh.topology.dim - 1
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim, facets)
+    w.x.array[dofs] = 1.0
+    vec = compat.petsc_vec(w)
+    vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    with vec.localForm() as loc:
+        loc.array[:] = loc.array > 0
+    vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+    return w
 
 
 def merge_taggings(tractions: Sequence[tuple]) -> list[tuple]:

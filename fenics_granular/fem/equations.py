@@ -23,8 +23,8 @@ import dolfinx.fem.petsc
 from ..errors import ParameterError, require
 from ..material.law import LawState
 from ..material.tensors import p_q
-from . import compat, inputs, snes as snes_setup
-from .boundary import boundary_indicator
+from . import compat, inputs, output, solver_setup
+from .boundaries import boundary_indicator
 from .constitutive import IN_PLANE, LawPoints
 from .nonlocal_field import nonlocal_field, padded_modes
 from .quadrature import QuadratureRule, default_degree
@@ -83,7 +83,7 @@ class PlasticEquations:
         self._strain_expr = rule.compile(mandel_strain(self.u))
         self._build_forms(tractions, body_force)
         self._bu = dolfinx.fem.petsc.create_vector(self.F_form)
-        self._rigid = snes_setup.rigid_body_modes(V)
+        self._rigid = solver_setup.rigid_body_modes(V)
         if self.field is None:
             self._b, self._A = self._bu, dolfinx.fem.petsc.create_matrix(self.J_form)
             self._A.setNearNullSpace(self._rigid)
@@ -130,7 +130,7 @@ class PlasticEquations:
 
     # -- views of the response and the state -----------------------------------------------
     @property
-    def update(self) -> Merged | None:
+    def trial_response(self) -> Merged | None:
         """Merged response of the last evaluation of the current solve (None outside one)."""
         return None if self.trial is None else self.trial.merged
 
@@ -277,8 +277,8 @@ class PlasticEquations:
 
     def cell_averages(self, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
         """DG0 Functions (name → Function) of the cell averages of `point_fields` (`output`)."""
-        from .output import cell_averages
-        return cell_averages(self, names)
+        fields = self.point_fields()
+        return output.cell_averages({k: fields[k] for k in names or fields}, self.rule, self.mesh)
 
     def reaction(self, facets: np.ndarray, component: int = 1) -> float:
         """The force [N per m of thickness] along +x (component 0) or +y (1) that the support

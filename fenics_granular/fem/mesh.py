@@ -1,21 +1,18 @@
-"""gmsh rectangular samples for plane-strain tests, built on rank 0 and distributed to all ranks.
+"""Generic meshing: gmsh models built on rank 0 and distributed to all ranks, as a `TaggedMesh`.
 
+`from_gmsh` takes your own gmsh geometry; `rectangle_sample` meshes the rectangular sample of
+the plane-strain tests and `msh_sample` reads one written by ``meshes/rectangle.py``.
 Geometry in metres: x ∈ [0, width] (lateral), y ∈ [0, height] (axial), given explicitly (the
 80 mm × 140 mm sample of Mooney et al., paper §4.2, is width=0.08, height=0.14).  Physical
 groups (facet tags) BOTTOM, TOP, LEFT, RIGHT and the cell group BODY.
 
-Imperfections: the mesh stays homogeneous; a scene marks a weak zone with `cells_in_disc`
-(local cell indices whose midpoint lies in a disc) and hands `PlasticityProblem` a second
-`Material` for those cells (see `fenics_granular.fem.problem`).  `refine` puts smaller
-elements in the same disc (or a box) so the band nucleus is resolved.
-
-    sample = rectangle_sample(0.08, 0.14, h=2e-3, refine=Disc((0.0, 0.07), 0.01, 0.5e-3))
-    weak = cells_in_disc(sample.mesh, (0.0, 0.07), 0.005)
+The compression test's own pieces — refinement zones (`Disc`, `Box`), the weak disc, platens
+and lateral pressure — are in `fem.compression`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from mpi4py import MPI
@@ -24,7 +21,7 @@ from ..gmsh_algorithms import ALGORITHMS
 from ..errors import require, require_positive
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Sequence
+    from collections.abc import Callable
     from os import PathLike
 
     import dolfinx.mesh
@@ -36,30 +33,22 @@ BODY = 1
 FACET_NAMES = {"bottom": BOTTOM, "top": TOP, "left": LEFT, "right": RIGHT}
 
 
-@dataclass(frozen=True)
-class Disc:
-    """Refinement zone: element size `h` [m] inside the disc (centre (x, y) [m], radius [m]),
-    growing linearly to the global size over another `radius`."""
+class RefinementZone(Protocol):
+    """Where `rectangle_sample` puts smaller elements, of size `h` [m] (e.g.
+    `fem.compression.Disc` or `Box`): `size_field(gmsh.model.mesh.field)` adds the zone's gmsh
+    size field and returns its id."""
 
-    center: tuple
-    radius: float
     h: float
 
-
-@dataclass(frozen=True)
-class Box:
-    """Refinement zone: element size `h` [m] inside [x0, x1] × [y0, y1] [m]."""
-
-    x0: float
-    x1: float
-    y0: float
-    y1: float
-    h: float
+    def size_field(self, field) -> int: ...
 
 
 @dataclass
-class Sample:
-    """A distributed mesh with its tags.  `facets("top")` → local facet indices."""
+class TaggedMesh:
+    """A distributed mesh with its physical groups (cell and facet tags) and its extent
+    (width, height [m]): what the meshing functions return.  `facets("top")` → local facet
+    indices.  Not to be confused with a scene's specimen (e.g. the plane-strain scene's
+    `Specimen`), which builds on a TaggedMesh: its weak disc, platens, loads and problem."""
 
     mesh: object
     cell_tags: object
@@ -73,11 +62,12 @@ class Sample:
 
 
 def build_rectangle_model(width: float, height: float, h: float, quads: bool = False,
-                          refine: Disc | Box | None = None, algorithm: str = "delaunay") -> None:
+                          refine: RefinementZone | None = None, algorithm: str = "delaunay"
+                          ) -> None:
     """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
-    Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured grid without
-    refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
+    Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured
+    grid without refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
     mixed meshes)."""
     import gmsh
 
@@ -85,11 +75,14 @@ def build_rectangle_model(width: float, height: float, h: float, quads: bool = F
     require_positive("width", width)
     require_positive("height", height)
     require_positive("h", h)
-    require("h", h, h <= min(width, height) / 2, f"<= half the smaller side ({min(width, height) / 2:g} m)")
-    require("mesh algorithm", algorithm, algorithm in ALGORITHMS, " or ".join(map(repr, ALGORITHMS)))
+    require("h", h, h <= min(width, height) / 2,
+            f"<= half the smaller side ({min(width, height) / 2:g} m)")
+    require("mesh algorithm", algorithm, algorithm in ALGORITHMS,
+            " or ".join(map(repr, ALGORITHMS)))
     # gmsh options outlive models: set every one this function relies on, so a sample does
     # not depend on what was meshed before it in the same process
-    for key, val in (("Mesh.Algorithm", ALGORITHMS[algorithm]), ("Mesh.RecombineAll", 0), ("Mesh.RecombinationAlgorithm", 1),
+    for key, val in (("Mesh.Algorithm", ALGORITHMS[algorithm]), ("Mesh.RecombineAll", 0),
+                     ("Mesh.RecombinationAlgorithm", 1),
                      ("Mesh.MeshSizeExtendFromBoundary", 0 if refine is not None else 1),
                      ("Mesh.MeshSizeFromPoints", 1), ("Mesh.MeshSizeFactor", 1.0)):
         gmsh.option.setNumber(key, val)
@@ -99,7 +92,8 @@ def build_rectangle_model(width: float, height: float, h: float, quads: bool = F
     lines = [geo.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]  # bottom, right, top, left
     surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
     geo.synchronize()
-    for tag, line in ((BOTTOM, lines[0]), (RIGHT, lines[1]), (TOP, lines[2]), (LEFT, lines[3])):
+    for tag, line in ((BOTTOM, lines[0]), (RIGHT, lines[1]), (TOP, lines[2]),
+                      (LEFT, lines[3])):
         gmsh.model.addPhysicalGroup(1, [line], tag)
     gmsh.model.addPhysicalGroup(2, [surf], BODY)
     for name, tag in FACET_NAMES.items():
@@ -123,47 +117,38 @@ def build_rectangle_model(width: float, height: float, h: float, quads: bool = F
 
 
 def _add_refinement(zone, h):
+    """The zone's size field as the background mesh: `zone.h` inside, `h` outside."""
     import gmsh
 
     require_positive("refine.h", zone.h)
-    f = gmsh.model.mesh.field
-    if isinstance(zone, Disc):
-        require_positive("refine.radius", zone.radius)
-        fid = f.add("Ball")
-        f.setNumber(fid, "Radius", zone.radius)
-        f.setNumber(fid, "Thickness", zone.radius)
-        f.setNumber(fid, "XCenter", zone.center[0])
-        f.setNumber(fid, "YCenter", zone.center[1])
-    elif isinstance(zone, Box):
-        fid = f.add("Box")
-        for key, val in (("XMin", zone.x0), ("XMax", zone.x1), ("YMin", zone.y0), ("YMax", zone.y1)):
-            f.setNumber(fid, key, val)
-        f.setNumber(fid, "Thickness", max(zone.x1 - zone.x0, zone.y1 - zone.y0))
-    else:
+    if not callable(getattr(zone, "size_field", None)):
         raise TypeError(f"refine must be a Disc or Box, not {type(zone).__name__}")
+    f = gmsh.model.mesh.field
+    fid = zone.size_field(f)
     f.setNumber(fid, "VIn", zone.h)
     f.setNumber(fid, "VOut", h)
     f.setAsBackgroundMesh(fid)
 
 
 def rectangle_sample(width: float, height: float, h: float, quads: bool = False,
-                     refine: Disc | Box | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
-                     algorithm: str = "delaunay") -> Sample:
-    """Mesh [0, width] × [0, height] on rank 0 and distribute it over `comm` → `Sample`.
+                     refine: RefinementZone | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+                     algorithm: str = "delaunay") -> TaggedMesh:
+    """Mesh [0, width] × [0, height] on rank 0 and distribute it over `comm` → `TaggedMesh`.
 
     width, height, h (element size) in metres, no defaults (the paper's sample is 0.08 × 0.14);
-    quads: quadrilaterals instead of triangles; refine: None, `Disc` or `Box`; algorithm: gmsh
+    quads: quadrilaterals instead of triangles; refine: None or a `RefinementZone`
+    (`fem.compression.Disc` or `Box`); algorithm: gmsh
     triangle algorithm (`ALGORITHMS`), "delaunay" by default as the plane-strain scenes: gmsh's
     own default "frontal-delaunay" grows patches whose edges run at 0° and ±60°, a preferred
     direction for shear bands.  Any other geometry or mesher: `from_gmsh`."""
     _init_gmsh()
     mesh, cell_tags, facet_tags = _distribute(
         lambda: build_rectangle_model(width, height, h, quads, refine, algorithm), comm)
-    return Sample(mesh, cell_tags, facet_tags, width, height)
+    return TaggedMesh(mesh, cell_tags, facet_tags, width, height)
 
 
-def msh_sample(path: str | PathLike[str], comm: MPI.Comm = MPI.COMM_WORLD) -> Sample:
-    """Read a .msh written by ``meshes/rectangle.py`` (same physical groups) → `Sample`.
+def msh_sample(path: str | PathLike[str], comm: MPI.Comm = MPI.COMM_WORLD) -> TaggedMesh:
+    """Read a .msh written by ``meshes/rectangle.py`` (same physical groups) → `TaggedMesh`.
     (gmshio.read_from_msh is broken in dolfinx 0.5.2: rank 0 merges the file instead.)"""
     import gmsh
 
@@ -172,7 +157,7 @@ def msh_sample(path: str | PathLike[str], comm: MPI.Comm = MPI.COMM_WORLD) -> Sa
     x = mesh.geometry.x
     width = comm.allreduce(float(x[:, 0].max()), op=MPI.MAX)
     height = comm.allreduce(float(x[:, 1].max()), op=MPI.MAX)
-    return Sample(mesh, cell_tags, facet_tags, width, height)
+    return TaggedMesh(mesh, cell_tags, facet_tags, width, height)
 
 
 def from_gmsh(build: Callable[[], object], comm: MPI.Comm = MPI.COMM_WORLD
@@ -221,17 +206,3 @@ def _init_gmsh():
         gmsh.initialize(readConfigFiles=False)
         _GMSH_READY.append(True)
     gmsh.option.setNumber("General.Terminal", 0)
-
-
-def cells_in_disc(mesh: dolfinx.mesh.Mesh, center: Sequence[float], radius: float,
-                  include_ghosts: bool = True) -> np.ndarray:
-    """Local indices of the cells whose midpoint lies in the disc (centre [m], radius [m])."""
-    from dolfinx.mesh import compute_midpoints
-
-    from .compat import num_local_cells, num_owned_cells
-
-    n = num_local_cells(mesh) if include_ghosts else num_owned_cells(mesh)
-    cells = np.arange(n, dtype=np.int32)
-    mid = compute_midpoints(mesh, mesh.topology.dim, cells)
-    d2 = (mid[:, 0] - center[0]) ** 2 + (mid[:, 1] - center[1]) ** 2
-    return cells[d2 <= radius ** 2]

@@ -131,7 +131,7 @@ class NonlocalField:
         inc = np.zeros_like(self.committed) if self.increment is None else self.increment
         return {"field": self.committed.copy(), "field_increment": inc.copy()}
 
-    def load(self, arrays, has_increment: bool) -> None:
+    def load_arrays(self, arrays, has_increment: bool) -> None:
         """Restore what `arrays` returned (the increment only when `has_increment`)."""
         self.committed[:] = arrays["field"]
         self.function.x.array[:] = self.committed

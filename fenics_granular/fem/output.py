@@ -17,16 +17,18 @@ import dolfinx.fem
 from . import compat
 
 if TYPE_CHECKING:
-    from .problem import PlasticityProblem
-    from collections.abc import Iterable, Mapping, Sequence
+    from collections.abc import Iterable, Mapping
     from os import PathLike
 
     import numpy.typing as npt
 
     import dolfinx.mesh
 
+    from .quadrature import QuadratureRule
 
-def dg0_functions(mesh: dolfinx.mesh.Mesh, cell_values: Mapping[str, npt.ArrayLike]) -> dict[str, dolfinx.fem.Function]:
+
+def dg0_functions(mesh: dolfinx.mesh.Mesh, cell_values: Mapping[str, npt.ArrayLike]
+                  ) -> dict[str, dolfinx.fem.Function]:
     """{name: (n_owned_cells,) array} → {name: DG0 Function}, ghosts updated."""
     V0 = compat.lagrange_space(mesh, 0, family="DG")
     dofs = compat.cell_dofs(V0)[: compat.num_owned_cells(mesh), 0]
@@ -39,14 +41,14 @@ def dg0_functions(mesh: dolfinx.mesh.Mesh, cell_values: Mapping[str, npt.ArrayLi
     return out
 
 
-def cell_averages(problem: PlasticityProblem, names: Sequence[str] | None = None) -> dict[str, dolfinx.fem.Function]:
-    """DG0 Functions of the cell averages of `problem.point_fields()`; regime is the cell
+def cell_averages(fields: Mapping[str, np.ndarray], rule: QuadratureRule,
+                  mesh: dolfinx.mesh.Mesh) -> dict[str, dolfinx.fem.Function]:
+    """DG0 Functions on `mesh` of the cell averages of the per-point `fields` {name: (N,)}
+    at the points of `rule` (e.g. `PlasticityProblem.point_fields()`); regime is the cell
     maximum instead (1 if any point is on the cone, 2 if any is at the apex)."""
-    fields = problem.point_fields()
-    rule = problem.rule
-    cells = {name: (fields[name].reshape(rule.n_cells, -1).max(axis=1) if name == "regime"
-                    else rule.cell_average(fields[name])) for name in (names or list(fields))}
-    return dg0_functions(problem.mesh, cells)
+    cells = {name: (values.reshape(rule.n_cells, -1).max(axis=1) if name == "regime"
+                    else rule.cell_average(values)) for name, values in fields.items()}
+    return dg0_functions(mesh, cells)
 
 
 def vertex_displacement(u: dolfinx.fem.Function) -> dolfinx.fem.Function:

@@ -121,12 +121,14 @@ class BoundaryData:
     def arrays(self) -> dict[str, np.ndarray]:
         """The committed data and their last increments as local arrays (for a checkpoint)."""
         g, f = (v.array_r.copy() for v in self.committed)
-        dg, df = (v.array_r.copy() if self.has_increment else np.zeros_like(v.array_r) for v in self._increment)
+        dg, df = (v.array_r.copy() if self.has_increment else np.zeros_like(v.array_r)
+                  for v in self._increment)
         return {"g": g, "f": f, "g_increment": dg, "f_increment": df}
 
-    def load(self, arrays: Mapping[str, npt.ArrayLike], has_increment: bool) -> None:
+    def load_arrays(self, arrays: Mapping[str, npt.ArrayLike], has_increment: bool) -> None:
         """Restore what `arrays` returned."""
-        for name, v in zip(("g", "f", "g_increment", "f_increment"), (*self.committed, *self._increment)):
+        names = ("g", "f", "g_increment", "f_increment")
+        for name, v in zip(names, (*self.committed, *self._increment)):
             v.array[:] = arrays[name]
         self.has_increment = bool(has_increment)
 

@@ -50,9 +50,10 @@ import numpy as np
 from petsc4py import PETSc
 
 from ..errors import require
-from . import compat, inputs, snes as snes_setup
+from . import compat, inputs, restart_rows, solver_setup
 from .constitutive import IN_PLANE
 from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401 (importable from here as before)
+from .petsc_options import merged_options
 from .predictor import BoundaryData
 
 if TYPE_CHECKING:
@@ -96,20 +97,25 @@ class PlasticityProblem(PlasticEquations):
     Mandel row [xx, yy, zz, √2xy] [Pa], an (N, 4) array over the owned points, or a callable
     coords (N, 2) → (N, 4), on or inside every law's yield surface (`inputs`); zones:
     [(local cells, law), ...] (later zones win); quadrature_degree: default `default_degree`;
-    petsc_options: dict, see `snes`; apex_stiffness: fraction of C kept in the Jacobian at the
+    petsc_options: dict, see `petsc_options` (check_options: warn of misspelled names there,
+    an `OptionWarning` per near miss); apex_stiffness: fraction of C kept in the Jacobian at the
     laws' degenerate points."""
 
-    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material, bcs: Iterable[compat.DirichletBC] = (),
+    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material,
+                 bcs: Iterable[compat.DirichletBC] = (),
                  tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]] = (), *,
                  body_force: ufl.core.expr.Expr | None = None,
                  initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None = None,
-                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (), quadrature_degree: int | None = None,
-                 petsc_options: Mapping[str, str | float | bool] | None = None, options_prefix: str | None = None,
+                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (),
+                 quadrature_degree: int | None = None,
+                 petsc_options: Mapping[str, str | float | bool] | None = None,
+                 options_prefix: str | None = None, check_options: bool = False,
                  apex_stiffness: float = 1e-6, nonlocal_degree: int = 1) -> None:
-        super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones, quadrature_degree,
-                         apex_stiffness, nonlocal_degree)
-        self.options = snes_setup.merged_options(petsc_options)
-        self.snes = snes_setup.create_snes(self.comm, self.options, options_prefix)
+        super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones,
+                         quadrature_degree, apex_stiffness, nonlocal_degree)
+        self.options = merged_options(petsc_options)
+        self.snes = solver_setup.create_snes(self.comm, self.options, options_prefix,
+                                             check_options)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
         self._x = self._b.duplicate()
         self.snes.setFunction(self._snes_function, self._b)
@@ -124,7 +130,7 @@ class PlasticityProblem(PlasticEquations):
         self._prev_state = self._copy_state()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
-        snes_setup.check_constrained(self, self._rigid)
+        solver_setup.check_constrained(self.V, self.bcs, self._rigid)
 
     @property
     def committed_displacement(self) -> np.ndarray:
@@ -229,7 +235,7 @@ class PlasticityProblem(PlasticEquations):
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
         self.last_result = StepResult(bool(ok), int(its), list(self._norms), int(reason),
-                                      snes_setup.reason_name(reason), int(self._failures), int(lin),
+                                      solver_setup.reason_name(reason), int(self._failures), int(lin),
                                       self.force_scale, kind, times)
         return self.last_result
 
@@ -359,7 +365,7 @@ class PlasticityProblem(PlasticEquations):
         return out
 
     def load_step(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
-        """Continue from `step_arrays()` of this mesh and partition (fem.checkpoint matches
+        """Continue from `step_arrays()` of this mesh and partition (fem.restart_rows matches
         rows of another partition first): the state before that step is set and its law
         evaluation replayed at the committed strain over its dt, so the committed response
         (tangent, fields) is exactly what the uninterrupted run had."""
@@ -370,7 +376,7 @@ class PlasticityProblem(PlasticEquations):
         has = bool(arrays["has_increment"])
         ebar = None
         if self.field is not None:
-            self.field.load(arrays, has)
+            self.field.load_arrays(arrays, has)
             ebar = self.field.at_points()
         trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt, nonlocal_value=ebar)
         self.points.commit(trial)
@@ -380,16 +386,29 @@ class PlasticityProblem(PlasticEquations):
         self.u.x.array[:] = arrays["u"]
         self._du_last = np.array(arrays["u_increment"], dtype=float) if has else None
         self._dt_last = dt
-        self.loads.load({k[5:]: v for k, v in arrays.items() if k.startswith("load_")}, has)
+        self.loads.load_arrays({k[5:]: v for k, v in arrays.items() if k.startswith("load_")},
+                               has)
         self.points.write_stress(trial, self.sigma)
 
+    def row_positions(self) -> restart_rows.RowPositions:
+        """Positions of the local rows of `step_arrays()`: Gauss points, displacement nodes
+        (and the nonlocal field's nodes)."""
+        imap = self.V.dofmap.index_map
+        field = {}
+        if self.field is not None:
+            W = self.field.space
+            field = {"field_nodes": W.tabulate_dof_coordinates()[:, :2],
+                     "field_owned": W.dofmap.index_map.size_local}
+        return restart_rows.RowPositions(self.rule.coordinates[:, :2],
+                                         self.V.tabulate_dof_coordinates()[:, :2],
+                                         imap.size_local, self.V.dofmap.index_map_bs, **field)
+
     def checkpoint(self) -> dict[str, np.ndarray]:
-        """The committed step as position-tagged owned rows (see `fem.checkpoint`)."""
-        from .checkpoint import checkpoint
-        return checkpoint(self)
+        """The committed step as position-tagged owned rows (see `fem.restart_rows`)."""
+        return restart_rows.checkpoint(self.step_arrays(), self.row_positions())
 
     def restore(self, arrays: Mapping[str, npt.ArrayLike]) -> None:
-        """Continue from `checkpoint()` rows of the same mesh, any partition (`fem.checkpoint`)."""
-        from .checkpoint import restore
-        restore(self, arrays)
+        """Continue from `checkpoint()` rows of the same mesh, any partition: the rows are
+        matched to this partition (`fem.restart_rows.restore_rows`), then loaded."""
+        self.load_step(restart_rows.restore_rows(arrays, self.row_positions()))
 

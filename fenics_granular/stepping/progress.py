@@ -2,11 +2,11 @@
 (standard library only).
 
     progress = Progress(target=0.085)
-    fraction, eta = progress.update(wall_time_s, axial_strain)   # eta [s], None if unknown
+    fraction, eta = progress.record(wall_time_s, axial_strain)   # eta [s], None if unknown
 
-The ETA is (target − value) over the rate of the last `window` updates (value per wall second),
+The ETA is (target − value) over the rate of the last `window` records (value per wall second),
 so it follows a run that slows down (cut-backs, the band's nucleation); it is None until two
-updates are in, and while the value does not grow (a snap-back runs the strain back).
+records are in, and while the value does not grow (a snap-back runs the strain back).
 """
 from __future__ import annotations
 
@@ -20,7 +20,8 @@ class Progress:
         self.target = float(target)
         self.recent = deque(maxlen=window + 1)
 
-    def update(self, wall: float, value: float) -> tuple[float, float | None]:
+    def record(self, wall: float, value: float) -> tuple[float, float | None]:
+        """Add the pair (wall time [s], value); the fraction of the target and the ETA [s]."""
         self.recent.append((float(wall), float(value)))
         (w0, v0), (w1, v1) = self.recent[0], self.recent[-1]
         fraction = v1 / self.target if self.target else float("nan")

@@ -152,7 +152,7 @@ def fixed_component(V, facets, sub, tag, value):
 
 def radial_indicator(V, facets):
     """w = e_r on the dofs of `facets`, 0 elsewhere (both components; ranks agree)."""
-    from ..fem.boundary import boundary_indicator
+    from ..fem.boundaries import boundary_indicator
 
     xy = V.tabulate_dof_coordinates()[:, :2]
     e_r = xy / np.linalg.norm(xy, axis=1)[:, None]

@@ -68,7 +68,7 @@ def run(sample, problem, platens, axial_strain, n_steps, on_step=None, offset=0.
 
 def shuffled(saved, seed=0):
     """Checkpoint rows in another order, group by group (as another partition writes them)."""
-    from fenics_granular.fem.checkpoint import row_groups
+    from fenics_granular.fem.restart_rows import row_groups
 
     rng, out = np.random.default_rng(seed), dict(saved)
     for rows, keys in row_groups(saved).items():

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fenics_granular.fem.checkpoint import match_rows, row_groups
+from fenics_granular.fem.restart_rows import match_rows, row_groups
 from fenics_granular.errors import ParameterError
 
 from compression import build, run, sand, shuffled

@@ -8,7 +8,7 @@ import pytest
 
 from compression import build, run, sand, shuffled
 from fenics_granular.errors import ParameterError, ResolutionWarning
-from fenics_granular.fem.checkpoint import row_groups
+from fenics_granular.fem.restart_rows import row_groups
 from fenics_granular.material.gradient import GradientLaw
 from gradient_parallel import gradient
 from mpi_run import mpirun_json
@@ -38,7 +38,7 @@ def fd_blocks(problem, rng, h=1e-7):
     A.mult(d, Jd)
     err, n = np.abs((rp - rm) / (2 * h) - Jd.array), problem._n_u
     name = problem.points.zones[0].law.nonlocal_variable       # eps_s or eps_p
-    plastic = float(np.mean(problem.update.fields[name] > problem.state.arrays()[name]))
+    plastic = float(np.mean(problem.trial_response.fields[name] > problem.state.arrays()[name]))
     rows = (slice(0, n), slice(n, None))
     return [float(err[r].max() / np.abs(Jd.array[r]).max()) for r in rows], plastic
 

@@ -50,7 +50,7 @@ def test_taylor_jacobian(loaded):
     compat.set_bc(x, problem.bcs)                    # on the constraint: the lifting vanishes
     x.ghostUpdate()
     r0 = problem.residual_vector(x)
-    regime = problem.update.regime.copy()
+    regime = problem.trial_response.regime.copy()
     assert np.mean(regime == 1) > 0.5 and not (regime == 2).any()   # plastic, no apex
     J = problem.jacobian_matrix(x)
     rng = np.random.default_rng(0)
@@ -65,7 +65,7 @@ def test_taylor_jacobian(loaded):
         xh.axpy(h, d)
         xh.ghostUpdate()
         diff = problem.residual_vector(xh)
-        assert np.array_equal(problem.update.regime, regime)   # smooth over the whole range
+        assert np.array_equal(problem.trial_response.regime, regime)   # smooth over the whole range
         diff.axpy(-1.0, r0)
         first.append(diff.norm())
         diff.axpy(-h, Jd)

@@ -7,7 +7,7 @@ import pytest
 from petsc4py import PETSc
 
 from fenics_granular.errors import OptionWarning
-from fenics_granular.fem import snes
+from fenics_granular.fem import petsc_options
 from fenics_granular.fem.constitutive import IN_PLANE
 from fenics_granular.material.return_map import APEX
 from fenics_granular.material.tensors import elastic_matrix
@@ -18,8 +18,9 @@ pytestmark = pytest.mark.dolfinx
 
 
 def test_options_from_argv():
-    got = snes.options_from_argv(["-snes_type", "newtonls", "-snes_monitor", "-ksp_rtol", "1e-9",
-                                  "-mg_levels_ksp_chebyshev_esteig", "0,0.2,0,1.3", "-x", "-1.5"])
+    got = petsc_options.options_from_argv(["-snes_type", "newtonls", "-snes_monitor",
+                                           "-ksp_rtol", "1e-9", "-mg_levels_ksp_chebyshev_esteig",
+                                           "0,0.2,0,1.3", "-x", "-1.5"])
     assert got == {"snes_type": "newtonls", "snes_monitor": "", "ksp_rtol": "1e-9",
                    "mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3", "x": "-1.5"}
 
@@ -34,7 +35,7 @@ def test_options_reach_each_problem_only():
         db.delValue("snes_max_it")
     assert a.snes.getTolerances()[3] == b.snes.getTolerances()[3] == 7
     assert (a.snes.getKSP().getType(), a.snes.getKSP().getPC().getType()) == ("gmres", "gamg")
-    assert a.options["mg_levels_ksp_chebyshev_esteig"] == snes.GAMG_DEFAULTS["mg_levels_ksp_chebyshev_esteig"]
+    assert a.options["mg_levels_ksp_chebyshev_esteig"] == petsc_options.GAMG_DEFAULTS["mg_levels_ksp_chebyshev_esteig"]
     assert (b.snes.getKSP().getType(), b.snes.getKSP().getPC().getType()) == ("preonly", "lu")
     assert b.snes.getKSP().getPC().getFactorSolverType() == "mumps"
     assert b.snes.getTolerances()[0] == pytest.approx(1e-10)
@@ -49,8 +50,9 @@ def test_a_nonlinear_preconditioner_gets_its_own_options():
     db = PETSc.Options()
     db["npc_snes_max_it"] = 1
     try:
-        with pytest.warns(OptionWarning, match="'npc_snes_linesarch_type'.*'npc_snes_linesearch_type'"):
-            _, problem, _ = build(sand(), h=40e-3, petsc_options={
+        with pytest.warns(OptionWarning,
+                          match="'npc_snes_linesarch_type'.*'npc_snes_linesearch_type'"):
+            _, problem, _ = build(sand(), h=40e-3, check_options=True, petsc_options={
                 "snes_type": "ngmres", "npc_snes_type": "newtonls", "npc_ksp_type": "preonly",
                 "npc_pc_type": "lu", "npc_snes_linesarch_type": "bt"})
     finally:
@@ -62,22 +64,33 @@ def test_a_nonlinear_preconditioner_gets_its_own_options():
 
 
 def test_a_misspelled_option_is_named_with_the_one_meant():
-    """PETSc ignores an option it does not know; the problem names it next to the option PETSc
-    read under a close name — and stays silent about correct names, about options the chosen
-    types ignore (ksp_rtol with preonly), options read at solve time (snes_view) and mat_ options
-    (read at the factorisation)."""
+    """PETSc ignores an option it does not know; a problem that asks for the check
+    (check_options=True) names it next to the option PETSc read under a close name — and stays
+    silent about correct names, about options the chosen types ignore (ksp_rtol with preonly),
+    options read at solve time (snes_view) and mat_ options (read at the factorisation)."""
+    misspelled = {"snes_linesarch_type": "bt", "snes_maxit": 3}
     with pytest.warns(OptionWarning) as record:
-        _, problem, _ = build(sand(), h=40e-3, petsc_options={"snes_linesarch_type": "bt", "snes_maxit": 3})
+        _, problem, _ = build(sand(), h=40e-3, check_options=True, petsc_options=misspelled)
     text = " ".join(str(w.message) for w in record)
     assert "'snes_linesarch_type'" in text and "'snes_linesearch_type'" in text
     assert "'snes_maxit'" in text and "'snes_max_it'" in text
     assert problem.snes.getTolerances()[3] == 25                 # ignored indeed, as PETSc does
     with warnings.catch_warnings():
         warnings.simplefilter("error", OptionWarning)
-        _, problem, _ = build(sand(), h=40e-3, petsc_options={
+        _, problem, _ = build(sand(), h=40e-3, check_options=True, petsc_options={
             "snes_linesearch_type": "bt", "snes_max_it": 3, "ksp_rtol": 1e-3, "snes_view": "",
             "mat_mumps_icntl_14": 50})
     assert problem.snes.getTolerances()[3] == 3
+
+
+def test_the_spell_check_is_opt_in(capfd):
+    """Without check_options the problem runs setFromOptions as it is: no warning, no -help
+    capture, and the misspelled option ignored all the same."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OptionWarning)
+        _, problem, _ = build(sand(), h=40e-3, petsc_options={"snes_maxit": 3})
+    assert problem.snes.getTolerances()[3] == 25
+    assert "snes_linesearch_type" not in capfd.readouterr().out
 
 
 def test_a_users_own_help_is_printed_not_swallowed(capfd):
@@ -88,7 +101,8 @@ def test_a_users_own_help_is_printed_not_swallowed(capfd):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", OptionWarning)
-            build(sand(), h=40e-3, petsc_options={"snes_linesarch_type": "bt"})
+            build(sand(), h=40e-3, check_options=True,
+                  petsc_options={"snes_linesarch_type": "bt"})
     finally:
         db.delValue("help")
     assert "snes_linesearch_type" in capfd.readouterr().out

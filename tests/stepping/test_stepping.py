@@ -70,9 +70,9 @@ def test_bounded_cuts_stop_with_a_clear_error_and_nothing_accepted():
 def test_checkpoint_roundtrip_and_pointer_last(tmp_path):
     ck = Checkpoint(tmp_path / "ck", None)
     assert not ck.exists()
-    ck.save(3, {"time": 0.3}, {"u": np.arange(4.0)})
-    ck.save(4, {"time": 0.4}, {"u": np.arange(4.0) + 1})
-    meta, arrays = ck.load()
+    ck.save_step(3, {"time": 0.3}, {"u": np.arange(4.0)})
+    ck.save_step(4, {"time": 0.4}, {"u": np.arange(4.0) + 1})
+    meta, arrays = ck.load_last()
     assert meta["step"] == 4 and meta["time"] == 0.4 and np.array_equal(arrays["u"], np.arange(4.0) + 1)
     assert sorted(p.name for p in (tmp_path / "ck").glob("*.npz")) == ["rank0of1_step4.npz"]
 
@@ -84,14 +84,14 @@ def test_checkpoint_of_two_ranks_loads_on_one_and_is_then_replaced(tmp_path):
         np.savez(folder / f"rank{r}of2_step5.npz", u=np.full((r + 2, 2), r), dt=np.array(0.1))
     (folder / "checkpoint.json").write_text('{"step": 5, "ranks": 2, "time": 0.5}')
     ck = Checkpoint(folder, None)
-    meta, arrays = ck.load()
+    meta, arrays = ck.load_last()
     assert meta["ranks"] == 2 and arrays["dt"] == 0.1
     assert np.array_equal(arrays["u"], [[0, 0]] * 2 + [[1, 1]] * 3)     # rank 0's rows, then rank 1's
-    ck.save(6, {"time": 0.6}, {"u": np.zeros((5, 2))})
+    ck.save_step(6, {"time": 0.6}, {"u": np.zeros((5, 2))})
     assert sorted(p.name for p in folder.glob("*.npz")) == ["rank0of1_step6.npz"]
     (folder / "rank0of1_step6.npz").unlink()
     with pytest.raises(SteppingError, match="incomplete: rank0of1_step6.npz"):
-        ck.load()
+        ck.load_last()
 
 
 def test_truncate_csv_keeps_rows_up_to_the_checkpoint(tmp_path):

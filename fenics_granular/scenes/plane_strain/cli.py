@@ -75,7 +75,7 @@ def run(args):
         restarts.require_checkpoint(args.out, args.compare)
     make = (lambda model, mm, flag: setup_from_args(args, model, mm, flag))
     plan = None if args.compare else setup_from_args(args, args.model, args.mesh_size)
-    from ...fem.snes import options_from_argv
+    from ...fem.petsc_options import options_from_argv
     from .compare import compare_runs
     from .report import against_experiment, json_default
     from .run import run_scene, world

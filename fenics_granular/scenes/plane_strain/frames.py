@@ -89,13 +89,13 @@ class FrameStore:
 
     def _placement(self, cell_xy, nodes):
         """Indices into the gathered cell rows / node rows of each mesh.h5 cell / point."""
-        from ...fem.checkpoint import match_rows
+        from ...fem.restart_rows import match_rows
 
         return (match_rows(cell_xy, self.mesh["cell_centroids"], "frame cells (mesh.h5)"),
                 match_rows(nodes, self.mesh["points"], "frame vertices (mesh.h5)"))
 
     # -- frames ------------------------------------------------------------------------------
-    def save(self, index, t, fields):
+    def save_frame(self, index, t, fields):
         """Write frame `index` at time `t` [time unit] from this rank's owned-cell `fields` and the
         committed displacement, then the XDMF files; returns index + 1 (collective)."""
         u = self.specimen.problem.u

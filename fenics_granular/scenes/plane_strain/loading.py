@@ -87,12 +87,12 @@ class Loading:
                 or self.specimen.axial_strain() >= self.setup.axial_strain_end * (1 - 1e-12))
 
     # -- checkpoint ------------------------------------------------------------------------
-    def as_dict(self):
+    def to_meta(self):
         """The loading state for the checkpoint's JSON."""
         return {"loading": self.state, "lateral": self.lateral.as_dict(), "widening": list(self._widening)}
 
-    def load(self, meta):
-        """Restore the state `as_dict` wrote (a checkpoint without one keeps the initial state)."""
+    def load_meta(self, meta):
+        """Restore the state `to_meta` wrote (a checkpoint without one keeps the initial state)."""
         if meta and "loading" in meta:
             self.state, self._widening = meta["loading"], tuple(meta["widening"][:2])
             self.lateral.load(meta["lateral"])

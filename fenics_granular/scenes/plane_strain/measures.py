@@ -107,7 +107,7 @@ class Measures:
                 "right_deg": float(np.median(right)) if len(right) else None,
                 "left_deg": float(np.median(left)) if len(left) else None}
 
-    def step(self):
+    def measure_step(self):
         """(cell fields, band report, acoustic dict) of the committed step, the acoustic one over
         the band's cells."""
         fields = self.cell_fields()

@@ -111,9 +111,9 @@ class PlaneStrainRun:
             self._start_fresh()
 
     def _resume(self):
-        meta, arrays = self.checkpoint.load()
+        meta, arrays = self.checkpoint.load_last()
         self.specimen.problem.restore(arrays)
-        self.loading.load(meta)
+        self.loading.load_meta(meta)
         self.step, self.t, self.wall_before, self.frames_done = (meta["step"], meta["time"], meta["wall_time_s"],
                                                                  meta["frames"])
         self.lateral_steps = meta.get("lateral_steps", 0)
@@ -136,11 +136,11 @@ class PlaneStrainRun:
             remove_outputs(self.out)
         self.comm.barrier()
         self.frames = FrameStore(self.specimen, self.out)
-        fields, band, acoustic = self.measures.step()
+        fields, band, acoustic = self.measures.measure_step()
         row = history_row(0, 0.0, 0.0, 0, 0, self, band, acoustic)
         if self.comm.rank == 0:
             write_csv(self.history, row, mode="a")
-        self.frames_done = self.frames.save(0, 0.0, fields)
+        self.frames_done = self.frames.save_frame(0, 0.0, fields)
 
     # -- one step ---------------------------------------------------------------------------
     def advance(self):
@@ -183,9 +183,9 @@ class PlaneStrainRun:
     def record_step(self):
         """Measure, track and write the step just taken; frame and checkpoint when due."""
         self.step += 1
-        fields, band, acoustic = self.measures.step()
+        fields, band, acoustic = self.measures.measure_step()
         row = history_row(self.step, self.t, self.dt, self.its, self.cuts, self, band, acoustic)
-        self.tracker.update(self.step, row["axial_strain"], acoustic, band, self.setup,
+        self.tracker.record_step(self.step, row["axial_strain"], acoustic, band, self.setup,
                             lambda: self.measures.incipient(fields, acoustic))
         if self.tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
             row["band_angle_deg"] = float("nan")
@@ -196,7 +196,7 @@ class PlaneStrainRun:
         done = self.loading.finished(self.t)
         frame_dt = self.setup.total_time / max(self.setup.frames, 1)
         if self.t >= self.frames_done * frame_dt * (1 - 1e-9) or done:
-            self.frames_done = self.frames.save(self.frames_done, self.t, fields)
+            self.frames_done = self.frames.save_frame(self.frames_done, self.t, fields)
         wall = self.wall()
         if self.step % int(self.setup.solver["checkpoint_every"]) == 0 or done:
             self._save_checkpoint(wall)
@@ -205,7 +205,7 @@ class PlaneStrainRun:
     def progress_line(self, row, wall):
         """The step's line: εa against its target (%), the stresses, Newton, the band, the wall
         time and the ETA from the recent step rate."""
-        fraction, eta = self.progress.update(wall, row["axial_strain"])
+        fraction, eta = self.progress.record(wall, row["axial_strain"])
         return (f"step {self.step:4d}  eps_a {100 * row['axial_strain']:6.3f}/"
                 f"{100 * self.setup.axial_strain_end:.2f} % ({100 * fraction:5.1f} %)"
                 f"  s1/s3 {row['sigma1_sigma3']:7.4f}  -q/p {row['stress_ratio']:.4f}"
@@ -213,7 +213,7 @@ class PlaneStrainRun:
                 f"  band {row['band_fraction']:.3f}  elapsed {wall:7.1f} s  {format_eta(eta)}")
 
     def _save_checkpoint(self, wall):
-        meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.as_dict(),
-                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.as_dict(),
+        meta = {"time": self.t, "wall_time_s": wall, "frames": self.frames_done, "control": self.control.to_meta(),
+                "lateral_steps": self.lateral_steps, "tracker": self.tracker.d, **self.loading.to_meta(),
                 "run": restarts.record(self.setup)}
-        self.checkpoint.save(self.step, meta, self.specimen.problem.checkpoint())
+        self.checkpoint.save_step(self.step, meta, self.specimen.problem.checkpoint())

@@ -11,7 +11,12 @@ from __future__ import annotations
 
 class Specimen:
     """Mesh, displacement space, platens and the `PlasticityProblem` of one `PlaneStrainSetup`,
-    with the owned cells' centroids [m] and areas [m²] that the measures use."""
+    with the owned cells' centroids [m] and areas [m²] that the measures use.
+
+    A specimen is the scene's whole test piece — its `sample` (a `fem.mesh.TaggedMesh`: the
+    generic mesh and its tags), the weak disc, the platens, the lateral pressure and the
+    problem on them — so the two words name two things.  The problem warns of misspelled
+    PETSc options (``check_options=True``), as the command line always has."""
 
     def __init__(self, setup, comm, petsc_options=None):
         from dolfinx.mesh import compute_midpoints
@@ -41,7 +46,7 @@ class Specimen:
         options = {**setup.solver.get("petsc_options", {}), **(petsc_options or {})}
         self.problem = PlasticityProblem(self.V, mat, self.platens.bcs, tractions,
                                          initial_stress=setup.initial_stress, zones=zones,
-                                         petsc_options=options)
+                                         petsc_options=options, check_options=True)
         rule = self.problem.rule
         self.rule = rule
         self.centroids = compute_midpoints(mesh, 2, rule.cells)[:, :2]

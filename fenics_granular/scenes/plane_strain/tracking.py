@@ -24,7 +24,7 @@ class Tracker:
     def __init__(self, d=None):
         self.d = d or {"onset": None, "onset_band": None, "localization": None, "diffuse": False}
 
-    def update(self, step, ea, acoustic, band, setup, incipient):
+    def record_step(self, step, ea, acoustic, band, setup, incipient):
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
             self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, **incipient()}
         if self.d["onset"] is not None and self.d.get("onset_band") is None and acoustic["n_points"] > 0:

@@ -23,7 +23,7 @@ def simulate(scheme, dt, t_end, steady_tol, profile_times=()):
     profiles = [(0.0, state.v.copy())]
     quiet, stop = 0, None
     for n in range(1, int(math.ceil(t_end / dt - 1e-9)) + 1):
-        new = scheme.step(state, dt)
+        new = scheme.next_state(state, dt)
         acc = np.abs(new.v - state.v).max() / dt
         state = new
         times.append(state.t)

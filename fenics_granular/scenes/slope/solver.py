@@ -210,8 +210,8 @@ class ImplicitScheme:
             step = -_thomas(lower, diag0 + hdrate, upper, grad)
             # stay inside |τ| < cap; accept a step that halves |grad| (the quadratic tail, where
             # the merit is flat to round-off) or passes Armijo on the convex merit; else backtrack
-            room = np.where(step != 0, (np.sign(step) * cap - tau) / np.where(step != 0, step, 1), np.inf)
-            alpha = min(1.0, 0.99 * room.min())
+            headroom = np.where(step != 0, (np.sign(step) * cap - tau) / np.where(step != 0, step, 1), np.inf)
+            alpha = min(1.0, 0.99 * headroom.min())
             slope = np.dot(grad, step)
             while True:
                 trial = tau + alpha * step
@@ -254,7 +254,8 @@ class ImplicitScheme:
             active = new
         raise RuntimeError("slope implicit step: active set did not settle")
 
-    def step(self, state, dt):
+    def next_state(self, state, dt):
+        """The layer's state after one step of `dt` [s] from `state`."""
         beta = self.beta_law(state.eps_s)[0]
         if self.rate_independent:
             tau, rate, its = self._solve_rate_independent(state.tau, beta, state.v, dt)
@@ -308,7 +309,8 @@ class PaperScheme:
         slope = max_rate_slope(self.mu_bar_law)
         return math.inf if slope == 0.0 else self.layer.h / (self._gc * slope)
 
-    def step(self, state, dt):
+    def next_state(self, state, dt):
+        """The layer's state after one step of `dt` [s] from `state` (Eq 4.2)."""
         beta = self.beta_law(state.eps_s)[0]
         mu = beta + self.mu_bar_law(state.rate)[0]
         trial = state.v[1:] + dt * self._gc * (math.tan(self.layer.theta) - mu) / (1.0 + mu * beta)

@@ -98,7 +98,7 @@ def test_xdmf_holds_every_frame_and_its_last_frame_is_the_final_field(reference)
     initial state, strictly increasing times equal to the history's, finite values, the last
     frame equal to the final cell fields (contours.npz, gathered at the end by the report, matched
     by cell centroid); the displacement's top nodes at the platen's final position."""
-    from fenics_granular.fem.checkpoint import match_rows
+    from fenics_granular.fem.restart_rows import match_rows
     from fenics_granular.tables import read_csv
 
     times = read_csv(reference / "history.csv")["time"]

@@ -152,7 +152,7 @@ def _growth(sch, state, perturb, dt, steps):
     """Amplification of a velocity perturbation after `steps` steps (difference of two runs)."""
     a, b = state, LayerState(**{**state.__dict__, "v": state.v + perturb})
     for _ in range(steps):
-        a, b = sch.step(a, dt), sch.step(b, dt)
+        a, b = sch.next_state(a, dt), sch.next_state(b, dt)
     return np.abs(b.v - a.v).max() / np.abs(perturb).max()
 
 
@@ -167,7 +167,7 @@ def _step_jacobian(sch, state, dt, rel=1e-7):
         plus, minus = x0.copy(), x0.copy()
         plus[i] += d
         minus[i] -= d
-        out = [pack(sch.step(LayerState(**{**state.__dict__, "v": np.concatenate(([0.0], x[:n])),
+        out = [pack(sch.next_state(LayerState(**{**state.__dict__, "v": np.concatenate(([0.0], x[:n])),
                                            "eps_s": x[n:]}), dt)) for x in (plus, minus)]
         cols.append((out[0] - out[1]) / (2 * d))
     return np.array(cols).T

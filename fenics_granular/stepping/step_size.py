@@ -1,10 +1,10 @@
-"""Adaptive load stepping with cut-back: `StepControl`, `advance`, `SteppingError`.
+"""Adaptive load-step sizes with cut-back: `StepControl`, `advance`, `SteppingError`.
 
 Knows nothing of dolfinx: it drives a solver through three callbacks,
 
-    solve(t_new, dt) -> (converged, iterations, residual_norms, reason)   # must leave state untouched
-    accept()                                                               # commit the converged step
-    reject()                                                               # roll back to the committed
+    solve(t_new, dt) -> (converged, iterations, residual_norms, reason)  # state untouched
+    accept()                                                              # commit the step
+    reject()                                                              # back to the committed
 
 (`reason`: a short text, e.g. the SNES converged reason, that a failure report names), and an
 optional ``on_failure(t_new, dt, iterations, reason)`` called after each rejected try.
@@ -57,10 +57,10 @@ class StepControl:
         self.cuts += 1
         if 0.5 * self.dt < self.dt_min * (1 - 1e-12):
             raise SteppingError(
-                f"load step at t = {t:.6g} did not converge with dt = {self.dt:.3g} = nominal/"
-                f"2^{round(np.log2(self.dt_nominal / self.dt))} ({reason}); the smallest step allowed "
-                f"is nominal/2^{self.max_cuts}: raise [solver] max_cuts (--restart then continues from the "
-                f"last converged step) or change the mesh/steps")
+                f"load step at t = {t:.6g} did not converge with dt = {self.dt:.3g} = "
+                f"nominal/2^{round(np.log2(self.dt_nominal / self.dt))} ({reason}); the smallest "
+                f"step allowed is nominal/2^{self.max_cuts}: raise [solver] max_cuts (--restart "
+                f"then continues from the last converged step) or change the mesh/steps")
         self.dt *= 0.5
 
     def succeeded(self, iterations):
@@ -68,7 +68,8 @@ class StepControl:
         if iterations <= self.easy_iterations:
             self.dt = min(self.dt * self.grow, self.dt_nominal)
 
-    def as_dict(self):
+    def to_meta(self):
+        """The step-size state as a dict (for a checkpoint's JSON)."""
         return asdict(self)
 
 

@@ -1,20 +1,27 @@
-"""Checkpoint/restart of a `PlasticityProblem` at a committed step, exactly, on any partition.
+"""Checkpoint rows of a committed step keyed by position, and their restore on any partition.
 
-The committed `Update` (stress, tangent, μ̄, β, regime) is not stored: `restore` replays the
-last committed return map from the state before that step, at the committed strain and Δt, so
-a restarted run continues as if it had never stopped (to the local return-map tolerance).
+A problem's step arrays (`PlasticityProblem.step_arrays`) are in this rank's local order;
+`checkpoint(arrays, coords)` keeps the owned rows and tags them with their physical positions,
+`restore_rows(arrays, coords)` picks, from the rows of *all* ranks' checkpoints concatenated,
+the ones of this partition's local rows — which the problem then loads (`load_step`).  Both
+take the positions (`RowPositions`) and arrays only: no problem.
+
+The committed `Response` (stress, tangent, μ̄, β, regime) is not stored: `load_step` replays
+the last committed law evaluation from the state before that step, at the committed strain and
+Δt, so a restarted run continues as if it had never stopped (to the local return-map tolerance).
 
 Why coordinates: the graph partitioner may split the same mesh differently in another run
 (or another rank count), so local row orders differ.  `checkpoint` writes only owned rows,
 each with its physical position (Gauss points: `point_xy`, displacement nodes: `node_xy`);
-`restore` takes the rows of *all* ranks' checkpoints concatenated and picks, for every local
-Gauss point and every local (owned and ghost) node, the saved row at the same position
-(`match_rows`).  The Gauss points of one cell may come in another order in another partition
-(its vertex order can change): matching each point by position handles that too.
+`restore_rows` picks, for every local Gauss point and every local (owned and ghost) node, the
+saved row at the same position (`match_rows`).  The Gauss points of one cell may come in
+another order in another partition (its vertex order can change): matching each point by
+position handles that too.
 """
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,24 +29,24 @@ import numpy as np
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
-    from .problem import PlasticityProblem
     import numpy.typing as npt
 
 RTOL = 1e-9          # position tolerance relative to the extent of the points
 
 
-def _nodes(problem):
-    """(node coordinates (n_local, 2) owned then ghost, number owned, block size)."""
-    imap = problem.V.dofmap.index_map
-    return problem.V.tabulate_dof_coordinates()[:, :2], imap.size_local, problem.V.dofmap.index_map_bs
+@dataclass(frozen=True)
+class RowPositions:
+    """Where the local rows of a problem's step arrays are: points (N, 2) the Gauss points;
+    nodes (n_local, 2) the displacement nodes, owned then ghost, `nodes_owned` of them owned,
+    `block_size` dofs each; field_nodes / field_owned the same for the nonlocal field's nodes
+    (None / 0: a local problem)."""
 
-
-def _field_nodes(problem):
-    """(coordinates, number owned) of the nonlocal field's nodes (None: a local problem)."""
-    if problem.field is None:
-        return None
-    V = problem.field.space
-    return V.tabulate_dof_coordinates()[:, :2], V.dofmap.index_map.size_local
+    points: np.ndarray
+    nodes: np.ndarray
+    nodes_owned: int
+    block_size: int
+    field_nodes: np.ndarray | None = None
+    field_owned: int = 0
 
 
 def _is_node_row(name):
@@ -63,21 +70,21 @@ def row_groups(arrays: Mapping[str, npt.ArrayLike]) -> dict[str, list[str]]:
     return groups
 
 
-def checkpoint(problem: PlasticityProblem) -> dict[str, np.ndarray]:
-    """Owned rows of the committed step (`PlasticityProblem.step_arrays`) with their positions
-    node_xy / point_xy (see `row_groups`), and its scalars (dt, has_increment)."""
-    xy, owned, bs = _nodes(problem)
-    step = problem.step_arrays()
-    out = {"point_xy": problem.rule.coordinates[:, :2].copy(), "node_xy": xy[:owned].copy()}
-    field = _field_nodes(problem)
-    if field is not None:
-        out["field_xy"] = field[0][: field[1]].copy()
-    for k, v in step.items():
+def checkpoint(arrays: Mapping[str, npt.ArrayLike], coords: RowPositions
+               ) -> dict[str, np.ndarray]:
+    """Owned rows of the step `arrays` (`PlasticityProblem.step_arrays`) with their positions
+    node_xy / point_xy (/ field_xy) from `coords` (see `row_groups`), and its scalars (dt,
+    has_increment)."""
+    owned, bs = coords.nodes_owned, coords.block_size
+    out = {"point_xy": coords.points.copy(), "node_xy": coords.nodes[:owned].copy()}
+    if coords.field_nodes is not None:
+        out["field_xy"] = coords.field_nodes[: coords.field_owned].copy()
+    for k, v in arrays.items():
         v = np.asarray(v)
         if _is_node_row(k):
             v = v.reshape(-1, bs)[:owned]
         elif _is_field_row(k):
-            v = v[: field[1]]
+            v = v[: coords.field_owned]
         out[k] = v.copy()
     return out
 
@@ -123,20 +130,22 @@ def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: floa
     return found
 
 
-def restore(problem: PlasticityProblem, arrays: Mapping[str, npt.ArrayLike]) -> None:
-    """Continue from `checkpoint` arrays (all ranks' rows concatenated, in any order; scalars
-    as written): rows are matched to this partition by position, then `load_step` replays."""
+def restore_rows(arrays: Mapping[str, npt.ArrayLike], coords: RowPositions
+                 ) -> dict[str, np.ndarray]:
+    """The rows of `checkpoint` arrays (all ranks' rows concatenated, in any order; scalars as
+    written) matched by position to the local rows at `coords`: the step arrays of this
+    partition, for `PlasticityProblem.load_step`."""
     if "point_xy" not in arrays or "node_xy" not in arrays or "load_g" not in arrays:
-        raise ParameterError("checkpoint: no point_xy / node_xy / load_g (written by an older version): start afresh")
-    xy, owned, bs = _nodes(problem)
-    at = {"point_xy": match_rows(arrays["point_xy"], problem.rule.coordinates[:, :2], "Gauss points"),
-          "node_xy": match_rows(arrays["node_xy"], xy, "displacement nodes")}
-    field = _field_nodes(problem)
+        raise ParameterError("checkpoint: no point_xy / node_xy / load_g (written by an older "
+                             "version): start afresh")
+    at = {"point_xy": match_rows(arrays["point_xy"], coords.points, "Gauss points"),
+          "node_xy": match_rows(arrays["node_xy"], coords.nodes, "displacement nodes")}
+    field = coords.field_nodes
     if (field is None) != ("field_xy" not in arrays):
-        raise ParameterError("checkpoint: written by a problem with" + ("out" if field else "")
+        raise ParameterError("checkpoint: written by a problem with" + ("out" if field is not None else "")
                              + " a nonlocal field; expected the same model as the run")
     if field is not None:
-        at["field_xy"] = match_rows(arrays["field_xy"], field[0], "nonlocal field nodes")
+        at["field_xy"] = match_rows(arrays["field_xy"], field, "nonlocal field nodes")
     rows = {k: np.asarray(v) for k, v in arrays.items() if np.ndim(v) == 0}
     for where, names in row_groups(arrays).items():
         for k in names:
@@ -144,5 +153,5 @@ def restore(problem: PlasticityProblem, arrays: Mapping[str, npt.ArrayLike]) -> 
     for k in row_groups(arrays)["node_xy"]:
         rows[k] = rows[k].reshape(-1)
         if k.startswith("load_"):          # PETSc vectors hold the owned dofs only
-            rows[k] = rows[k][: owned * bs]
-    problem.load_step(rows)
+            rows[k] = rows[k][: coords.nodes_owned * coords.block_size]
+    return rows

@@ -1,10 +1,11 @@
-"""Every dolfinx 0.5.2 (Debian 12) ↔ 0.9.0 (Debian 13) difference the plugin meets, and nothing else.
+"""Every dolfinx 0.5.2 (Debian 12) ↔ 0.9.0 (Debian 13) difference the plugin meets, and no other.
 
 The rest of `fenics_granular.fem` calls only these helpers for the points below, so a dolfinx
 upgrade touches this file alone:
 
-- element/space creation: ufl ``FiniteElement/VectorElement("Quadrature", ..., quad_scheme=)`` +
-  ``fem.FunctionSpace`` (0.5) vs ``basix.ufl.element/quadrature_element`` + ``fem.functionspace`` (0.9);
+- element/space creation: ufl ``FiniteElement/VectorElement("Quadrature", ..., quad_scheme=)``
+  + ``fem.FunctionSpace`` (0.5) vs ``basix.ufl.element/quadrature_element`` +
+  ``fem.functionspace`` (0.9);
 - ``Expression.eval(cells)`` (0.5) vs ``Expression.eval(mesh, cells)`` (0.9);
 - ``Function.vector`` (0.5) vs ``Function.x.petsc_vec`` (0.9);
 - ``apply_lifting/set_bc(..., scale=)`` (0.5) vs ``(..., alpha=)`` (0.9);
@@ -12,7 +13,8 @@ upgrade touches this file alone:
 - ``gmshio`` and ``XDMFFile`` imports;
 - the cell diameters (``cpp.mesh.h(mesh, ...)`` vs ``Mesh.h``); MeshTags values (writable in
   0.5, read-only in 0.9: `set_tag_values`);
-- what ufl raises on a value that is not an expression (``UFLException`` in 2022.2, ``ValueError`` later).
+- what ufl raises on a value that is not an expression (``UFLException`` in 2022.2,
+  ``ValueError`` later).
 """
 from __future__ import annotations
 
@@ -42,12 +44,14 @@ if TYPE_CHECKING:
 
     import basix
 
-# the classes of a Dirichlet condition, a compiled form and mesh tags, for type hints (renamed in 0.7)
+# the classes of a Dirichlet condition, a compiled form and mesh tags, for type hints
+# (renamed in 0.7)
 DirichletBC = dolfinx.fem.DirichletBC if NEW else dolfinx.fem.DirichletBCMetaClass
 Form = dolfinx.fem.Form if NEW else dolfinx.fem.FormMetaClass
 MeshTags = dolfinx.mesh.MeshTags if NEW else dolfinx.mesh.MeshTagsMetaClass
 _ufl_log = getattr(ufl, "log", None)
-UFL_ERRORS = (ValueError, TypeError) + ((_ufl_log.UFLException,) if hasattr(_ufl_log, "UFLException") else ())
+UFL_ERRORS = (ValueError, TypeError) + (
+    (_ufl_log.UFLException,) if hasattr(_ufl_log, "UFLException") else ())
 
 
 # where setuptools' distutils lives: it logs on the root logger itself (`logging.getLogger()`)
@@ -116,12 +120,14 @@ def lagrange_space(mesh: dolfinx.mesh.Mesh, degree: int, shape: tuple[int, ...] 
     return dolfinx.fem.FunctionSpace(mesh, el)
 
 
-def quadrature_space(mesh: dolfinx.mesh.Mesh, degree: int, ncomp: int = 1) -> dolfinx.fem.FunctionSpace:
+def quadrature_space(mesh: dolfinx.mesh.Mesh, degree: int, ncomp: int = 1
+                     ) -> dolfinx.fem.FunctionSpace:
     """Quadrature space of `ncomp` components per point at the "default" rule of `degree`.
 
     ncomp > 1 is always a *vector* element: a (4, 4) TensorElement is silently symmetric in 0.5."""
     if NEW:
-        el = basix.ufl.quadrature_element(mesh.basix_cell(), value_shape=(ncomp,) if ncomp > 1 else (),
+        el = basix.ufl.quadrature_element(mesh.basix_cell(),
+                                          value_shape=(ncomp,) if ncomp > 1 else (),
                                           scheme="default", degree=degree)
         return dolfinx.fem.functionspace(mesh, el)
     cell = mesh.ufl_cell()
@@ -138,7 +144,8 @@ def element_degree(V: dolfinx.fem.FunctionSpace) -> int:
     return deg if isinstance(deg, int) else deg()
 
 
-def eval_expression(expr: dolfinx.fem.Expression, mesh: dolfinx.mesh.Mesh, cells: npt.ArrayLike) -> np.ndarray:
+def eval_expression(expr: dolfinx.fem.Expression, mesh: dolfinx.mesh.Mesh, cells: npt.ArrayLike
+                    ) -> np.ndarray:
     """Evaluate a compiled `dolfinx.fem.Expression` on `cells` → (len(cells), n_points·n_comp)."""
     cells = np.asarray(cells, dtype=np.int32)
     if NEW:
@@ -157,7 +164,8 @@ def apply_lifting(b: PETSc.Vec, forms: Sequence[Form], bcs: Sequence[Sequence[Di
     dolfinx.fem.petsc.apply_lifting(b, forms, bcs, x0=x0, **{"alpha" if NEW else "scale": alpha})
 
 
-def set_bc(b: PETSc.Vec, bcs: Sequence[DirichletBC], x0: PETSc.Vec | None = None, alpha: float = 1.0) -> None:
+def set_bc(b: PETSc.Vec, bcs: Sequence[DirichletBC], x0: PETSc.Vec | None = None,
+           alpha: float = 1.0) -> None:
     """dolfinx's set_bc with the scale factor alpha (`scale=` in 0.5, `alpha=` in 0.9)."""
     dolfinx.fem.petsc.set_bc(b, bcs, x0, **{"alpha" if NEW else "scale": alpha})
 

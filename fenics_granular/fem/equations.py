@@ -58,12 +58,16 @@ class PlasticEquations:
     """The fields, forms and one evaluation of `PlasticityProblem` (see there for the
     arguments; this base checks and binds them)."""
 
-    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material, bcs: Iterable[compat.DirichletBC],
-                 tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]], body_force: ufl.core.expr.Expr | None,
+    def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material,
+                 bcs: Iterable[compat.DirichletBC],
+                 tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]],
+                 body_force: ufl.core.expr.Expr | None,
                  initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None,
-                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]], quadrature_degree: int | None,
-                 apex_stiffness: float, nonlocal_degree: int = 1) -> None:
-        require("apex_stiffness", apex_stiffness, np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
+                 zones: Iterable[tuple[npt.ArrayLike, Law | Material]],
+                 quadrature_degree: int | None, apex_stiffness: float,
+                 nonlocal_degree: int = 1) -> None:
+        require("apex_stiffness", apex_stiffness,
+                np.isfinite(apex_stiffness) and apex_stiffness >= 0, ">= 0")
         inputs.check_space(V)
         tractions = inputs.check_loads(tractions, body_force)
         self.V, self.mesh, self.comm = V, V.mesh, V.mesh.comm
@@ -78,7 +82,8 @@ class PlasticEquations:
         self.u = dolfinx.fem.Function(V, name="displacement")
         self.sigma = rule.function(3, "stress")
         self.tangent = rule.function(9, "tangent")
-        self.points = LawPoints(rule, law, zones, inputs.initial_stress(self.comm, initial_stress, rule.coordinates))
+        s0 = inputs.initial_stress(self.comm, initial_stress, rule.coordinates)
+        self.points = LawPoints(rule, law, zones, s0)
         self.field = nonlocal_field([law] + [zl for _, zl in zones], rule, nonlocal_degree)
         self._strain_expr = rule.compile(mandel_strain(self.u))
         self._build_forms(tractions, body_force)
@@ -113,7 +118,8 @@ class PlasticEquations:
         self._residual_ufl = internal if external is None else internal - external
         self.F_form = dolfinx.fem.form(self._residual_ufl)
         self._f_int_form = dolfinx.fem.form(internal)
-        self.J_form = dolfinx.fem.form(ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
+        self.J_form = dolfinx.fem.form(
+            ufl.inner(ufl.dot(T, mandel_strain(du)), mandel_strain(v)) * rule.dx)
         self._reaction_forms, self._work_forms = {}, {}
 
     def _build_field_forms(self):
@@ -186,7 +192,8 @@ class PlasticEquations:
         except ParameterError:       # non-finite strain: a diverging Newton iterate
             trial, failed = None, 1
         self._failures = self.comm.allreduce(failed)
-        if trial is not None:        # the tangent waits for the Jacobian: a step's last residual needs none
+        # the tangent waits for the Jacobian: a step's last residual needs none
+        if trial is not None:
             self.points.write_stress(trial, self.sigma)
             if self.field is not None:
                 self.field.write_source(trial.parts, self.points.zones)
@@ -230,7 +237,8 @@ class PlasticEquations:
             loc.set(0.0)
         dolfinx.fem.petsc.assemble_vector(be, self._F_field)
         # the field rows' share of moving u's Dirichlet dofs to their values (zero once there)
-        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [compat.petsc_vec(self.u)], -1.0)
+        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [compat.petsc_vec(self.u)],
+                             -1.0)
         be.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         ba, n = b.array, self._n_u
         ba[:n] = bu.array_r
@@ -299,5 +307,6 @@ class PlasticEquations:
         ranks.  E.g. w = e_r on a cavity wall gives the radial reaction force."""
         key = id(w)
         if key not in self._work_forms:
-            self._work_forms[key] = (w, dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w})))
+            form = dolfinx.fem.form(ufl.replace(self._residual_ufl, {self._v: w}))
+            self._work_forms[key] = (w, form)
         return self.comm.allreduce(dolfinx.fem.assemble_scalar(self._work_forms[key][1]))

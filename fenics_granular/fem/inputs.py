@@ -37,16 +37,16 @@ def check_space(V: dolfinx.fem.FunctionSpace) -> None:
     mesh = V.mesh
     dims = (mesh.geometry.dim, mesh.topology.dim)
     require("mesh (geometry, topology) dimension", dims, dims == (2, 2),
-            "(2, 2): the plugin solves plane strain on a 2D mesh (read a gmsh model with gdim=2, as "
-            "fem.mesh.from_gmsh does, or drop the z coordinate)")
+            "(2, 2): the plugin solves plane strain on a 2D mesh (read a gmsh model with gdim=2, "
+            "as fem.mesh.from_gmsh does, or drop the z coordinate)")
     shape = ufl.shape(ufl.TestFunction(V))
     require("V value shape", shape, shape == (2,),
             "(2,): a vector Lagrange space of the displacement [m] (fem.displacement_space)")
     if compat.element_degree(V) == 1 and mesh.topology.cell_type == dolfinx.mesh.CellType.triangle:
         # plastic flow ties εv to εs at every Gauss point: about as many constraints as P1 dofs
-        warnings.warn("V of degree 1 on triangles locks under plastic flow (the collapse load comes out "
-                      "too high: Prandtl's punch +15 % where P2 gives +1 %); use degree 2, the default of "
-                      "fem.displacement_space",
+        warnings.warn("V of degree 1 on triangles locks under plastic flow (the collapse load "
+                      "comes out too high: Prandtl's punch +15 % where P2 gives +1 %); use degree "
+                      "2, the default of fem.displacement_space",
                       LockingWarning, stacklevel=3)
 
 
@@ -88,9 +88,11 @@ def check_zones(comm: MPI.Comm, zones: Iterable, n_local: int) -> list:
         cells = np.asarray(item[0])
         whole = cells.size == 0 or np.issubdtype(cells.dtype, np.integer) or (
             np.issubdtype(cells.dtype, np.floating) and np.all(cells == np.round(cells)))
-        bad = cells[(cells < 0) | (cells >= n_local)] if whole else cells     # what the message shows
+        # what the message shows
+        bad = cells[(cells < 0) | (cells >= n_local)] if whole else cells
         _require_all(comm, f"zones[{k}] cells", _sample(bad), bad.size == 0,
-                     f"integer local cell indices in [0, {n_local}) (owned and ghost cells of this rank)")
+                     f"integer local cell indices in [0, {n_local}) (owned and ghost cells of "
+                     "this rank)")
         out.append((cells.astype(np.int64), item[1]))
     return out
 
@@ -106,7 +108,8 @@ def _is_2vector(expr) -> bool:
         return False
 
 
-def initial_stress(comm: MPI.Comm, s0: npt.ArrayLike | Callable | None, coordinates: np.ndarray) -> np.ndarray | None:
+def initial_stress(comm: MPI.Comm, s0: npt.ArrayLike | Callable | None, coordinates: np.ndarray
+                   ) -> np.ndarray | None:
     """`s0` as one Mandel row or one row per owned point (a callable is called on the points'
     coordinates (N, 2) [m]); finite everywhere."""
     if s0 is None:
@@ -115,13 +118,16 @@ def initial_stress(comm: MPI.Comm, s0: npt.ArrayLike | Callable | None, coordina
         s0 = s0(coordinates)
     s0 = np.asarray(s0, dtype=float)
     n = len(coordinates)
-    _require_all(comm, "initial_stress shape", s0.shape, s0.shape in ((4,), (n, 4)), f"(4,) or ({n}, 4): {MANDEL_ROW}")
+    _require_all(comm, "initial_stress shape", s0.shape, s0.shape in ((4,), (n, 4)),
+                 f"(4,) or ({n}, 4): {MANDEL_ROW}")
     bad = ~np.isfinite(np.atleast_2d(s0)).all(axis=1)
-    _require_all(comm, "initial_stress", _first(s0, bad), not bad.any(), f"finite rows ({MANDEL_ROW})")
+    _require_all(comm, "initial_stress", _first(s0, bad), not bad.any(),
+                 f"finite rows ({MANDEL_ROW})")
     return s0
 
 
-def check_admissible(comm: MPI.Comm, given: np.ndarray, returned: np.ndarray, coordinates: np.ndarray) -> None:
+def check_admissible(comm: MPI.Comm, given: np.ndarray, returned: np.ndarray,
+                     coordinates: np.ndarray) -> None:
     """Refuse an initial stress outside the laws' elastic domain: a zero-strain step from it
     (`returned`, the laws' answer) must give it back.  An inadmissible start would be returned
     to the yield surface inside the first step, as a jump no load caused."""
@@ -131,13 +137,15 @@ def check_admissible(comm: MPI.Comm, given: np.ndarray, returned: np.ndarray, co
     if count:
         total = comm.allreduce(len(given))
         at = np.flatnonzero(off)[:1]
-        mine = (coordinates[at[0]].tolist(), given[at[0]].tolist(), returned[at[0]].tolist()) if len(at) else None
+        mine = None
+        if len(at):
+            mine = (coordinates[at[0]].tolist(), given[at[0]].tolist(), returned[at[0]].tolist())
         where, s, r = next(e for e in comm.allgather(mine) if e is not None)
         raise ParameterError(
-            f"initial_stress = {_row(s)} Pa at x = ({where[0]:.4g}, {where[1]:.4g}) m is not allowed: it is outside "
-            f"the elastic domain of its law (a zero-strain step returns it to {_row(r)} Pa; {count} of {total} "
-            "Gauss points are outside); expected a stress on or inside the yield surface, e.g. compressive "
-            "for a cohesionless cone")
+            f"initial_stress = {_row(s)} Pa at x = ({where[0]:.4g}, {where[1]:.4g}) m is not "
+            "allowed: it is outside the elastic domain of its law (a zero-strain step returns it "
+            f"to {_row(r)} Pa; {count} of {total} Gauss points are outside); expected a stress "
+            "on or inside the yield surface, e.g. compressive for a cohesionless cone")
 
 
 def check_boundary_data(data: Sequence[PETSc.Vec]) -> None:
@@ -145,10 +153,12 @@ def check_boundary_data(data: Sequence[PETSc.Vec]) -> None:
     Dirichlet values and the external load vector.  Their norms are global, so every rank
     raises together; a NaN there would otherwise surface as DIVERGED_FNORM_NAN at every step
     size and be cut back as if Newton had failed."""
-    for (name, unit), v in zip((("Dirichlet values", "m"), ("loads (tractions, body force)", "N/m")), data):
+    kinds = (("Dirichlet values", "m"), ("loads (tractions, body force)", "N/m"))
+    for (name, unit), v in zip(kinds, data):
         norm = v.norm()
         require(f"norm of the {name}", norm, np.isfinite(norm),
-                f"a finite number ({unit}): a NaN or inf was set in a DirichletBC's value or a load")
+                f"a finite number ({unit}): a NaN or inf was set in a DirichletBC's value or a "
+                "load")
 
 
 def _require_all(comm: MPI.Comm, name: str, value, ok: bool, allowed: str) -> None:

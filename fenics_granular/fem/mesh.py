@@ -67,8 +67,8 @@ def build_rectangle_model(width: float, height: float, h: float, quads: bool = F
     """Create and mesh the gmsh model "rectangle" (gmsh is initialised once per process).
 
     Triangles by default (`algorithm`, a key of `ALGORITHMS`).  Quads: a transfinite structured
-    grid without refinement, blossom recombination with refinement (must give quads only: dolfinx refuses
-    mixed meshes)."""
+    grid without refinement, blossom recombination with refinement (must give quads only:
+    dolfinx refuses mixed meshes)."""
     import gmsh
 
     _init_gmsh()
@@ -88,7 +88,8 @@ def build_rectangle_model(width: float, height: float, h: float, quads: bool = F
         gmsh.option.setNumber(key, val)
     gmsh.model.add("rectangle")
     geo = gmsh.model.geo
-    pts = [geo.addPoint(x, y, 0.0, h) for x, y in ((0, 0), (width, 0), (width, height), (0, height))]
+    corners = ((0, 0), (width, 0), (width, height), (0, height))
+    pts = [geo.addPoint(x, y, 0.0, h) for x, y in corners]
     lines = [geo.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]  # bottom, right, top, left
     surf = geo.addPlaneSurface([geo.addCurveLoop(lines)])
     geo.synchronize()

@@ -46,8 +46,8 @@ class BoundaryData:
     dropped Vec of 2 000 dofs, for ever), so a new Vec per step would grow a long run by
     gigabytes."""
 
-    def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None, template: PETSc.Vec,
-                 displacement: PETSc.Vec | None = None) -> None:
+    def __init__(self, bcs: Sequence[compat.DirichletBC], external: ufl.Form | None,
+                 template: PETSc.Vec, displacement: PETSc.Vec | None = None) -> None:
         """`displacement`: the committed one (default: 0); its values on the Dirichlet dofs are
         the committed g, whatever values the conditions hold already: a first step that also
         carries u to data set before the problem was made (a platen's initial offset) must not
@@ -69,7 +69,7 @@ class BoundaryData:
         """(g, f) at the present values of the Dirichlet data and loads (the object's own
         vectors: valid until the next `now()`)."""
         g, f = self._now
-        for v in (g, f):           # ghosts too: assembly adds into them, and they are sent to their owners
+        for v in (g, f):      # ghosts too: assembly adds into them, and they go to their owners
             with v.localForm() as local:
                 local.set(0.0)
         compat.set_bc(g, self.bcs)

@@ -52,7 +52,8 @@ from petsc4py import PETSc
 from ..errors import require
 from . import compat, inputs, restart_rows, solver_setup
 from .constitutive import IN_PLANE
-from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401 (importable from here as before)
+# displacement_space, mandel_strain: importable from here as before
+from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401
 from .petsc_options import merged_options
 from .predictor import BoundaryData
 
@@ -105,7 +106,8 @@ class PlasticityProblem(PlasticEquations):
                  bcs: Iterable[compat.DirichletBC] = (),
                  tractions: Iterable[tuple[ufl.core.expr.Expr, ufl.Measure]] = (), *,
                  body_force: ufl.core.expr.Expr | None = None,
-                 initial_stress: npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike] | None = None,
+                 initial_stress: (npt.ArrayLike | Callable[[np.ndarray], npt.ArrayLike]
+                                  | None) = None,
                  zones: Iterable[tuple[npt.ArrayLike, Law | Material]] = (),
                  quadrature_degree: int | None = None,
                  petsc_options: Mapping[str, str | float | bool] | None = None,
@@ -126,7 +128,8 @@ class PlasticityProblem(PlasticEquations):
         self._du_last, self._dt_last = None, 1.0
         self._norms, self._data = [], None
         self._scale_pending, self.force_scale, self.tolerance = False, 0.0, self.atol
-        inputs.check_admissible(self.comm, self.state.stress, self.committed.stress, self.rule.coordinates)
+        inputs.check_admissible(self.comm, self.state.stress, self.committed.stress,
+                                self.rule.coordinates)
         self._prev_state = self._copy_state()
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
@@ -165,8 +168,8 @@ class PlasticityProblem(PlasticEquations):
         if not self._seen(x):
             self._timed("constitutive", self._constitutive, x)
         if self._tangent_pending is not None:
-            self._timed("constitutive", self.points.write_tangent, self._tangent_pending, self.tangent,
-                        self.apex_stiffness)
+            self._timed("constitutive", self.points.write_tangent, self._tangent_pending,
+                        self.tangent, self.apex_stiffness)
             if self.field is not None:
                 self._timed("constitutive", self.field.write, self._tangent_pending.parts,
                             self.points.zones, IN_PLANE)
@@ -198,7 +201,8 @@ class PlasticityProblem(PlasticEquations):
         return self.jacobian(x, self._A.duplicate())
 
     # -- the load step -----------------------------------------------------------------------
-    def solve(self, dt: float, predictor: str | bool = "auto", control: IndirectControl | None = None) -> StepResult:
+    def solve(self, dt: float, predictor: str | bool = "auto",
+              control: IndirectControl | None = None) -> StepResult:
         """One load step of length `dt` [s] from the committed state to the present boundary
         data (or, with an `fem.control.IndirectControl`, to its target: its load parameter is
         then solved for).  dt sets the material's rates only; the initial guess follows the
@@ -231,12 +235,13 @@ class PlasticityProblem(PlasticEquations):
         if not self._seen(self._x):               # the state below must be that of the last x
             self._timed("constitutive", self._constitutive, self._x)
         total = time.perf_counter() - t0
-        ok = (reason > 0 and self._failures == 0 and self.trial is not None and all(np.isfinite(self._norms)))
+        ok = (reason > 0 and self._failures == 0 and self.trial is not None
+              and all(np.isfinite(self._norms)))
         times = dict(self._times)
         times["solve"] = total - sum(times.values())
         self.last_result = StepResult(bool(ok), int(its), list(self._norms), int(reason),
-                                      solver_setup.reason_name(reason), int(self._failures), int(lin),
-                                      self.force_scale, kind, times)
+                                      solver_setup.reason_name(reason), int(self._failures),
+                                      int(lin), self.force_scale, kind, times)
         return self.last_result
 
     def _start_step(self):
@@ -378,7 +383,8 @@ class PlasticityProblem(PlasticEquations):
         if self.field is not None:
             self.field.load_arrays(arrays, has)
             ebar = self.field.at_points()
-        trial = self.points.evaluate(np.asarray(arrays["committed_strain"]), dt, nonlocal_value=ebar)
+        strain = np.asarray(arrays["committed_strain"])
+        trial = self.points.evaluate(strain, dt, nonlocal_value=ebar)
         self.points.commit(trial)
         self.committed_trial, self.trial, self.last_result = trial, None, None
         self._x_seen = None
@@ -411,4 +417,3 @@ class PlasticityProblem(PlasticEquations):
         """Continue from `checkpoint()` rows of the same mesh, any partition: the rows are
         matched to this partition (`fem.restart_rows.restore_rows`), then loaded."""
         self.load_step(restart_rows.restore_rows(arrays, self.row_positions()))
-

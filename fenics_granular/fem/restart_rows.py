@@ -89,7 +89,8 @@ def checkpoint(arrays: Mapping[str, npt.ArrayLike], coords: RowPositions
     return out
 
 
-def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: float = RTOL) -> np.ndarray:
+def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: float = RTOL
+               ) -> np.ndarray:
     """Index into `saved` (M, d) of the row at the position of each `local` row (N, d).
 
     Positions are quantised to cells of 4·tol (tol = rtol × extent of both sets) and matched by
@@ -113,8 +114,8 @@ def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: floa
         ks = ks[order]
         twins = np.count_nonzero(ks[1:] == ks[:-1])
         if twins:
-            raise ParameterError(f"checkpoint: {twins} saved {what} lie within {cell:.3g} m of another "
-                                 "one: the files are not the pieces of one checkpoint")
+            raise ParameterError(f"checkpoint: {twins} saved {what} lie within {cell:.3g} m of "
+                                 "another one: the files are not the pieces of one checkpoint")
         if not len(ks):
             break
         todo = np.flatnonzero(found < 0)
@@ -125,8 +126,8 @@ def match_rows(saved: npt.ArrayLike, local: npt.ArrayLike, what: str, rtol: floa
         found[todo[hit]] = cand[hit]
     missing = int(np.count_nonzero(found < 0))
     if missing:
-        raise ParameterError(f"checkpoint: {missing} of {len(local)} local {what} have no saved point "
-                             f"within {tol:.3g} m: not the same mesh")
+        raise ParameterError(f"checkpoint: {missing} of {len(local)} local {what} have no saved "
+                             f"point within {tol:.3g} m: not the same mesh")
     return found
 
 
@@ -142,8 +143,9 @@ def restore_rows(arrays: Mapping[str, npt.ArrayLike], coords: RowPositions
           "node_xy": match_rows(arrays["node_xy"], coords.nodes, "displacement nodes")}
     field = coords.field_nodes
     if (field is None) != ("field_xy" not in arrays):
-        raise ParameterError("checkpoint: written by a problem with" + ("out" if field is not None else "")
-                             + " a nonlocal field; expected the same model as the run")
+        without = "out" if field is not None else ""
+        raise ParameterError(f"checkpoint: written by a problem with{without} a nonlocal field; "
+                             "expected the same model as the run")
     if field is not None:
         at["field_xy"] = match_rows(arrays["field_xy"], field, "nonlocal field nodes")
     rows = {k: np.asarray(v) for k, v in arrays.items() if np.ndim(v) == 0}

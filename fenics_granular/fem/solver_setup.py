@@ -2,8 +2,8 @@
 check that the Dirichlet data fix it, and the names of converged reasons.
 
 Defaults: Newton with a full step (``newtonls`` + ``basic`` line search), direct LU by MUMPS,
-``snes_rtol`` 1e-10; their options (merging, prefixes, the opt-in spell check) are
-`fem.petsc_options`'.
+``snes_rtol`` 1e-10; their options (merging, prefixes, the opt-in spell check) are in
+`fem.petsc_options`.
 
 GMRES + GAMG: ``{"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-12}``.  The rigid-body
 modes are always attached as near-nullspace; with GAMG the default Chebyshev smoother met an

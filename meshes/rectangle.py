@@ -31,8 +31,8 @@ def main(argv=None):
     ap.add_argument("--height", type=float, default=140.0, help="height (y) in mm (default 140)")
     ap.add_argument("--quads", action="store_true", help="quadrilaterals instead of triangles")
     ap.add_argument("--algorithm", choices=sorted(ALGORITHMS), default="delaunay",
-                    help="gmsh triangle algorithm (default delaunay, as the plane-strain scene: no 60° "
-                         "edge rows for bands to follow)")
+                    help="gmsh triangle algorithm (default delaunay, as the plane-strain "
+                         "scene: no 60° edge rows for bands to follow)")
     ap.add_argument("--refine-disc", type=float, nargs=4, metavar=("X", "Y", "R", "H"),
                     help="smaller elements H in the disc of centre (X, Y) and radius R (mm)")
     args = ap.parse_args(argv)
@@ -42,7 +42,8 @@ def main(argv=None):
         x, y, r, h = args.refine_disc
         refine = Disc((x * mm, y * mm), r * mm, h * mm)
     try:
-        build_rectangle_model(args.width * mm, args.height * mm, args.h * mm, args.quads, refine, args.algorithm)
+        build_rectangle_model(args.width * mm, args.height * mm, args.h * mm, args.quads, refine,
+                              args.algorithm)
         gmsh.write(args.out)
         n = len(gmsh.model.mesh.getElementsByType(3 if args.quads else 2)[0])
         print(f"{args.out}: {n} {'quadrilaterals' if args.quads else 'triangles'}")

@@ -1,7 +1,6 @@
 """Step sizes and restart files of a load-stepped run (numpy and the standard library only).
 
-    step_size      StepControl (step size, cut-back, growth), advance (one accepted step),
-                   SteppingError
+    step_size      StepControl (step size, cut-back, growth), advance (a step), SteppingError
     restart_files  Checkpoint (one .npz per rank + a JSON pointer), load_pieces, truncate_csv
     progress       Progress (fraction of the target, ETA from the recent rate), format_eta
 

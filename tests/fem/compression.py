@@ -10,8 +10,8 @@ from petsc4py import PETSc
 
 import dolfinx.fem
 
-from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space, lateral_pressure,
-                                 platen_bcs, rectangle_sample)
+from fenics_granular.fem import (PlasticityProblem, cells_in_disc, displacement_space,
+                                 lateral_pressure, platen_bcs, rectangle_sample)
 from fenics_granular.material import Eq29Dilatancy, Material
 
 SIGMA_R, SIGMA_A = -105e3, -210e3     # Pa, lateral (held) and initial axial stress

@@ -91,7 +91,8 @@ def test_gamg_equals_lu(loaded):
     ref = problem.reaction(platens.top_facets, 1)
     got = other.reaction(platens2.top_facets, 1)
     assert abs(got - ref) <= 1e-8 * abs(ref)
-    assert np.abs(other.state.stress - problem.state.stress).max() <= 1e-8 * np.abs(problem.state.stress).max()
+    scale = np.abs(problem.state.stress).max()
+    assert np.abs(other.state.stress - problem.state.stress).max() <= 1e-8 * scale
 
 
 def test_failed_return_map_stops_newton(monkeypatch):
@@ -137,4 +138,5 @@ def test_checkpoint_restart_continues_exactly():
         assert res.converged
         b[1].commit()
         assert abs(b[1].reaction(b[2].top_facets, 1) - want) <= 1e-10 * abs(want)
-    assert np.abs(b[1].state.stress - a[1].state.stress).max() <= 1e-8 * np.abs(a[1].state.stress).max()
+    scale = np.abs(a[1].state.stress).max()
+    assert np.abs(b[1].state.stress - a[1].state.stress).max() <= 1e-8 * scale

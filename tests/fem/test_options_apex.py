@@ -35,7 +35,8 @@ def test_options_reach_each_problem_only():
         db.delValue("snes_max_it")
     assert a.snes.getTolerances()[3] == b.snes.getTolerances()[3] == 7
     assert (a.snes.getKSP().getType(), a.snes.getKSP().getPC().getType()) == ("gmres", "gamg")
-    assert a.options["mg_levels_ksp_chebyshev_esteig"] == petsc_options.GAMG_DEFAULTS["mg_levels_ksp_chebyshev_esteig"]
+    esteig = "mg_levels_ksp_chebyshev_esteig"
+    assert a.options[esteig] == petsc_options.GAMG_DEFAULTS[esteig]
     assert (b.snes.getKSP().getType(), b.snes.getKSP().getPC().getType()) == ("preonly", "lu")
     assert b.snes.getKSP().getPC().getFactorSolverType() == "mumps"
     assert b.snes.getTolerances()[0] == pytest.approx(1e-10)

@@ -73,7 +73,8 @@ def test_checkpoint_roundtrip_and_pointer_last(tmp_path):
     ck.save_step(3, {"time": 0.3}, {"u": np.arange(4.0)})
     ck.save_step(4, {"time": 0.4}, {"u": np.arange(4.0) + 1})
     meta, arrays = ck.load_last()
-    assert meta["step"] == 4 and meta["time"] == 0.4 and np.array_equal(arrays["u"], np.arange(4.0) + 1)
+    assert meta["step"] == 4 and meta["time"] == 0.4
+    assert np.array_equal(arrays["u"], np.arange(4.0) + 1)
     assert sorted(p.name for p in (tmp_path / "ck").glob("*.npz")) == ["rank0of1_step4.npz"]
 
 
@@ -86,7 +87,8 @@ def test_checkpoint_of_two_ranks_loads_on_one_and_is_then_replaced(tmp_path):
     ck = Checkpoint(folder, None)
     meta, arrays = ck.load_last()
     assert meta["ranks"] == 2 and arrays["dt"] == 0.1
-    assert np.array_equal(arrays["u"], [[0, 0]] * 2 + [[1, 1]] * 3)     # rank 0's rows, then rank 1's
+    # rank 0's rows, then rank 1's
+    assert np.array_equal(arrays["u"], [[0, 0]] * 2 + [[1, 1]] * 3)
     ck.save_step(6, {"time": 0.6}, {"u": np.zeros((5, 2))})
     assert sorted(p.name for p in folder.glob("*.npz")) == ["rank0of1_step6.npz"]
     (folder / "rank0of1_step6.npz").unlink()

@@ -186,7 +186,7 @@ class PlaneStrainRun:
         fields, band, acoustic = self.measures.measure_step()
         row = history_row(self.step, self.t, self.dt, self.its, self.cuts, self, band, acoustic)
         self.tracker.record_step(self.step, row["axial_strain"], acoustic, band, self.setup,
-                            lambda: self.measures.incipient(fields, acoustic))
+                                 lambda: self.measures.incipient(fields, acoustic))
         if self.tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
             row["band_angle_deg"] = float("nan")
         if self.comm.rank == 0:

@@ -65,7 +65,8 @@ class Supported(Protocol):
 
     V: dolfinx.fem.FunctionSpace
 
-    def reaction(self, facets: np.ndarray, component: int = 1) -> float: ...
+    def reaction(self, facets: np.ndarray, component: int = 1) -> float:
+        """The support's force [N/m] on the body along +x (0) or +y (1) at `facets`."""
 
 
 def boundary_facets(mesh: dolfinx.mesh.Mesh, marker: Marker) -> np.ndarray:

@@ -40,7 +40,8 @@ class RefinementZone(Protocol):
 
     h: float
 
-    def size_field(self, field) -> int: ...
+    def size_field(self, field) -> int:
+        """Add the zone's size field to `field` (gmsh.model.mesh.field); its id."""
 
 
 @dataclass

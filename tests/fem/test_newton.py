@@ -50,7 +50,7 @@ def test_taylor_jacobian(loaded):
     compat.set_bc(x, problem.bcs)                    # on the constraint: the lifting vanishes
     x.ghostUpdate()
     r0 = problem.residual_vector(x)
-    regime = problem.update.regime.copy()
+    regime = problem.trial_response.regime.copy()
     assert np.mean(regime == 1) > 0.5 and not (regime == 2).any()   # plastic, no apex
     J = problem.jacobian_matrix(x)
     rng = np.random.default_rng(0)
@@ -65,7 +65,7 @@ def test_taylor_jacobian(loaded):
         xh.axpy(h, d)
         xh.ghostUpdate()
         diff = problem.residual_vector(xh)
-        assert np.array_equal(problem.update.regime, regime)   # smooth over the whole range
+        assert np.array_equal(problem.trial_response.regime, regime)   # smooth over the whole range
         diff.axpy(-1.0, r0)
         first.append(diff.norm())
         diff.axpy(-h, Jd)
@@ -91,7 +91,8 @@ def test_gamg_equals_lu(loaded):
     ref = problem.reaction(platens.top_facets, 1)
     got = other.reaction(platens2.top_facets, 1)
     assert abs(got - ref) <= 1e-8 * abs(ref)
-    assert np.abs(other.state.stress - problem.state.stress).max() <= 1e-8 * np.abs(problem.state.stress).max()
+    scale = np.abs(problem.state.stress).max()
+    assert np.abs(other.state.stress - problem.state.stress).max() <= 1e-8 * scale
 
 
 def test_failed_return_map_stops_newton(monkeypatch):
@@ -137,4 +138,5 @@ def test_checkpoint_restart_continues_exactly():
         assert res.converged
         b[1].commit()
         assert abs(b[1].reaction(b[2].top_facets, 1) - want) <= 1e-10 * abs(want)
-    assert np.abs(b[1].state.stress - a[1].state.stress).max() <= 1e-8 * np.abs(a[1].state.stress).max()
+    scale = np.abs(a[1].state.stress).max()
+    assert np.abs(b[1].state.stress - a[1].state.stress).max() <= 1e-8 * scale

@@ -314,6 +314,15 @@ GRADIENT = [
       "j_ee = self.field_jacobian(w, de) - c * self.d_source_d_field * de * w * dx",
       "j_ee = self.field_jacobian(w, de)",
       GRAD_FE + "::test_block_jacobian_matches_finite_differences"),
+    m("field equation: ε̄ − 2ℓ²∇²ε̄ = εs (a wrong length)", FIELD,
+      "self.scale * (e * w + self.length ** 2 * ufl.inner(",
+      "self.scale * (e * w + 2 * self.length ** 2 * ufl.inner(",
+      "tests/fem/test_gradient_width.py::test_the_zone_width_follows_the_internal_length_and_the"
+      "_gradient_modulus"),
+    m("indirect control on [u, ε̄]: ∂r/∂λ without the field rows", FEM + "equations.py",
+      "        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [], 1.0)\n",
+      "        pass\n",
+      T_CONTROL + "::test_prescribed_expansion_recovers_the_displacement_controlled_step"),
 ]
 
 MUTANTS = RETURN_MAP + LAWS_AND_TABLES + ANALYSIS + FINITE_ELEMENTS + SCENES + GRADIENT

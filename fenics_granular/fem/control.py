@@ -20,12 +20,14 @@ reuse one factorisation.  Convergence: the same residual test as the SNES solves
 divergence test (‖r‖ > snes_divergence_tolerance · ‖r0‖, 1e4 unless the options say otherwise;
 −1 switches it off), as SNES stops an axial step: a diverging bordered iteration runs λ off
 geometrically (seen at the 0.5 mm snap-back: ‖r‖ 1e2 → 6e38 and λ → 1e28 in 25 iterations, all
-of them wasted factorisations).  Only the problem's public surface is used (`residual`,
-`jacobian`, `linear_solver`, `lift_dirichlet`).
+of them wasted factorisations).  Only the problem's public surface is used: the
+`ControlledProblem` protocol below, which `fem.problem.PlasticityProblem` satisfies.  With a
+nonlocal law the unknowns are [u, ε̄] and so are a, b: l and ∂r/∂λ live in u's rows (and the
+field rows' coupling to u's Dirichlet dofs), the bordered step is otherwise the same.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from petsc4py import PETSc
@@ -41,12 +43,28 @@ if TYPE_CHECKING:
 
     import ufl
 
-    from .problem import PlasticityProblem
-
 _REASON = PETSc.SNES.ConvergedReason
-CONVERGED, DIVERGED_MAX_IT, DIVERGED_NAN, DIVERGED_DTOL = (_REASON.CONVERGED_FNORM_ABS, _REASON.DIVERGED_MAX_IT,
-                                                           _REASON.DIVERGED_FNORM_NAN, _REASON.DIVERGED_DTOL)
+CONVERGED, DIVERGED_MAX_IT = _REASON.CONVERGED_FNORM_ABS, _REASON.DIVERGED_MAX_IT
+DIVERGED_NAN, DIVERGED_DTOL = _REASON.DIVERGED_FNORM_NAN, _REASON.DIVERGED_DTOL
 DIVERGENCE_TOLERANCE = 1e4      # PETSc's default snes_divergence_tolerance
+
+
+class ControlledProblem(Protocol):
+    """What the control needs of a problem (`fem.problem.PlasticityProblem` has it all)."""
+
+    u: dolfinx.fem.Function                 # the displacement
+    bcs: list                               # its Dirichlet conditions
+    options: dict                           # PETSc options (snes_max_it, ..._divergence_tolerance)
+    tolerance: float                        # the step's residual tolerance
+
+    @property
+    def committed_displacement(self) -> np.ndarray: ...
+    @property
+    def linear_solver(self) -> PETSc.KSP: ...
+    def residual(self, x: PETSc.Vec) -> PETSc.Vec: ...
+    def jacobian(self, x: PETSc.Vec) -> PETSc.Mat: ...
+    def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec: ...
+    def displacement_rows(self, v: PETSc.Vec) -> PETSc.Vec: ...
 
 
 class IndirectControl:
@@ -60,13 +78,16 @@ class IndirectControl:
     `commit()` after the problem's commit, `reject()` with its reject — also for steps solved
     without this control, so the increments are known when it takes over."""
 
-    def __init__(self, problem: PlasticityProblem, constant: dolfinx.fem.Constant, functional: ufl.Form) -> None:
+    def __init__(self, problem: ControlledProblem, constant: dolfinx.fem.Constant,
+                 functional: ufl.Form) -> None:
         self.problem, self.constant = problem, constant
         require("IndirectControl constant", f"Constant({float(constant.value):g})",
                 _moves_dirichlet_values(problem, constant),
-                "the Constant of one of the problem's Dirichlet conditions (λ is a prescribed displacement)")
-        self.l = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(functional))
-        self.l.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+                "the Constant of one of the problem's Dirichlet conditions (λ is a prescribed "
+                "displacement)")
+        self.l_u = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(functional))
+        self.l_u.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self._l_x = problem.displacement_rows(self.l_u)       # l on the unknowns' vector
         self.target = None
         self.max_it = int(problem.options.get("snes_max_it", 25))
         self.divtol = float(problem.options.get("snes_divergence_tolerance", DIVERGENCE_TOLERANCE))
@@ -76,16 +97,17 @@ class IndirectControl:
     def value(self, u: np.ndarray | PETSc.Vec | None = None) -> float:
         """l·u for dof values `u` (an array or a Vec; default: the problem's current u)."""
         if u is None:
-            return float(self.l.dot(compat.petsc_vec(self.problem.u)))
+            return float(self.l_u.dot(compat.petsc_vec(self.problem.u)))
         if isinstance(u, PETSc.Vec):
-            return float(self.l.dot(u))
-        n = len(self.l.array_r)
-        return float(self.l.comm.tompi4py().allreduce(np.dot(self.l.array_r, np.asarray(u)[:n])))
+            return float(self.l_u.dot(u))
+        lu = self.l_u.array_r
+        return float(self.l_u.comm.tompi4py().allreduce(np.dot(lu, np.asarray(u)[: len(lu)])))
 
     # -- step bookkeeping -------------------------------------------------------------------
     def check_target(self) -> None:
         """Refuse a target that is not a finite number (`problem.solve` asks before it starts)."""
-        require_finite("IndirectControl.target", self.target, "a finite number (m): the prescribed l·u of the step")
+        require_finite("IndirectControl.target", self.target,
+                       "a finite number (m): the prescribed l·u of the step")
 
     def ratio(self) -> float | None:
         """(target − c_n)/(c_n − c_{n−1}): the data ratio of the predictor (None: no increment)."""
@@ -108,19 +130,19 @@ class IndirectControl:
         """Set λ back to its committed value."""
         self.constant.value = self._lam_committed
 
-    def as_dict(self) -> dict[str, float]:
+    def to_meta(self) -> dict[str, float]:
         """The committed λ [m], the measure c = l·u and their last increments, for a checkpoint."""
         return {"lambda": self._lam_committed, "dlambda": self._dlam_last,
                 "c": self._c_committed, "dc": self._dc_last}
 
-    def load(self, d: Mapping[str, float]) -> None:
-        """Restore what `as_dict` returned (and set λ to its committed value)."""
+    def load_meta(self, d: Mapping[str, float]) -> None:
+        """Restore what `to_meta` returned (and set λ to its committed value)."""
         self._lam_committed, self._dlam_last = float(d["lambda"]), float(d["dlambda"])
         self._c_committed, self._dc_last = float(d["c"]), float(d["dc"])
         self.constant.value = self._lam_committed
 
     # -- the bordered Newton loop ------------------------------------------------------------
-    def iterate(self, problem: PlasticityProblem, x: PETSc.Vec) -> tuple[int, int, list[float]]:
+    def iterate(self, problem: ControlledProblem, x: PETSc.Vec) -> tuple[int, int, list[float]]:
         """Newton on [r(u, λ); l·u − target] from x (updated in place) → (reason, iterations,
         residual norms)."""
         a, w, db = x.duplicate(), x.duplicate(), x.duplicate()
@@ -143,7 +165,8 @@ class IndirectControl:
                 a.scale(-1.0)
                 self._unit_lifting(problem, w, db)
                 ksp.solve(w, db)
-                dlam = (self.target - self.l.dot(x) - self.l.dot(a)) / self.l.dot(db)
+                lx = self._l_x
+                dlam = (self.target - lx.dot(x) - lx.dot(a)) / lx.dot(db)
                 x.axpy(1.0, a)
                 x.axpy(dlam, db)
                 self.constant.value = float(self.constant.value) + dlam

@@ -246,12 +246,38 @@ class PlasticEquations:
 
     def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:
         """`out` ← the response vector of the present Dirichlet values with u = 0: −K_fd g in
-        the free rows, g in the Dirichlet rows (K: the Jacobian last assembled)."""
+        the free rows, g in the Dirichlet rows (K: the Jacobian last assembled); with a
+        nonlocal field also −J_ed g in the field's rows (its coupling to u's Dirichlet dofs)."""
+        if self.field is None:
+            return self._lift_u(out)
+        be = self._be
+        self._lift_u(self._bu)
+        with be.localForm() as loc:
+            loc.set(0.0)
+        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [], 1.0)
+        be.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        oa, n = out.array, self._n_u
+        oa[:n] = self._bu.array_r
+        oa[n:] = be.array_r
+        return out
+
+    def _lift_u(self, out):
         with out.localForm() as loc:
             loc.set(0.0)
         compat.apply_lifting(out, [self.J_form], [self.bcs], [], 1.0)
         out.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         compat.set_bc(out, self.bcs, None, 1.0)
+        return out
+
+    def displacement_rows(self, v: PETSc.Vec) -> PETSc.Vec:
+        """A new vector of the unknowns with the displacement-space vector `v` in u's rows and
+        zero in the field's (a copy of `v` without a field): a functional of u on the unknowns."""
+        if self.field is None:
+            return v.copy()
+        out = self._b.duplicate()
+        with out.localForm() as loc:
+            loc.set(0.0)
+        out.array[: self._n_u] = v.array_r
         return out
 
     def _internal_force_norm(self):

@@ -209,8 +209,6 @@ class PlasticityProblem(PlasticEquations):
         data = self.loads.now()
         inputs.check_boundary_data(data)
         if control is not None:
-            require("control", control, self.field is None, "None with a nonlocal law (the "
-                    "indirect control handles the displacement alone)")
             control.check_target()
         self.dt = float(dt)
         self._norms, self._times, self._x_seen, self.trial = [], {}, None, None

@@ -12,8 +12,9 @@ of S (or the next one if the step crosses ε1), so every coupling block has a cl
 It shows that `fem.PlasticityProblem` couples any law that declares `nonlocal_variable` and
 returns `coupling`.  Column: x ∈ [0, W], y ∈ [0, L], rollers on the sides (ux = 0), bottom
 uy = 0, top uy given: a uniaxial-strain column whose fields depend on y alone.  (Its 1D
-softening zone has the closed-form width of `material.gradient.width_from_slope`, but under
-displacement control Newton follows the uniform softening branch: docs/notes/physics.md.)
+softening zone has the closed-form width of `material.gradient.width_from_slope`; under
+displacement control Newton follows the uniform softening branch, so test_gradient_width.py
+controls the zone's opening instead: docs/notes/physics.md.)
 """
 from __future__ import annotations
 
@@ -96,9 +97,10 @@ class SofteningMises(IsotropicElastic, Law):
 
 
 def column(law, n_rows, weak_law, height=1.0, width=0.02, comm=MPI.COMM_WORLD, stress0=None,
-           options=None):
+           options=None, weak_half_height=None):
     """(problem, top Constant) of the uniaxial-strain column (module docstring), `n_rows` cells
-    high and one wide (crossed triangles), `weak_law` in the middle row (the imperfection)."""
+    high and one wide (crossed triangles), `weak_law` in the middle row (the imperfection), or
+    in the cells within `weak_half_height` [m] of mid-height (the same zone on every mesh)."""
     mesh = dolfinx.mesh.create_rectangle(comm, [np.zeros(2), np.array([width, height])],
                                          [1, n_rows], dolfinx.mesh.CellType.triangle,
                                          diagonal=dolfinx.mesh.DiagonalType.crossed)
@@ -117,6 +119,7 @@ def column(law, n_rows, weak_law, height=1.0, width=0.02, comm=MPI.COMM_WORLD, s
            dolfinx.fem.dirichletbc(top, dofs(1, lambda x: np.isclose(x[1], height)), V.sub(1))]
     cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
     y = dolfinx.mesh.compute_midpoints(mesh, 2, cells)[:, 1]
-    mid = cells[np.abs(y - height / 2) < height / n_rows / 2]
+    half = height / n_rows / 2 if weak_half_height is None else weak_half_height
+    mid = cells[np.abs(y - height / 2) < half]
     return PlasticityProblem(V, law, bcs, zones=[(mid, weak_law)], initial_stress=stress0,
                              petsc_options=options, nonlocal_degree=2), top

@@ -15,6 +15,7 @@ from fenics_granular.fem import LEFT, RIGHT
 from fenics_granular.fem.control import IndirectControl
 
 from compression import build, run, sand
+from gradient_parallel import gradient
 
 
 def _widening(sample, problem):
@@ -23,12 +24,19 @@ def _widening(sample, problem):
     return v[0] / sample.height * ds(RIGHT) - v[0] / sample.height * ds(LEFT)
 
 
-@pytest.mark.parametrize("model,offset", [("rate-dependent", 0.0), ("no-dilatancy", 0.0), ("rate-dependent", 1e-3)])
-def test_prescribed_expansion_recovers_the_displacement_controlled_step(model, offset):
+@pytest.mark.filterwarnings("ignore::fenics_granular.errors.ResolutionWarning")
+@pytest.mark.parametrize("model,offset,law_of", [("rate-dependent", 0.0, None),
+                                                 ("no-dilatancy", 0.0, None),
+                                                 ("rate-dependent", 1e-3, None),
+                                                 ("rate-dependent", 0.0, gradient),
+                                                 ("rate-independent", 1e-3, gradient)])
+def test_prescribed_expansion_recovers_the_displacement_controlled_step(model, offset, law_of):
     """offset: the sample lifted 1 mm, its bottom held there — a second non-zero Dirichlet
     value, which ∂r/∂λ must leave out (it did not: the tail went linear, 7e-8 after 3 iterations
-    where the unlifted sample reaches 2e-10)."""
-    sample, problem, platens = build(sand(model), h=20e-3, weak=0.9, offset=offset)
+    where the unlifted sample reaches 2e-10).  law_of = gradient: the nonlocal law, whose
+    unknowns are [u, ε̄]; ∂r/∂λ then has field rows too (the coupling to u's Dirichlet dofs:
+    without them the tail goes linear)."""
+    sample, problem, platens = build(sand(model), h=20e-3, weak=0.9, offset=offset, law_of=law_of)
     control = IndirectControl(problem, platens.top, _widening(sample, problem))
     n, strain = 20, 0.03
     run(sample, problem, platens, strain, n, on_step=lambda k, res: control.commit(), offset=offset)
@@ -39,6 +47,7 @@ def test_prescribed_expansion_recovers_the_displacement_controlled_step(model, o
     ref = problem.solve(1.0 / n)
     assert ref.converged
     c_ref, u_ref = control.value(), problem.u.x.array.copy()
+    field_ref = None if problem.field is None else problem.field.function.x.array.copy()
     problem.reject()
     control.reject()
     # the same step under lateral control, λ starting from the extrapolated platen value
@@ -49,6 +58,9 @@ def test_prescribed_expansion_recovers_the_displacement_controlled_step(model, o
     assert float(platens.top.value) == pytest.approx(lam_ref, rel=1e-8)
     assert np.abs(problem.u.x.array - u_ref).max() <= 1e-8 * np.abs(u_ref).max()
     assert control.value() == pytest.approx(c_ref, rel=1e-12)
+    if field_ref is not None:
+        field = problem.field.function.x.array
+        assert np.abs(field - field_ref).max() <= 1e-8 * np.abs(field_ref).max()
     e = np.array(res.residual_norms) / res.residual_norms[0]
     # quadratic: e_k+1 <= C e_k² with a modest C above the round-off floor (a wrong ∂r/∂λ would
     # leave a linear rate), and no more iterations than the displacement-controlled step + 1

@@ -89,13 +89,13 @@ class Loading:
     # -- checkpoint ------------------------------------------------------------------------
     def as_dict(self):
         """The loading state for the checkpoint's JSON."""
-        return {"loading": self.state, "lateral": self.lateral.as_dict(), "widening": list(self._widening)}
+        return {"loading": self.state, "lateral": self.lateral.to_meta(), "widening": list(self._widening)}
 
     def load(self, meta):
         """Restore the state `as_dict` wrote (a checkpoint without one keeps the initial state)."""
         if meta and "loading" in meta:
             self.state, self._widening = meta["loading"], tuple(meta["widening"][:2])
-            self.lateral.load(meta["lateral"])
+            self.lateral.load_meta(meta["lateral"])
 
 
 def _lateral_control(specimen):

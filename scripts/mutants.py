@@ -319,6 +319,15 @@ GRADIENT = [
       "self.scale * (e * w + 2 * self.length ** 2 * ufl.inner(",
       "tests/fem/test_gradient_width.py::test_the_zone_width_follows_the_internal_length_and_the"
       "_gradient_modulus"),
+    m("mesh distributed by PT-Scotch again (a new partition on every run)", FEM + "mesh.py",
+      "                                                           graph_partitioner(fallback))",
+      "                                                           None)",
+      "tests/fem/test_partition.py::test_the_package_meshes_are_partitioned_alike_on_every_run"),
+    m("PETSc options taken out of the database after setFromOptions", FEM + "snes.py",
+      "    except BaseException:\n        for k in options:\n            db.delValue(prefix + k)\n"
+      "        raise\n",
+      "    finally:\n        for k in options:\n            db.delValue(prefix + k)\n",
+      "tests/fem/test_options_apex.py::test_options_read_at_the_first_factorisation_reach_it"),
     m("indirect control on [u, ε̄]: ∂r/∂λ without the field rows", FEM + "equations.py",
       "        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [], 1.0)\n",
       "        pass\n",

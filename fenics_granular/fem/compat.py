@@ -196,3 +196,26 @@ def cell_diameters(mesh: dolfinx.mesh.Mesh, cells: npt.ArrayLike) -> np.ndarray:
     if NEW:
         return mesh.h(dim, cells)
     return dolfinx.cpp.mesh.h(mesh._mesh, dim, cells)
+
+
+def model_to_mesh(model, comm, rank: int, gdim: int, graph_partitioner=None):
+    """``gmshio.model_to_mesh`` with a cell partitioner built from `graph_partitioner` (a
+    dolfinx graph partitioner, e.g. `fem.partition.graph_partitioner`; None: dolfinx's own)
+    and the version's default ghost mode: shared facets in 0.5, none in 0.9 (0.5's
+    ``model_to_mesh`` takes no partitioner: its ``create_mesh`` gets it for the call)."""
+    import functools
+
+    import dolfinx.mesh
+
+    if graph_partitioner is None:
+        return gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+    if NEW:
+        cells = dolfinx.mesh.create_cell_partitioner(graph_partitioner, dolfinx.mesh.GhostMode.none)
+        return gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=cells)
+    cells = dolfinx.mesh.create_cell_partitioner(graph_partitioner)
+    create = gmshio.create_mesh
+    gmshio.create_mesh = functools.partial(create, partitioner=cells)
+    try:
+        return gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+    finally:
+        gmshio.create_mesh = create

@@ -190,7 +190,10 @@ def _distribute(make_model, comm):
     distribute the gmsh model: (mesh, cell_tags, facet_tags)."""
     import gmsh
 
-    from .compat import gmshio
+    import dolfinx.graph
+
+    from . import compat
+    from .partition import graph_partitioner
 
     try:
         err = None
@@ -202,7 +205,10 @@ def _distribute(make_model, comm):
         err = comm.bcast(err, root=0)
         if err is not None:
             raise err
-        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+        # a reproducible partition (`fem.partition`): the same ranks' cells on every run
+        fallback = dolfinx.graph.partitioner()
+        mesh, cell_tags, facet_tags = compat.model_to_mesh(gmsh.model, comm, 0, 2,
+                                                           graph_partitioner(fallback))
     finally:
         if comm.rank == 0:
             gmsh.model.remove()

@@ -2,10 +2,12 @@
 
 Defaults: Newton with a full step (``newtonls`` + ``basic`` line search), direct LU by MUMPS,
 ``snes_rtol`` 1e-10.  Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/
-mat_/mg_/npc_`` entries already in the global PETSc options database (e.g. from
+mat_/mg_/npc_`` entries (and ``redundant_/telescope_/sub_``: the inner solvers of those PCs and
+of block Jacobi/ASM) already in the global PETSc options database (e.g. from
 ``petsc4py.init(sys.argv)`` or `options_from_argv`) < the `petsc_options` dict (scene file).
-They are written under the problem's own prefix, read by ``setFromOptions`` and removed again,
-so two problems never see each other's options.  A name PETSc did not read there but that is
+They are written under the problem's own prefix and stay there: PETSc reads some only at
+set-up (MUMPS's ``mat_mumps_`` ones at the first factorisation, an inner PC's at its first
+solve); the prefix is the problem's own, so two problems never see each other's options.  A name PETSc did not read there but that is
 close to one it did (``snes_linesarch_type``) is reported by an `OptionWarning` naming both:
 petsc4py 3.18 cannot ask which options were used, so ``setFromOptions`` runs with PETSc's
 ``-help`` on and the names it prints are the ones read (`_read_names`).  Only ``snes_``/``ksp_``/
@@ -59,7 +61,7 @@ DEFAULTS = {
     "pc_factor_mat_solver_type": "mumps",
 }
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
-PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_")
+PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_")
 CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
 _counter = itertools.count()
 
@@ -125,9 +127,10 @@ def _configure(obj, options, prefix, after=None):
         raise ParameterError(f"petsc_options = {dict(options)!r} is not allowed: PETSc refused them in "
                              f"setFromOptions (error code {e.ierr}); expected option names and values PETSc "
                              "knows, e.g. snes_linesearch_type = bt") from None
-    finally:
+    except BaseException:
         for k in options:
             db.delValue(prefix + k)
+        raise
     _warn_misspelled(options, read)
 
 

@@ -38,8 +38,35 @@ def test_options_reach_each_problem_only():
     assert (b.snes.getKSP().getType(), b.snes.getKSP().getPC().getType()) == ("preonly", "lu")
     assert b.snes.getKSP().getPC().getFactorSolverType() == "mumps"
     assert b.snes.getTolerances()[0] == pytest.approx(1e-10)
-    # the problem's prefixed entries are removed again from the global database
-    assert not [k for k in db.getAll() if k.startswith(a.snes.getOptionsPrefix())]
+    # the problems' entries stay in the global database under their own prefixes (PETSc reads
+    # some at set-up, e.g. MUMPS's mat_mumps_ ones at the first factorisation)
+    prefixes = (a.snes.getOptionsPrefix(), b.snes.getOptionsPrefix())
+    assert prefixes[0] != prefixes[1]
+    assert db.getString(prefixes[0] + "pc_type") == "gamg"
+    assert db.getString(prefixes[1] + "pc_type") == "lu"
+
+
+def test_options_read_at_the_first_factorisation_reach_it(tmp_path):
+    """A MUMPS control (ICNTL(14), the workspace increase in %) reaches the factorisation made
+    at the first solve (it did not: the options were taken out of the database after
+    setFromOptions, so every mat_mumps_ option was silently ignored), and so do the options of
+    a preconditioner's inner solver (telescope_: MUMPS on one rank)."""
+    sample, problem, platens = build(sand(), h=40e-3, petsc_options={"mat_mumps_icntl_14": 55})
+    platens.top.value = -1e-4
+    assert problem.solve(0.1).converged
+    factor = problem.linear_solver.getPC().getFactorMatrix()
+    assert factor.getMumpsIcntl(14) == 55
+    sample, problem, platens = build(sand(), h=40e-3, petsc_options={
+        "pc_type": "telescope", "pc_telescope_reduction_factor": 1, "telescope_pc_type": "lu",
+        "telescope_pc_factor_mat_solver_type": "mumps"})
+    platens.top.value = -1e-4
+    assert problem.solve(0.1).converged
+    view = tmp_path / "ksp.txt"          # petsc4py 3.18 has no getter for telescope's inner KSP
+    viewer = PETSc.Viewer().createASCII(str(view), comm=problem.comm)
+    problem.linear_solver.view(viewer)
+    viewer.destroy()
+    inner = view.read_text().split("telescope_) 1 MPI process", 2)[-1]
+    assert "type: lu" in inner and "package used to perform factorization: mumps" in inner
 
 
 def test_a_nonlinear_preconditioner_gets_its_own_options():

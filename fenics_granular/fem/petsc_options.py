@@ -2,10 +2,12 @@
 database under a prefix, and the opt-in spell check of option names.
 
 Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/mat_/mg_/npc_``
-entries already in the global PETSc options database (e.g. from ``petsc4py.init(sys.argv)`` or
-`options_from_argv`) < the `petsc_options` dict (scene file).  `configure` writes them under
-the solver's own prefix, runs ``setFromOptions`` and removes them again, so two problems never
-see each other's options.
+entries (and ``redundant_/telescope_/sub_``: the inner solvers of those PCs and of block
+Jacobi/ASM) already in the global PETSc options database (e.g. from ``petsc4py.init(sys.argv)``
+or `options_from_argv`) < the `petsc_options` dict (scene file).  `configure` writes them under
+the solver's own prefix, runs ``setFromOptions`` and leaves them there: PETSc reads some only
+at set-up (MUMPS's ``mat_mumps_`` ones at the first factorisation, an inner PC's at its first
+solve).  The prefix is the solver's own, so two problems never see each other's options.
 
 The spell check (``check_spelling=True``; the scenes' CLI and the bench ask for it): a name
 PETSc did not read but that is close to one it did (``snes_linesarch_type``) is reported by an
@@ -51,7 +53,7 @@ DEFAULTS = {
     "pc_factor_mat_solver_type": "mumps",
 }
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
-PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_")
+PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_")
 CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
 _counter = itertools.count()
 
@@ -99,8 +101,9 @@ def petsc_value(v: str | float | bool) -> str | float:
 def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
               after: Callable[[], None] | None = None, check_spelling: bool = False) -> None:
     """`obj.setFromOptions()` (then `after()`) with `options` under `prefix` (a fresh one if
-    None) in the options database, removed again afterwards; with `check_spelling`, an
-    `OptionWarning` for each near miss of a name PETSc read (module docstring)."""
+    None) in the options database, where they stay (removed if PETSc refuses them); with
+    `check_spelling`, an `OptionWarning` for each near miss of a name PETSc read (module
+    docstring)."""
     prefix = prefix or f"fg{next(_counter)}_"
     obj.setOptionsPrefix(prefix)
     db = PETSc.Options()
@@ -108,14 +111,16 @@ def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
         db[prefix + k] = petsc_value(v)
     try:
         read = _set_from_options(obj, prefix, after, check_spelling)
-    except PETSc.Error as e:          # e.g. an unknown type: named here, not as a PETSc traceback
+    except BaseException as e:
+        for k in options:
+            db.delValue(prefix + k)
+        if not isinstance(e, PETSc.Error):
+            raise
+        # e.g. an unknown type: named here, not as a PETSc traceback
         raise ParameterError(f"petsc_options = {dict(options)!r} is not allowed: PETSc refused "
                              f"them in setFromOptions (error code {e.ierr}); expected option "
                              "names and values PETSc knows, e.g. snes_linesearch_type = bt"
                              ) from None
-    finally:
-        for k in options:
-            db.delValue(prefix + k)
     _warn_misspelled(options, read)
 
 

@@ -211,8 +211,8 @@ class ImplicitScheme:
             step = -_thomas(lower, diag0 + hdrate, upper, grad)
             # stay inside |τ| < cap; accept a step that halves |grad| (the quadratic tail, where
             # the merit is flat to round-off) or passes Armijo on the convex merit; else backtrack
-            headroom = np.where(step != 0, (np.sign(step) * cap - tau) / np.where(step != 0, step, 1),
-                                np.inf)
+            headroom = np.where(step != 0,
+                                (np.sign(step) * cap - tau) / np.where(step != 0, step, 1), np.inf)
             alpha = min(1.0, 0.99 * headroom.min())
             slope = np.dot(grad, step)
             while True:

@@ -37,7 +37,7 @@ RUNS = {
     "triax": ["triaxial", "--rates", "--ablation"],
     "slope": ["slope", "--angle", "23"],
 }
-SKIPPED_KEYS = ("wall_time_s",)
+SKIPPED_KEYS = ("wall_time_s", "peak_memory_per_rank_MB")    # machine state, not results
 
 
 def rerun(name, out):

@@ -190,10 +190,11 @@ def _block(L, H, h):
 
 def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3, q=20e3, steps=30,
                 kind="proportional", stretch=30.0, petsc_options=None, comm=None,
-                scheme="implicit"):
+                scheme="implicit", law_of=None):
     """Move a smooth wall (x = 0) away from the soil; returns a dict (see `_summary`) with the
     thrust over Rankine's.  E = E_over_p × the mean vertical stress; lengths [m], γ [N/m³];
-    `scheme`: the cone's integration (`SCHEMES`)."""
+    `scheme`: the cone's integration (`SCHEMES`); `law_of`: a function of the cone's law that
+    returns the law to solve with (e.g. a `material.gradient.GradientLaw` of it)."""
     import dolfinx.fem
     import ufl
     from mpi4py import MPI
@@ -212,6 +213,8 @@ def active_wall(h=0.25, E_over_p=1e4, mu=1.0, beta=0.5, H=2.0, L=4.0, gamma=18e3
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     sv_mean = q + 0.5 * gamma * H
     mat = cone_law(E_over_p * sv_mean, mu, beta, scheme)
+    if law_of is not None:
+        mat = law_of(mat)
     kp = passive_coefficient(mu, beta)
     k0 = 1.0 - float(plane_strain_sin_phi(mu, beta))          # Jaky: between Ka and 1, below yield
 

@@ -5,9 +5,11 @@
     constitutive   laws bound to cells (zones), stress/tangent into quadrature functions
     inputs         what the problem refuses by name: non-2D meshes, loads, inadmissible stress
     predictor      the boundary data, so that a step's initial guess follows the loading
-    control        IndirectControl: a load parameter solved for (snap-backs)
+    control        IndirectControl: a load parameter solved for (snap-backs), u or [u, ε̄]
     restart_rows   a committed step's rows keyed by position, restored on any partition
     mesh           generic meshing: TaggedMesh, gmsh (rectangle, your own geometry), tags
+    partition      the reproducible cell partition of a mesh built on one rank
+    nonlocal_field the ε̄ field of a nonlocal law: its rows and the block Jacobian
     compression    the compression test: refinement zones, weak disc, platens, lateral pressure
     quadrature     Gauss-point rule, Expression evaluation, exact cell averages
     boundaries     any part of the boundary: locate, hold (Dirichlet), load (traction), force on it

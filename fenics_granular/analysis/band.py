@@ -22,7 +22,7 @@ segment is the one with the largest weight (area × rate).
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -197,11 +197,6 @@ class BandReport:
     @property
     def dominant(self):
         return self.segments[0] if self.segments else None
-
-    def as_dict(self):
-        d = asdict(self)
-        d["segments"] = [asdict(s) for s in self.segments]
-        return d
 
 
 def analyse(xy, area, rate, mu_bar, beta, cell_size, k=2.0, fit=True, **fit_options):

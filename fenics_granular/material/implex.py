@@ -34,12 +34,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError, require
-from .law import Law, LawState
+from .law import Law, LawState, Response
 from .tensors import SQRT32, dev_projector, deviator, elastic_matrix, identity, mean, norm
 
 if TYPE_CHECKING:
     from .granular import GranularLaw
-    from .law import Response
 
 
 class ImplexState(LawState):
@@ -51,9 +50,12 @@ class ImplexState(LawState):
         super().commit(getattr(response, "implicit", response))
 
 
-class ImplexResponse:
-    """Explicit stress and tangent of one evaluation; `implicit` (the law's own return map at
-    the same strain, from the same committed state) is computed on first access."""
+class ImplexResponse(Response):
+    """A `Response` with the explicit stress and tangent of one evaluation; `implicit` (the
+    law's own return map at the same strain, from the same committed state) is computed on
+    first access, and the history and fields are its."""
+
+    _coupling = None                       # a local law: no nonlocal coupling blocks
 
     def __init__(self, law, strain, state, dt, stress, tangent, apex):
         self._law, self._state, self._dt = law, state, dt

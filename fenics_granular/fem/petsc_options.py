@@ -22,6 +22,7 @@ multigrid set-up — and only near misses, so an option the chosen types simply 
 """
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import itertools
@@ -56,6 +57,17 @@ GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
 PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_")
 CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
 _counter = itertools.count()
+_written: list[str] = []        # every option name `configure` left in the database
+
+
+@atexit.register                # before PETSc's own finalisation (registered earlier: LIFO)
+def _forget_written() -> None:
+    """Take the solvers' options out of the database at exit: PETSc 3.22 lists every option
+    left unused at finalisation (a default for another solver type, e.g. GAMG's mg_levels_)."""
+    db = PETSc.Options()
+    for name in _written:
+        db.delValue(name)
+    _written.clear()
 
 
 def options_from_argv(argv: Iterable[str]) -> dict[str, str]:
@@ -121,6 +133,7 @@ def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
                              f"them in setFromOptions (error code {e.ierr}); expected option "
                              "names and values PETSc knows, e.g. snes_linesearch_type = bt"
                              ) from None
+    _written.extend(prefix + k for k in options)
     _warn_misspelled(options, read)
 
 

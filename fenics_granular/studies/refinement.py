@@ -84,6 +84,14 @@ def _num(v):
     return float("nan") if v is None else float(v)
 
 
+# the lower panels of the refinement figure: (axes, column, line style, legend)
+SERIES = [((1, 0), "band_angle_deg", "o-", "at the end"),
+          ((1, 0), "band_angle_at_onset_deg", "s--", "at onset"),
+          ((1, 0), "acoustic_band_angle_deg", ":", "acoustic"),
+          ((1, 1), "mu_bar_in_band_final", "o-", "in band"),
+          ((1, 1), "mu_bar_out_band_final", "s--", "outside")]
+
+
 def figure(rows, runs, slopes, path):
     plt = plots.pyplot()
     fig, ax = plt.subplots(2, 2, figsize=(11, 8))
@@ -100,16 +108,8 @@ def figure(rows, runs, slopes, path):
         h = [r["h_mm"] for r in ok]
         ax[0, 1].loglog(h, [r["band_width_mm"] for r in ok], "o-", c=f"C{k}",
                         label=f"{m} (~h^{slopes[m]:.2f})")
-        ax[1, 0].semilogx(h, [r["band_angle_deg"] for r in ok], "o-", c=f"C{k}",
-                          label=f"{m}: at the end")
-        ax[1, 0].semilogx(h, [r["band_angle_at_onset_deg"] for r in ok], "s--", c=f"C{k}",
-                          label=f"{m}: at onset")
-        ax[1, 0].semilogx(h, [r["acoustic_band_angle_deg"] for r in ok], ":", c=f"C{k}",
-                          label=f"{m}: acoustic")
-        ax[1, 1].semilogx(h, [r["mu_bar_in_band_final"] for r in ok], "o-", c=f"C{k}",
-                          label=f"{m}: in band")
-        ax[1, 1].semilogx(h, [r["mu_bar_out_band_final"] for r in ok], "s--", c=f"C{k}",
-                          label=f"{m}: outside")
+        for axis, key, style, what in SERIES:
+            ax[axis].semilogx(h, [r[key] for r in ok], style, c=f"C{k}", label=f"{m}: {what}")
     ax[0, 0].set(xlabel=r"global axial strain $\epsilon_a$ [%]",
                  ylabel=r"$\sigma_1/\sigma_3$ (platen / lateral)")
     ax[0, 0].legend(fontsize=6)

@@ -328,6 +328,9 @@ GRADIENT = [
       "        read = _set_from_options(obj, prefix, after, check_spelling)\n"
       "        for k in options:\n            db.delValue(prefix + k)\n",
       "tests/fem/test_options_apex.py::test_options_read_at_the_first_factorisation_reach_it"),
+    m("indirect control: the path's slope dc/dλ without the tangent's solve", FEM + "control.py",
+      "            problem.linear_solver.solve(w, b)\n", "            w.copy(b)\n",
+      T_CONTROL + "::test_sensitivity_is_the_slope_of_the_equilibrium_path"),
     m("indirect control on [u, ε̄]: ∂r/∂λ without the field rows", FEM + "equations.py",
       "        compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [], 1.0)\n",
       "        pass\n",

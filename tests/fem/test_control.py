@@ -118,3 +118,29 @@ def test_a_constant_that_sets_no_dirichlet_value_is_refused():
         IndirectControl(problem, stray, _widening(sample, problem))
     assert float(stray.value) == 105e3
     IndirectControl(problem, platens.top, _widening(sample, problem))      # the platen's is accepted
+
+
+@pytest.mark.filterwarnings("ignore::fenics_granular.errors.ResolutionWarning")
+@pytest.mark.parametrize("law_of", [None, gradient])
+def test_sensitivity_is_the_slope_of_the_equilibrium_path(law_of):
+    """dc/dλ from the tangent (one solve with the Jacobian last factored) against the slope of
+    the step's own solutions: the same step from the same committed state and dt, solved at
+    λ ± δ, central difference of c (a plastic, loading step: its points stay on their branch).
+    Measured 2026-12-18: 1.6e-9 and 9e-10 (local, gradient); asserted 1e-6."""
+    sample, problem, platens = build(sand(), h=20e-3, weak=0.9, law_of=law_of)
+    control = IndirectControl(problem, platens.top, _widening(sample, problem))
+    run(sample, problem, platens, 0.02, 8, on_step=lambda k, res: control.commit())
+    lam = float(platens.top.value) - 0.02 / 8 * sample.height       # the next step's platen
+    platens.top.value = lam
+    assert problem.solve(1.0 / 8).converged
+    slope = control.sensitivity()
+    problem.reject()
+    delta, c = 1e-6 * sample.height, []
+    for sign in (1.0, -1.0):
+        platens.top.value = lam + sign * delta
+        assert problem.solve(1.0 / 8).converged
+        c.append(control.value())
+        problem.reject()
+    fd = (c[0] - c[1]) / (2 * delta)
+    print(f"dc/dλ tangent {slope:.10g}, path {fd:.10g}")
+    assert slope < 0 and slope == pytest.approx(fd, rel=1e-6)

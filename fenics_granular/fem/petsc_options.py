@@ -5,9 +5,10 @@ Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/mat_/mg
 entries (and ``redundant_/telescope_/sub_``: the inner solvers of those PCs and of block
 Jacobi/ASM) already in the global PETSc options database (e.g. from ``petsc4py.init(sys.argv)``
 or `options_from_argv`) < the `petsc_options` dict (scene file).  `configure` writes them under
-the solver's own prefix, runs ``setFromOptions`` and leaves them there: PETSc reads some only
-at set-up (MUMPS's ``mat_mumps_`` ones at the first factorisation, an inner PC's at its first
-solve).  The prefix is the solver's own, so two problems never see each other's options.
+the solver's own prefix and runs ``setFromOptions``; the options PETSc reads only at set-up
+(`READ_AT_SET_UP`: MUMPS's ``mat_mumps_`` ones at the first factorisation, GAMG's levels, an
+inner PC's) stay until the problem's first solve (`release`), the others go at once.  The prefix
+is the solver's own, so two problems never see each other's options.
 
 The spell check (``check_spelling=True``; the scenes' CLI and the bench ask for it): a name
 PETSc did not read but that is close to one it did (``snes_linesarch_type``) is reported by an
@@ -56,14 +57,26 @@ DEFAULTS = {
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
 PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_")
 CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
+# read only when the solver is set up (the factorisation, GAMG's levels, an inner PC's solver)
+READ_AT_SET_UP = ("mat_", "mg_", "redundant_", "telescope_", "sub_")
 _counter = itertools.count()
-_written: list[str] = []        # every option name `configure` left in the database
+_written: set[str] = set()      # the option names `configure` left in the database
+
+
+def release(prefix: str, options: Iterable[str]) -> None:
+    """Take a solver's `options` (names under `prefix`) out of the database once it is set up
+    (its first solve has read them all): the database holds at most 512 entries (PETSc 3.18),
+    which a session of many problems would fill."""
+    db = PETSc.Options()
+    for k in options:
+        db.delValue(prefix + k)
+        _written.discard(prefix + k)
 
 
 @atexit.register                # before PETSc's own finalisation (registered earlier: LIFO)
 def _forget_written() -> None:
-    """Take the solvers' options out of the database at exit: PETSc 3.22 lists every option
-    left unused at finalisation (a default for another solver type, e.g. GAMG's mg_levels_)."""
+    """Take the options still there out at exit: PETSc 3.22 lists every option left unused at
+    finalisation (a default for another solver type, e.g. GAMG's mg_levels_)."""
     db = PETSc.Options()
     for name in _written:
         db.delValue(name)
@@ -133,7 +146,12 @@ def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
                              f"them in setFromOptions (error code {e.ierr}); expected option "
                              "names and values PETSc knows, e.g. snes_linesearch_type = bt"
                              ) from None
-    _written.extend(prefix + k for k in options)
+    # what setFromOptions read can go; what PETSc reads at set-up stays until `release`
+    late = [k for k in options if k.startswith(READ_AT_SET_UP)]
+    for k in options:
+        if k not in late:
+            db.delValue(prefix + k)
+    _written.update(prefix + k for k in late)
     _warn_misspelled(options, read)
 
 

@@ -50,7 +50,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from ..errors import require
-from . import compat, inputs, restart_rows, solver_setup
+from . import compat, inputs, petsc_options, restart_rows, solver_setup
 from .constitutive import IN_PLANE
 # displacement_space, mandel_strain: importable from here as before
 from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401
@@ -119,6 +119,7 @@ class PlasticityProblem(PlasticEquations):
         self.snes = solver_setup.create_snes(self.comm, self.options, options_prefix,
                                              check_options)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
+        self._options_pending = True     # in the database until the first solve has read them
         self._x = self._b.duplicate()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
@@ -230,6 +231,9 @@ class PlasticityProblem(PlasticEquations):
         self._pack(self._x)
         self._scale_pending = True                # widened once more at the predicted state
         reason, its, lin = self._iterate(control)
+        if self._options_pending and (its > 0 or kind == "tangent"):   # a linear solve read them
+            petsc_options.release(self.snes.getOptionsPrefix(), self.options)
+            self._options_pending = False
         if not self._seen(self._x):               # the state below must be that of the last x
             self._timed("constitutive", self._constitutive, self._x)
         total = time.perf_counter() - t0

@@ -40,12 +40,13 @@ def test_options_reach_each_problem_only():
     assert (b.snes.getKSP().getType(), b.snes.getKSP().getPC().getType()) == ("preonly", "lu")
     assert b.snes.getKSP().getPC().getFactorSolverType() == "mumps"
     assert b.snes.getTolerances()[0] == pytest.approx(1e-10)
-    # the problems' entries stay in the global database under their own prefixes (PETSc reads
-    # some at set-up, e.g. MUMPS's mat_mumps_ ones at the first factorisation)
+    # under their own prefixes, the entries PETSc reads only at set-up (GAMG's levels here)
+    # stay in the global database until the first solve, the others go at once (the database
+    # holds 512 entries in PETSc 3.18)
     prefixes = (a.snes.getOptionsPrefix(), b.snes.getOptionsPrefix())
     assert prefixes[0] != prefixes[1]
-    assert db.getString(prefixes[0] + "pc_type") == "gamg"
-    assert db.getString(prefixes[1] + "pc_type") == "lu"
+    mine = {k for k in db.getAll() if k.startswith(prefixes)}
+    assert mine == {prefixes[0] + "mg_levels_ksp_chebyshev_esteig"}
 
 
 def test_options_read_at_the_first_factorisation_reach_it(tmp_path):
@@ -58,6 +59,10 @@ def test_options_read_at_the_first_factorisation_reach_it(tmp_path):
     assert problem.solve(0.1).converged
     factor = problem.linear_solver.getPC().getFactorMatrix()
     assert factor.getMumpsIcntl(14) == 55
+    # and then they leave the database (at most 512 entries in PETSc 3.18: a session of many
+    # problems filled it, "Number of options 512 < max number of options 512")
+    prefix = problem.snes.getOptionsPrefix()
+    assert not [k for k in PETSc.Options().getAll() if k.startswith(prefix)]
     sample, problem, platens = build(sand(), h=40e-3, petsc_options={
         "pc_type": "telescope", "pc_telescope_reduction_factor": 1, "telescope_pc_type": "lu",
         "telescope_pc_factor_mat_solver_type": "mumps"})

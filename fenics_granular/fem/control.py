@@ -58,13 +58,24 @@ class ControlledProblem(Protocol):
     tolerance: float                        # the step's residual tolerance
 
     @property
-    def committed_displacement(self) -> np.ndarray: ...
+    def committed_displacement(self) -> np.ndarray:
+        """The displacement dof values of the committed step [m]."""
+
     @property
-    def linear_solver(self) -> PETSc.KSP: ...
-    def residual(self, x: PETSc.Vec) -> PETSc.Vec: ...
-    def jacobian(self, x: PETSc.Vec) -> PETSc.Mat: ...
-    def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec: ...
-    def displacement_rows(self, v: PETSc.Vec) -> PETSc.Vec: ...
+    def linear_solver(self) -> PETSc.KSP:
+        """The KSP whose operator is the Jacobian last assembled."""
+
+    def residual(self, x: PETSc.Vec) -> PETSc.Vec:
+        """The residual at the unknowns `x` (Dirichlet rows x − g)."""
+
+    def jacobian(self, x: PETSc.Vec) -> PETSc.Mat:
+        """The Jacobian at `x` (Dirichlet rows and columns identity)."""
+
+    def lift_dirichlet(self, out: PETSc.Vec) -> PETSc.Vec:
+        """`out` ← the response to the present Dirichlet values with u = 0 (−K_fd g; g)."""
+
+    def displacement_rows(self, v: PETSc.Vec) -> PETSc.Vec:
+        """A vector of the unknowns with the displacement vector `v` in u's rows."""
 
 
 class IndirectControl:

@@ -18,6 +18,7 @@ check.  The copy lives in a temporary folder; the working tree is never touched.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shutil
 import subprocess
@@ -41,13 +42,24 @@ class ControlRunFailed(RuntimeError):
     """The selected tests fail on the unmutated copy: no kill could be trusted."""
 
 
+def outside_mpi_job():
+    """This environment without the variables of an MPI job: a process that initialised MPI
+    (e.g. the test suite that runs this check) passes its singleton's PMIx server to its
+    children, and an `mpirun` under them then fails (the partition tests did, in the control
+    run inside the suite)."""
+    job = ("PMIX_", "OMPI_MCA_ess", "OMPI_MCA_orte_", "OMPI_MCA_pmix", "OMPI_APP_CTX_",
+           "OMPI_COMM_WORLD_")
+    return {k: v for k, v in os.environ.items() if not k.startswith(job)}
+
+
 def pytest(tree, tests, exitfirst=True):
     """(return code or "TIMEOUT", failed node ids, last summary line) of pytest on `tests`."""
     cmd = [sys.executable, "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *tests]
     if exitfirst:
         cmd.insert(3, "-x")
     try:
-        proc = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, timeout=TIMEOUT)
+        proc = subprocess.run(cmd, cwd=tree, capture_output=True, text=True, timeout=TIMEOUT,
+                              env=outside_mpi_job())
     except subprocess.TimeoutExpired:
         return "TIMEOUT", [], f"timed out after {TIMEOUT} s"
     failed = [m.group(1) for m in re.finditer(r"^(?:FAILED|ERROR) (\S+)", proc.stdout, re.M)]

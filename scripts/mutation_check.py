@@ -18,6 +18,7 @@ check.  The copy lives in a temporary folder; the working tree is never touched.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import re
 import shutil
@@ -87,13 +88,22 @@ def control(tree, chosen):
     print(f"control run on the unmutated copy: {last} ({len(tests)} test paths, {secs:.0f} s)")
 
 
+def write_source(path, text):
+    """Write a module and drop its cached bytecode: a .pyc is trusted while the source's mtime
+    (in seconds) and size match, so a mutant written within the same second as an earlier one
+    of the same length ran the earlier one's code (seen on Debian 13: "Eq 2.9 peak at εs*/2",
+    4 characters longer like the Eq 2.10 mutant before it, survived)."""
+    path.write_text(text)
+    Path(importlib.util.cache_from_source(str(path))).unlink(missing_ok=True)
+
+
 def run(mutant, tree):
     """Plant `mutant`, run its killers, restore; returns (verdict, seconds, killing tests)."""
     path = Path(tree, mutant.file)
     text = path.read_text()
     if text.count(mutant.old) != 1:
         return "NOT FOUND", 0.0, []
-    path.write_text(text.replace(mutant.old, mutant.new))
+    write_source(path, text.replace(mutant.old, mutant.new))
     t = time.perf_counter()
     try:
         physics = [k for k in mutant.killers if not k.startswith(FIXTURE)]
@@ -107,7 +117,7 @@ def run(mutant, tree):
             by = killed_by(rc, failed, [FIXTURE])
             verdict = "fixture only" if by else verdict
     finally:
-        path.write_text(text)
+        write_source(path, text)
     return verdict, time.perf_counter() - t, by
 
 

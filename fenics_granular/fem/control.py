@@ -190,15 +190,14 @@ class IndirectControl:
         factored (one extra solve).  Grows without bound towards a snap-back, where λ turns
         back while c goes on: a sign to take over before the steps start failing."""
         problem = self.problem
-        x = self._l_x.duplicate()
-        w, b = x.duplicate(), x.duplicate()
+        w, b = self._l_x.duplicate(), self._l_x.duplicate()
         try:
             self._unit_lifting(problem, w, b)
             problem.linear_solver.solve(w, b)
             return float(self._l_x.dot(b))
         finally:
-            for v in (x, w, b):
-                v.destroy()
+            w.destroy()
+            b.destroy()
 
     def _unit_lifting(self, problem, w, work):
         """w = −∂r/∂λ: the lifting of the Dirichlet values at λ = 1 minus that at λ = 0 (the

@@ -240,9 +240,7 @@ class PlasticEquations:
         compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [compat.petsc_vec(self.u)],
                              -1.0)
         be.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        ba, n = b.array, self._n_u
-        ba[:n] = bu.array_r
-        ba[n:] = be.array_r
+        self._join(b, bu, be)
 
     def _assemble_jacobian(self, A):
         A.zeroEntries()
@@ -264,10 +262,14 @@ class PlasticEquations:
             loc.set(0.0)
         compat.apply_lifting(be, [self._J_blocks[1][0]], [self.bcs], [], 1.0)
         be.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        oa, n = out.array, self._n_u
-        oa[:n] = self._bu.array_r
-        oa[n:] = be.array_r
+        self._join(out, self._bu, be)
         return out
+
+    def _join(self, out, bu, be):
+        """out (a vector of the unknowns) ← u's rows from `bu`, the field's from `be` (owned)."""
+        oa, n = out.array, self._n_u
+        oa[:n] = bu.array_r
+        oa[n:] = be.array_r
 
     def _lift_u(self, out):
         with out.localForm() as loc:

@@ -126,7 +126,8 @@ def petsc_value(v: str | float | bool) -> str | float:
 def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
               after: Callable[[], None] | None = None, check_spelling: bool = False) -> None:
     """`obj.setFromOptions()` (then `after()`) with `options` under `prefix` (a fresh one if
-    None) in the options database, where they stay (removed if PETSc refuses them); with
+    None) in the options database; those PETSc reads only at set-up (`READ_AT_SET_UP`) stay
+    there until `release`, the others (and all, if PETSc refuses them) are removed again; with
     `check_spelling`, an `OptionWarning` for each near miss of a name PETSc read (module
     docstring)."""
     prefix = prefix or f"fg{next(_counter)}_"
@@ -137,8 +138,7 @@ def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
     try:
         read = _set_from_options(obj, prefix, after, check_spelling)
     except BaseException as e:
-        for k in options:
-            db.delValue(prefix + k)
+        release(prefix, options)
         if not isinstance(e, PETSc.Error):
             raise
         # e.g. an unknown type: named here, not as a PETSc traceback
@@ -147,11 +147,8 @@ def configure(obj: PETSc.Object, options: Options, prefix: str | None = None,
                              "names and values PETSc knows, e.g. snes_linesearch_type = bt"
                              ) from None
     # what setFromOptions read can go; what PETSc reads at set-up stays until `release`
-    late = [k for k in options if k.startswith(READ_AT_SET_UP)]
-    for k in options:
-        if k not in late:
-            db.delValue(prefix + k)
-    _written.update(prefix + k for k in late)
+    release(prefix, [k for k in options if not k.startswith(READ_AT_SET_UP)])
+    _written.update(prefix + k for k in options if k.startswith(READ_AT_SET_UP))
     _warn_misspelled(options, read)
 
 

@@ -50,11 +50,11 @@ import numpy as np
 from petsc4py import PETSc
 
 from ..errors import require
-from . import compat, inputs, petsc_options, restart_rows, solver_setup
+from . import compat, inputs, restart_rows, solver_setup
 from .constitutive import IN_PLANE
 # displacement_space, mandel_strain: importable from here as before
 from .equations import PlasticEquations, displacement_space, mandel_strain  # noqa: F401
-from .petsc_options import merged_options
+from .petsc_options import merged_options, release
 from .predictor import BoundaryData
 
 if TYPE_CHECKING:
@@ -232,7 +232,7 @@ class PlasticityProblem(PlasticEquations):
         self._scale_pending = True                # widened once more at the predicted state
         reason, its, lin = self._iterate(control)
         if self._options_pending and (its > 0 or kind == "tangent"):   # a linear solve read them
-            petsc_options.release(self.snes.getOptionsPrefix(), self.options)
+            release(self.snes.getOptionsPrefix(), self.options)
             self._options_pending = False
         if not self._seen(self._x):               # the state below must be that of the last x
             self._timed("constitutive", self._constitutive, self._x)

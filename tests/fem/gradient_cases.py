@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 

@@ -20,6 +20,11 @@ class ResolutionWarning(UserWarning):
     """A mesh coarser than the internal length of a nonlocal law (the band is not resolved)."""
 
 
+class RegularizationWarning(UserWarning):
+    """A gradient law whose modulus g no longer keeps short waves stable (the band can narrow
+    with the mesh)."""
+
+
 class OptionWarning(UserWarning):
     """A PETSc option PETSc did not read, next to one it did (a misspelled name)."""
 

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError
+from ..material.coupling import long_wave_tangent
 
 if TYPE_CHECKING:
     from collections.abc import Iterable, Mapping, Sequence
@@ -190,11 +191,41 @@ class MergedResponse:
             self._tangent = merge(tangents, [z.idx for z in zones], self._points.rule.size)["t"]
         return self._tangent
 
+    @property
+    def long_wave_tangent(self) -> np.ndarray:
+        """dσ/dε (N, 4, 4) with a nonlocal law's field following its source (ε̄ = εs: modes
+        much longer than ℓ, `material.coupling.long_wave_tangent`); `tangent` where a zone's
+        law is local.  Its acoustic tensor locates the bifurcation of the local law from the
+        same state; `tangent`'s (ε̄ held) tells whether the gradient term keeps short waves
+        stable."""
+        zones = self._points.zones
+        if not self.has_nonlocal:
+            return self.tangent
+        tangents = [{"t": _long_wave(z.law, p)} for z, p in zip(zones, self._parts)]
+        return merge(tangents, [z.idx for z in zones], self._points.rule.size)["t"]
+
+    @property
+    def has_nonlocal(self) -> bool:
+        """Whether some zone's law is nonlocal (its response carries coupling blocks)."""
+        return any(_is_nonlocal(z.law) for z in self._points.zones)
+
     def __getattr__(self, name: str) -> np.ndarray:
         fields = self.__dict__.get("fields", {})
         if name in fields:
             return fields[name]
         raise AttributeError(name)
+
+
+def _is_nonlocal(law) -> bool:
+    return getattr(law, "nonlocal_variable", None) is not None
+
+
+def _long_wave(law, part):
+    """A zone's long-wave tangent (its material tangent for a local law)."""
+    tangent = _material_tangent(law, part)
+    if not _is_nonlocal(law) or part.coupling is None:
+        return tangent
+    return long_wave_tangent(tangent, part.coupling)
 
 
 def _material_tangent(law, response):

@@ -49,3 +49,15 @@ def coupling_blocks(keep: np.ndarray, upd, step) -> dict[str, np.ndarray]:
     out["d_stress_d_nonlocal"][cone] = (-(SQRT6 * G * n_hat + (K * slope) * one) * d_dl_d_ebar).T
     out["d_source_d_nonlocal"][cone] = d_dl_d_ebar
     return out
+
+
+def long_wave_tangent(tangent: np.ndarray, coupling: dict[str, np.ndarray]) -> np.ndarray:
+    """dσ/dε (N, ncomp, ncomp) for deformation modes much longer than ℓ, where the field
+    follows its source (ε̄ = εs): eliminating dε̄ = dεs = a·dε + b dε̄ from dσ = C dε + d dε̄
+    gives C + d ⊗ a / (1 − b), with C = `tangent` (ε̄ held: the short-wave limit) and a, d, b
+    the `coupling_blocks`.  In a uniform state this is the local law's tangent, so its acoustic
+    tensor tells where the local law would localize; the short-wave one tells whether the
+    gradient term keeps the problem elliptic at the scale of the mesh."""
+    a, d = coupling["d_source_d_strain"], coupling["d_stress_d_nonlocal"]
+    b = coupling["d_source_d_nonlocal"]
+    return tangent + d[:, :, None] * (a / (1.0 - b)[:, None])[:, None, :]

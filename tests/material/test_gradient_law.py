@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from fenics_granular.errors import ParameterError
+from fenics_granular.material.coupling import long_wave_tangent
 from fenics_granular.material.gradient import GradientLaw, width_from_slope, zone_width
 from fenics_granular.material.granular import return_map
 from fenics_granular.material.return_map import APEX, CONE
@@ -61,6 +62,26 @@ def test_local_law_where_the_field_equals_the_local_strain(name):
     for k in ("eps_s", "eps_v", "rate", "mu_bar", "beta"):
         assert np.abs(getattr(upd, k) - getattr(local, k)).max() < 1e-11
     assert np.array_equal(upd.regime, local.regime)
+
+
+@pytest.mark.parametrize("name", MATERIALS)
+def test_long_wave_tangent_is_the_local_laws_where_the_field_equals_the_local_strain(name):
+    """With ε̄ = εs the field's long-wave elimination (`coupling.long_wave_tangent`) gives the
+    local law's consistent tangent, while the tangent at fixed ε̄ carries the extra hardening
+    g: the first locates the local bifurcation, the second the short-wave stability (measured:
+    2.5e-12 E against a gap of 0.26–0.40 E; asserted at 1e-9 and 1e-3)."""
+    mat = MATERIALS[name]
+    st, strain = random_states(mat, 2000, 4, np.random.default_rng(7))
+    local = return_map(mat.law, st, strain, 0.05)
+    upd = evaluate(GradientLaw(mat.law, 0.005, 20.0), st, strain, local.eps_s)
+    cone = (upd.regime == CONE) & (local.regime == CONE)
+    assert cone.sum() > 300
+    long_wave = long_wave_tangent(upd.tangent, upd.coupling)
+    err = np.abs(long_wave - local.tangent)[cone].max() / mat.E
+    gap = np.abs(upd.tangent - local.tangent)[cone].max() / mat.E
+    assert err < 1e-9 and gap > 1e-3, (err, gap)
+    elastic = upd.regime != CONE
+    assert np.array_equal(long_wave[elastic], upd.tangent[elastic])
 
 
 def test_gradient_friction_raises_the_yield_stress_by_g_times_the_excess():

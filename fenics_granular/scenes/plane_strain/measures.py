@@ -81,7 +81,11 @@ class Measures:
         return rate > self.setup.band["k"] * total / self.specimen.area
 
     def acoustic(self, cell_mask=None):
-        """Loss of ellipticity over the cone Gauss points (same result on every rank).
+        """Loss of ellipticity over the cone Gauss points (same result on every rank), of the
+        long-wave tangent (`MergedResponse.long_wave_tangent`: the law's own tangent for a local
+        law; for a gradient law the local law's bifurcation from the same state), and for a
+        gradient law also `short_wave_det_min`, the same minimum for the tangent at fixed ε̄:
+        below 0 the gradient term no longer keeps the problem elliptic at short waves.
 
         det_min: min of det A / det A_elastic over all points, with the conjugate inclinations
         [deg from the horizontal] and position [m] of the minimising point (ties broken by
@@ -95,7 +99,8 @@ class Measures:
         best = (np.inf, (np.nan, np.nan), (np.nan, np.nan))
         sel = np.zeros((0, 2))
         if len(cone):
-            loc = localization(upd.tangent[cone], scale=self.specimen.elastic_det)
+            tangent = upd.long_wave_tangent[cone]
+            loc = localization(tangent, scale=self.specimen.elastic_det)
             i = int(np.argmin(loc["det_min"]))
             # the conjugate pair ascending: which of the two is the lower minimum is round-off
             # when the state is symmetric
@@ -108,10 +113,21 @@ class Measures:
         sel = np.concatenate(self.comm.allgather(sel)).ravel()
         sel = sel[np.isfinite(sel)]
         right, left = sel[sel < 90.0], sel[sel >= 90.0]
-        return {"det_min": det, "inclinations_deg": incl, "point_m": xy,
-                "n_points": int(len(sel) // 2),
-                "right_deg": float(np.median(right)) if len(right) else None,
-                "left_deg": float(np.median(left)) if len(left) else None}
+        out = {"det_min": det, "inclinations_deg": incl, "point_m": xy,
+               "n_points": int(len(sel) // 2),
+               "right_deg": float(np.median(right)) if len(right) else None,
+               "left_deg": float(np.median(left)) if len(left) else None}
+        if upd.has_nonlocal:
+            out["short_wave_det_min"] = self._short_wave_det(upd, cone)
+        return out
+
+    def _short_wave_det(self, upd, cone):
+        """min det A / det A_elastic of the tangent at fixed ε̄ over the cone points (all ranks)."""
+        det = np.inf
+        if len(cone):
+            loc = localization(upd.tangent[cone], scale=self.specimen.elastic_det)
+            det = float(loc["det_min"].min())
+        return min(self.comm.allgather(det))
 
     def measure_step(self):
         """(cell fields, band report, acoustic dict) of the committed step, the acoustic one over

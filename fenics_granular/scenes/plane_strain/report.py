@@ -84,7 +84,17 @@ def band_summary(tracked, band, setup):
         "acoustic_band_angle_at_localization_deg":
             matching_conjugate(loc["acoustic"], loc) if loc else None,
         "acoustic_onset": onset,
+        **short_wave_summary(tracked),
     }
+
+
+def short_wave_summary(tracked):
+    """A gradient law's run: whether the tangent at fixed ε̄ stayed elliptic, and where it first
+    did not (`Tracker`); nothing for a local law."""
+    if "short_wave_loss" not in tracked:
+        return {}
+    loss = tracked["short_wave_loss"]
+    return {"short_wave_elliptic": loss is None, "short_wave_loss": loss}
 
 
 def curve_summary(h):

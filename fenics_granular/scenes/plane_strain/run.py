@@ -10,8 +10,10 @@ dropping the CSV rows and frames written after it.  One run at a time per folder
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
+from ...errors import RegularizationWarning
 from ...files import remove_temporaries
 from ...stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
 from ...stepping.progress import Progress, format_eta
@@ -55,6 +57,7 @@ def world():
 def history_row(step, t, dt, its, cuts, run, band, acoustic):
     """One history.csv row of the committed step (collective: the global stress)."""
     seg = band.dominant
+    short = {k: acoustic[k] for k in ("short_wave_det_min",) if k in acoustic}
     return {"step": step, "time": t, "axial_strain": run.specimen.axial_strain(), "dt": dt,
             **run.measures.global_stress(),
             "mu_bar_in_band": band.mu_bar_in_band, "mu_bar_out_band": band.mu_bar_out_band,
@@ -62,7 +65,7 @@ def history_row(step, t, dt, its, cuts, run, band, acoustic):
             "rate_in_band": band.rate_in_band, "rate_out_band": band.rate_out_band,
             "band_fraction": band.band_fraction,
             "band_angle_deg": seg.acute_deg if seg else float("nan"),
-            "det_min": acoustic["det_min"], "newton_iterations": its, "cuts": cuts,
+            "det_min": acoustic["det_min"], **short, "newton_iterations": its, "cuts": cuts,
             "lateral_control": int(run.loading.mode == "lateral")}
 
 
@@ -193,6 +196,7 @@ class PlaneStrainRun:
         row = history_row(self.step, self.t, self.dt, self.its, self.cuts, self, band, acoustic)
         self.tracker.record_step(self.step, row["axial_strain"], acoustic, band, self.setup,
                                  lambda: self.measures.incipient(fields, acoustic))
+        self._warn_short_wave()
         if self.tracker.d["localization"] is None:     # before, the in-band set is a blob: no angle
             row["band_angle_deg"] = float("nan")
         if self.comm.rank == 0:
@@ -209,6 +213,18 @@ class PlaneStrainRun:
         if self.step % int(self.setup.solver["checkpoint_every"]) == 0 or done:
             self._save_checkpoint(wall)
         self.say(self.progress_line(row, wall))
+
+    def _warn_short_wave(self):
+        """Warn once (rank 0) at the step where a gradient law's short waves turned unstable."""
+        loss = self.tracker.d.get("short_wave_loss")
+        if loss is None or loss["step"] != self.step or self.comm.rank != 0:
+            return
+        g = self.setup.gradient[1]
+        warnings.warn(RegularizationWarning(
+            f"the gradient modulus g = {g:g} no longer keeps short waves stable at eps_a = "
+            f"{100 * loss['axial_strain']:.3f} % (det A / det A_elastic of the tangent at fixed "
+            f"eps_bar = {loss['det_min']:.3g} <= 0): from here the band can narrow with the mesh; "
+            "raise [gradient] g (docs/internal_length.md)"), stacklevel=1)
 
     def progress_line(self, row, wall):
         """The step's line: εa against its target (%), the stresses, Newton, the band, the wall

@@ -13,7 +13,11 @@ class Tracker:
     >= `localized_ratio` × the out-of-band one, with a dominant segment at least
     `min_length_fraction` × the sample width and 4 × its own width long.  The first condition
     skips the start of yielding, when only part of the sample flows; the last, a blob.
-    Acoustic onset: the first step with det A <= 0 at some Gauss point; the predicted angle is
+    Short-wave loss (gradient laws only): the first step where the tangent at fixed ε̄ has
+    det A <= 0 at some point, i.e. where the gradient modulus g no longer keeps the problem
+    elliptic (the band can then narrow with the mesh).
+    Acoustic onset: the first step with det A <= 0 at some Gauss point (of the long-wave
+    tangent: for a gradient law, the local law's bifurcation); the predicted angle is
     taken from the band's Gauss points at the first step from onset on that has band cells
     (`onset_band`), else at the point of minimal det A.  At that onset step the incipient band
     is measured too: the rays of raised shear rate around the imperfection (`incipient`, a
@@ -25,6 +29,11 @@ class Tracker:
         self.d = d or {"onset": None, "onset_band": None, "localization": None, "diffuse": False}
 
     def record_step(self, step, ea, acoustic, band, setup, incipient):
+        if "short_wave_det_min" in acoustic:
+            short = acoustic["short_wave_det_min"]
+            if self.d.get("short_wave_loss") is None and short <= 0:
+                self.d["short_wave_loss"] = {"step": step, "axial_strain": ea, "det_min": short}
+            self.d.setdefault("short_wave_loss", None)
         if self.d["onset"] is None and acoustic["det_min"] <= 0:
             self.d["onset"] = {"step": step, "axial_strain": ea, **acoustic, **incipient()}
         if (self.d["onset"] is not None and self.d.get("onset_band") is None

@@ -130,6 +130,20 @@ def line_fit(xy, w, scale, iterations=10):
     return _robust_line(xy, w, center, incl, scale, iterations)
 
 
+def _adapt(xy, w, center, incl, half, scale, cell_size, refine, rounds=12, tol=0.02):
+    """Widen the Tukey cut-off to twice the strip half-width and refit until the half-width
+    settles (within `tol`): a cut-off below the band's half-width sees a half-width of about
+    the cut-off, so it doubles each round until it has the whole band, then stays."""
+    for _ in range(rounds):
+        scale = max(scale, 2.0 * half)
+        center, incl, spread = _robust_line(xy, w, center, incl, scale, refine)
+        new = max(1.5 * np.sqrt(3.0) * spread, cell_size)
+        if abs(new - half) <= tol * half:
+            return center, incl, new, scale
+        half = new
+    return center, incl, half, scale
+
+
 def _strip(xy, center, inclination_deg, half_width):
     t = np.radians(inclination_deg)
     normal = np.array([-np.sin(t), np.cos(t)])
@@ -137,11 +151,15 @@ def _strip(xy, center, inclination_deg, half_width):
 
 
 def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
-                 angle_res_deg=0.5, refine=10, trim=0.2):
+                 angle_res_deg=0.5, refine=10, trim=0.2, adaptive=False):
     """Fit straight segments to in-band cells (centroids `xy`, `area`, `weight` = area × rate).
 
     `cell_size` [m] sets the Hough bin (two cells) and the smallest strip half-width; the final
-    angle is fitted with a fraction `trim` of the segment length cut from each end.
+    angle is fitted with a fraction `trim` of the segment length cut from each end.  The robust
+    fit ignores cells beyond TUKEY_CELLS cells of the line, which suits a band one or two cells
+    wide (the local law's) and caps the width it can see at ~4 cells; `adaptive` lets the
+    cut-off follow the band's own half-width instead (`_adapt`), for a band many cells wide (a
+    regularised law's), so that its width does not depend on the cell size.
     Stops when the remaining weight falls below `min_fraction` of the total or after
     `max_segments`.  Returns segments sorted by weight, dominant first."""
     xy = np.asarray(xy, dtype=float)
@@ -161,6 +179,9 @@ def fit_segments(xy, area, weight, cell_size, max_segments=6, min_fraction=0.05,
         scale = TUKEY_CELLS * cell_size
         center, incl, spread = _robust_line(xy[sub], weight[sub], center, incl, scale, refine)
         half = max(1.5 * np.sqrt(3.0) * spread, cell_size)
+        if adaptive:
+            center, incl, half, scale = _adapt(xy[sub], weight[sub], center, incl, half, scale,
+                                               cell_size, refine)
         pick = sub[_strip(xy[sub], center, incl, half)]
         if len(pick) < 3:
             break

@@ -101,3 +101,23 @@ def test_a_rate_at_exactly_k_times_the_mean_is_not_in_the_band():
     assert not in_band(rate, np.ones(100), k=2.0).any()
     rate[0] = 2.5                                   # mean 1.005: only that cell exceeds 2.01
     assert np.flatnonzero(in_band(rate, np.ones(100), k=2.0)).tolist() == [0]
+
+
+@pytest.mark.parametrize("angle", [40.0, 55.0, 117.0])
+@pytest.mark.parametrize("width", [0.004, 0.010, 0.016, 0.024])
+def test_the_adaptive_fit_sees_a_band_many_cells_wide(angle, width):
+    """Top-hat bands 2 to 12 cells wide (2 mm cells): the fixed fit's cut-off of TUKEY_CELLS
+    cells caps the width it sees at ~4 cells (7.5–7.9 mm for bands of 10–24 mm, measured) and
+    turns its angle by up to 11°; the adaptive one finds the width to 5 % and the angle to 1.5°
+    (measured: 2.1 %, 1.1°), and on a band two cells wide it gives the fixed fit's width (both
+    within 10 % of the band's, measured 9 %: a band two jittered cells wide)."""
+    xy, area, band = top_hat(angle, length=0.08, width=width)
+    rate = np.where(band, 0.5, 0.01)
+    fixed, adaptive = (analyse(xy, area, rate, rate, rate, h, adaptive=a).dominant
+                       for a in (False, True))
+    assert adaptive.width == pytest.approx(width, rel=0.1 if width <= 2 * h else 0.05)
+    assert adaptive.inclination_deg == pytest.approx(angle, abs=1.5)
+    if width <= 2 * h:
+        assert adaptive.width == pytest.approx(fixed.width, rel=1e-3)
+    else:
+        assert fixed.width < 0.8 * width

@@ -40,13 +40,15 @@ class Measures:
         return {k: rule.cell_average(v) for k, v in fields.items() if k != "regime"}
 
     def band(self, fields=None):
-        """`analysis.band.BandReport` of the committed step, identical on every rank."""
+        """`analysis.band.BandReport` of the committed step, identical on every rank.  A
+        gradient law's band is many cells wide: its segments are fitted with the cut-off
+        following the band's own width (`fit_segments`' `adaptive`), the local law's as before."""
         f = fields or self.cell_fields()
         xy, area, rate, mu_bar, beta = band_analysis.gather_cells(
             self.comm, self.specimen.centroids, self.specimen.areas, f["rate"], f["mu_bar"],
             f["beta"])
         return band_analysis.analyse(xy, area, rate, mu_bar, beta, self.setup.h,
-                                     k=self.setup.band["k"])
+                                     k=self.setup.band["k"], adaptive=bool(self.setup.gradient))
 
     def incipient(self, fields, acoustic):
         """Both readings of `analysis.nucleation` over the `onset_annulus`, identical on every

@@ -21,6 +21,9 @@ def add_arguments(p):
                    help="MPI ranks for the finite-element runs of a study (mpirun subprocesses)")
     p.add_argument("--mesh-size", type=float, metavar="MM",
                    help="experiment: the fit's mesh (default 4)")
+    p.add_argument("--scene", metavar="SCENE",
+                   help="band-width: the plane-strain scene (default plane_strain; e.g. "
+                        "plane_strain_gradient)")
     p.add_argument("--levels", type=lambda s: [float(v) for v in s.split(",")], metavar="MM,MM,...",
                    help="band-width: the meshes (default 4,2,1,0.5; finished runs are reused)")
 

@@ -1,5 +1,6 @@
 """`study band-width`: mesh objectivity of the §4.2 band — its width and angles at h = 4, 2, 1,
-0.5 mm (`--levels`) for the rate-dependent and rate-independent models of the default scene,
+0.5 mm (`--levels`) for the rate-dependent and rate-independent models of the default scene
+(or `--scene`, e.g. plane_strain_gradient; the widths also at εa = 4, 5 and 6 % from the frames),
 the exponent of the width against h, and the length a viscous term could set, ℓ ~ c·τ.
 
 Writes DIR/band_width.csv, band_width.md, band_width.png; runs in DIR/runs/ (a finished run is
@@ -17,21 +18,24 @@ the rate term delays the band but selects no width: the width is the mesh's, exp
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
 from .. import plots
 from ..scenes.plane_strain.setup import PlaneStrainSetup
-from ..tables import markdown, write_csv
+from ..tables import markdown, read_csv, write_csv
 from .convergence import observed_order
 from .refinement import row as refinement_row
 from .runs import run_plane_strain
 
 LEVELS = (4.0, 2.0, 1.0, 0.5)
+WIDTH_STRAINS = (0.04, 0.05, 0.06)       # εa of the frames whose band width is reported too
 MODELS = ("rate-dependent", "rate-independent")
 RHO = 1650.0                 # kg/m³, dense masonry sand (an assumption: only for c = √(G/ρ))
 TIMEOUT = {4.0: 3600, 2.0: 7200, 1.0: 4 * 3600, 0.5: 12 * 3600}     # s per run
-COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg",
+COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_width_4pct_mm",
+           "band_width_5pct_mm", "band_width_6pct_mm", "band_angle_deg",
            "band_angle_at_onset_deg", "band_angle_at_onset_ridge_deg",
            "acoustic_band_angle_deg", "band_angle_at_localization_deg",
            "acoustic_band_angle_at_localization_deg",
@@ -42,16 +46,19 @@ COLUMNS = ("model", "h_mm", "ok", "dofs", "band_width_mm", "band_angle_deg",
 
 def run(args):
     levels = args.levels or (LEVELS[:2] if args.quick else LEVELS)
-    runs = {(m, h): run_plane_strain(args.out / "runs" / f"{m}_h{h:g}", mesh_size=h, model=m,
-                                     ranks=args.ranks, timeout=TIMEOUT.get(h, 12 * 3600))
+    scene = args.scene or "plane_strain"
+    folder = "" if scene == "plane_strain" else f"{Path(scene).stem}_"
+    runs = {(m, h): run_plane_strain(args.out / "runs" / f"{folder}{m}_h{h:g}", scene=scene,
+                                     mesh_size=h, model=m, ranks=args.ranks,
+                                     timeout=TIMEOUT.get(h, 12 * 3600))
             for h in sorted(levels, reverse=True) for m in MODELS}
     rows = [band_row(m, h, runs) for m in MODELS for h in sorted(levels, reverse=True)]
     slopes = {m: observed_order([r["h_mm"] for r in rows if r["model"] == m and r["ok"]],
                                 [r["band_width_mm"] for r in rows if r["model"] == m and r["ok"]])
               for m in MODELS}
-    scales = length_scales(PlaneStrainSetup.from_scene("plane_strain"), runs)
+    scales = length_scales(PlaneStrainSetup.from_scene(scene), runs)
     write_csv(args.out / "band_width.csv", {c: [r[c] for r in rows] for c in COLUMNS})
-    text = ["# Band width and angle against the mesh, plane-strain scene\n",
+    text = [f"# Band width and angle against the mesh, scene {scene}\n",
             markdown(rows, list(COLUMNS)),
             "\nExponent of the band width in h (1: set by the mesh, 0: mesh-objective):\n"]
     text += [f"- {m}: {s:.2f}" for m, s in slopes.items()]
@@ -70,12 +77,46 @@ def run(args):
 def band_row(model, h, runs):
     """The refinement study's row of one run, with the dominant segment's share, the
     localization strain and the band and acoustic angles at localization."""
-    r = refinement_row(model, h, runs[model, h], runs)
-    s = runs[model, h]["summary"] or {}
+    res = runs[model, h]
+    r = refinement_row(model, h, res, runs)
+    s = res["summary"] or {}
     for key in ("band_dominant_share", "localization_axial_strain",
                 "band_angle_at_localization_deg", "acoustic_band_angle_at_localization_deg"):
         r[key] = _num(s.get(key))
+    widths = frame_widths(Path(res["out"]), h * 1e-3, bool(s.get("setup", {}).get(
+        "gradient_length_m"))) if res["ok"] else {}
+    for ea in WIDTH_STRAINS:
+        r[f"band_width_{100 * ea:g}pct_mm"] = 1e3 * widths.get(ea, float("nan"))
     return r
+
+
+def frame_widths(out, h, adaptive, strains=None):
+    """{εa: width [m] of the dominant segment} at the XDMF frames nearest to the strains
+    `strains` (default WIDTH_STRAINS) of the run in `out` (cell size h [m]; `adaptive`: the
+    fit for a band many cells wide, as the gradient scene measures its band)."""
+    import h5py
+
+    from ..analysis.band import analyse
+    from ..scenes.plane_strain.frames import MESH, read_frames
+
+    strains = WIDTH_STRAINS if strains is None else strains
+    with h5py.File(out / MESH, "r") as f:
+        p = f["points"][()][f["cells"][()]]
+    area = 0.5 * np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                        - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+    frames = read_frames(out, ("rate", "mu_bar", "beta"))
+    hist = read_csv(out / "history.csv")
+    strain_at = np.interp([t for t, _ in frames], hist["time"], hist["axial_strain"])
+    widths = {}
+    for ea in strains:
+        i = int(np.argmin(np.abs(strain_at - ea)))
+        if abs(strain_at[i] - ea) > 2.5e-3:
+            continue
+        f = frames[i][1]
+        seg = analyse(f["cell_xy"], area, f["rate"], f["mu_bar"], f["beta"], h,
+                      adaptive=adaptive).dominant
+        widths[ea] = seg.width if seg else float("nan")
+    return widths
 
 
 def relaxation_time(mat, p, rate):

@@ -12,6 +12,7 @@ import json
 import numpy as np
 import pytest
 
+from fenics_granular.studies.band_width import frame_widths
 from fenics_granular.studies.runs import scene_variant
 from fenics_granular.tables import read_csv
 
@@ -53,3 +54,22 @@ def test_a_gradient_modulus_above_the_deficit_keeps_short_waves_stable(tmp_path)
     # ... while the long-wave tangent (the local law's) loses ellipticity as before
     assert (history["det_min"][1:] <= 0).any()
     assert summary["acoustic_onset_axial_strain"] == pytest.approx(0.03, abs=1e-9)
+
+
+def test_the_band_width_study_reads_the_runs_width_from_its_frames(tmp_path):
+    """`study band-width`'s widths at given strains come from the XDMF frames, fitted as the
+    scene fits its band (adaptively for the gradient law): at the last frame they are the
+    summary's width (8 mm mesh, to 5 %: 16.6 mm, measured); a strain without a frame near it
+    has none."""
+    scene = scene_variant(tmp_path / "g8mm.toml", base="plane_strain_gradient",
+                          sample={"mesh_size_mm": 8.0},
+                          loading={"axial_strain": 0.05, "steps": 50,
+                                   "pseudo_duration": 40.0 * 0.05 / 0.085},
+                          output={"frames": 2})
+    out = tmp_path / "out"
+    run(out, "--scene", scene)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["localized"]
+    widths = frame_widths(out, 0.008, True, strains=(0.025, 0.05, 0.0375))
+    assert widths[0.05] == pytest.approx(summary["band_width_m"], rel=1e-12)
+    assert np.isnan(widths[0.025]) and 0.0375 not in widths   # no band yet; no frame there

@@ -60,9 +60,18 @@ def recorded():
 
 def test_granular_paths_are_those_of_the_return_map_driver(recorded):
     """Every column of the triaxial and plane-strain paths (three models, a table), their
-    order, dtypes and local residuals: bit for bit those recorded before the driver ran laws
-    through `evaluate`."""
+    order, dtypes and local residuals: those recorded before the driver ran laws through
+    `evaluate` — bit for bit on the machine that recorded them; on another CPU (2026-12-25, an
+    AMD EPYC with AVX-512) round-off differs from the first ulp and grows along the
+    rate-independent paths to 4.2e-14 of a column's largest value (1.5e-13 for the local
+    Newton's residuals, which end at round-off).  Asserted at 1e-12: far below any change of
+    the computation; integer columns (iterations, regimes) exactly."""
     for name, history in paths():
         for key, value in arrays(name, history).items():
             assert value.dtype == recorded[key].dtype, key
-            np.testing.assert_array_equal(value, recorded[key], err_msg=key)
+            ref = recorded[key]
+            if ref.dtype.kind != "f":
+                np.testing.assert_array_equal(value, ref, err_msg=key)
+                continue
+            tol = 1e-12 * np.abs(ref).max(initial=0.0)
+            np.testing.assert_allclose(value, ref, rtol=0.0, atol=tol, err_msg=key)

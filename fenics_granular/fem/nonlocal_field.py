@@ -138,7 +138,11 @@ class NonlocalField:
         self.increment = np.array(arrays["field_increment"], dtype=float) if has_increment else None
 
 
-RESOLVES = 1.0      # h <= RESOLVES ℓ: a band (~5ℓ wide, docs/internal_length.md) spans >= 5 cells
+# longest edge <= RESOLVES ℓ.  A gmsh mesh of nominal size h has longest edges of ~1.5 h, so
+# this is h <~ ℓ: the plane-strain band (~10 ℓ wide) then spans ~10 cells, and at ℓ = 1.2 mm
+# the nominal 1 mm mesh (longest edge 1.53 mm) gives the 0.5 mm mesh's curve to 0.5 %
+# (docs/internal_length.md); the 2 mm one (longest ~3 mm) is 2 % off in the drop: warned.
+RESOLVES = 1.5
 
 
 def check_resolution(rule: QuadratureRule, length: float) -> float:

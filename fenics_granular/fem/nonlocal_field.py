@@ -150,7 +150,7 @@ def check_resolution(rule: QuadratureRule, length: float) -> float:
     RESOLVES·ℓ; returns h [m]."""
     sizes = compat.cell_diameters(rule.mesh, rule.cells)
     h = rule.mesh.comm.allreduce(float(sizes.max()) if len(sizes) else 0.0, op=MPI.MAX)
-    if h > RESOLVES * length:
+    if h > RESOLVES * length and rule.mesh.comm.rank == 0:       # once, not once per rank
         warnings.warn(f"mesh size h = {1e3 * h:.3g} mm does not resolve the internal length "
                       f"length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x length: "
                       "a band then spans several cells; coarser, it is as narrow as the mesh "

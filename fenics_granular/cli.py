@@ -6,6 +6,7 @@ loads dolfinx or gmsh.  Exit statuses: `EXIT_STATUSES`.
 """
 import argparse
 import importlib
+import logging
 import os
 import shlex
 import sys
@@ -125,6 +126,10 @@ def main(argv=None, prog=None):
     (`EXIT_STATUSES`)."""
     parser = build_parser(prog)
     args = parser.parse_args(argv)
+    # dolfinx routes Python warnings into logging (logging.captureWarnings); 0.5 also gives the
+    # root logger a stderr handler, 0.9 does not, and there the warnings (ResolutionWarning,
+    # RegularizationWarning, ...) vanished.  The same handler on both (a no-op if one exists).
+    logging.basicConfig()
     try:
         check_options(args)
         return args.func(args) or 0

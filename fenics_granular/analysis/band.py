@@ -50,6 +50,13 @@ def weighted_mean(values, weights):
     return float(np.sum(w * values) / np.sum(w)) if np.sum(w) > 0 else float("nan")
 
 
+def polygon_areas(polygons):
+    """Areas [m²] of cells given as vertex loops (N, nv, 2) [m] (the shoelace formula)."""
+    p = np.asarray(polygons, dtype=float)
+    x, y = p[..., 0], p[..., 1]
+    return 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
+
+
 def in_band(rate, area, k=2.0):
     """Boolean mask of in-band cells: rate > k × area-weighted mean rate (see module doc)."""
     require("band k", k, k > 1.0, "> 1")

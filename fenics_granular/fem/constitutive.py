@@ -198,11 +198,14 @@ class MergedResponse:
         law is local.  Its acoustic tensor locates the bifurcation of the local law from the
         same state; `tangent`'s (ε̄ held) tells whether the gradient term keeps short waves
         stable."""
-        zones = self._points.zones
         if not self.has_nonlocal:
             return self.tangent
-        tangents = [{"t": _long_wave(z.law, p)} for z, p in zip(zones, self._parts)]
-        return merge(tangents, [z.idx for z in zones], self._points.rule.size)["t"]
+        out = self.tangent.copy()
+        for z, part in zip(self._points.zones, self._parts):
+            if _is_nonlocal(z.law) and part.coupling is not None:
+                sel = slice(None) if z.idx is None else z.idx
+                out[sel] = long_wave_tangent(out[sel], part.coupling)
+        return out
 
     @property
     def has_nonlocal(self) -> bool:
@@ -218,14 +221,6 @@ class MergedResponse:
 
 def _is_nonlocal(law) -> bool:
     return getattr(law, "nonlocal_variable", None) is not None
-
-
-def _long_wave(law, part):
-    """A zone's long-wave tangent (its material tangent for a local law)."""
-    tangent = _material_tangent(law, part)
-    if not _is_nonlocal(law) or part.coupling is None:
-        return tangent
-    return long_wave_tangent(tangent, part.coupling)
 
 
 def _material_tangent(law, response):

@@ -96,14 +96,12 @@ def frame_widths(out, h, adaptive, strains=None):
     fit for a band many cells wide, as the gradient scene measures its band)."""
     import h5py
 
-    from ..analysis.band import analyse
+    from ..analysis.band import analyse, polygon_areas
     from ..scenes.plane_strain.frames import MESH, read_frames
 
     strains = WIDTH_STRAINS if strains is None else strains
     with h5py.File(out / MESH, "r") as f:
-        p = f["points"][()][f["cells"][()]]
-    area = 0.5 * np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                        - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+        area = polygon_areas(f["points"][()][f["cells"][()]])
     frames = read_frames(out, ("rate", "mu_bar", "beta"))
     hist = read_csv(out / "history.csv")
     strain_at = np.interp([t for t, _ in frames], hist["time"], hist["axial_strain"])

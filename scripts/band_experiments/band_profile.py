@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fenics_granular.analysis.band import in_band, line_fit
+from fenics_granular.analysis.band import in_band, line_fit, polygon_areas
 
 SHELLS = ((0.01, 0.05), (0.05, 0.09), (0.09, 0.125), (0.125, 0.17))     # m from the nucleus
 TUKEY = 0.005                                                          # m
@@ -23,8 +23,7 @@ def profile(run_dir, nucleus=(0.0, 0.0), width=0.08):
     z = np.load(Path(run_dir) / "contours.npz")
     p = z["polygons"]
     xy = p.mean(axis=1)
-    area = 0.5 * np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                        - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+    area = polygon_areas(p)
     band, w = in_band(z["rate"], area), area * z["rate"]
     r = np.hypot(*(xy - nucleus).T)
     angles = []

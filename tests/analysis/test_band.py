@@ -121,3 +121,18 @@ def test_the_adaptive_fit_sees_a_band_many_cells_wide(angle, width):
         assert adaptive.width == pytest.approx(fixed.width, rel=1e-3)
     else:
         assert fixed.width < 0.8 * width
+
+
+def test_polygon_areas_of_a_triangle_a_square_and_a_jittered_grid():
+    """The shoelace areas: ½ for the unit right triangle, 1 for the unit square (either
+    orientation), and the jittered grid's cells sum to the sample's area."""
+    from fenics_granular.analysis.band import polygon_areas
+
+    tri = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+    square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    assert polygon_areas([tri]) == pytest.approx([0.5], rel=1e-15)
+    assert polygon_areas([square, square[::-1]]) == pytest.approx([1.0, 1.0], rel=1e-15)
+    x, y = np.meshgrid(np.linspace(0, W, 9), np.linspace(0, H, 15))
+    pts = np.stack([x, y], -1)
+    quads = np.stack([pts[:-1, :-1], pts[:-1, 1:], pts[1:, 1:], pts[1:, :-1]], 2).reshape(-1, 4, 2)
+    assert polygon_areas(quads).sum() == pytest.approx(W * H, rel=1e-12)

@@ -22,14 +22,14 @@ __version__ = "0.1.0"
 
 _MATERIAL = ("Material", "triaxial_calibration", "MODELS", "Law", "LawState", "Response",
              "IsotropicElastic", "MisesLaw", "GranularLaw", "RateDependentLaw",
-             "RateIndependentLaw", "NoDilatancyLaw", "Implex", "PeakDilatancy", "NoDilatancy",
-             "ResidualFriction", "TableDilatancy", "psi_to_beta", "driver", "mixed_control",
-             "DriverError")
+             "RateIndependentLaw", "NoDilatancyLaw", "Implex", "GradientLaw", "PeakDilatancy",
+             "NoDilatancy", "ResidualFriction", "TableDilatancy", "psi_to_beta", "driver",
+             "mixed_control", "DriverError")
 _FEM = ("PlasticityProblem", "StepResult", "displacement_space", "TaggedMesh", "Disc", "Box",
         "rectangle_sample", "from_gmsh", "msh_sample", "cells_in_disc", "BODY", "BOTTOM", "TOP",
         "LEFT", "RIGHT", "Platens", "platen_bcs", "lateral_pressure", "boundary_facets",
-        "dirichlet_on", "traction_on", "pressure_on", "boundary_measure", "force_on",
-        "IndirectControl", "FieldWriter", "cell_averages")
+        "dirichlet_on", "dirichlet_at", "traction_on", "pressure_on", "boundary_measure",
+        "force_on", "IndirectControl", "FieldWriter", "cell_averages")
 _STEPPING = ("StepControl", "SteppingError", "advance")
 _ERRORS = ("ParameterError",)
 _HOME = {**dict.fromkeys(_MATERIAL, "material"), **dict.fromkeys(_FEM, "fem"),

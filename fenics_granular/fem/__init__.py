@@ -24,8 +24,8 @@ the API at work.
 """
 from __future__ import annotations
 
-from .boundaries import (boundary_facets, boundary_measure, dirichlet_on, force_on, pressure_on,
-                         traction_on)
+from .boundaries import (boundary_facets, boundary_measure, dirichlet_at, dirichlet_on, force_on,
+                         pressure_on, traction_on)
 from .compression import Box, Disc, Platens, cells_in_disc, lateral_pressure, platen_bcs
 from .control import IndirectControl
 from .equations import displacement_space, mandel_strain
@@ -35,9 +35,9 @@ from .output import FieldWriter, cell_averages
 from .problem import PlasticityProblem, StepResult
 from .quadrature import QuadratureRule, default_degree
 
-__all__ = ["boundary_facets", "boundary_measure", "dirichlet_on", "force_on", "pressure_on",
-           "traction_on", "IndirectControl", "FieldWriter", "cell_averages", "Platens",
-           "lateral_pressure", "platen_bcs",
+__all__ = ["boundary_facets", "boundary_measure", "dirichlet_at", "dirichlet_on", "force_on",
+           "pressure_on", "traction_on", "IndirectControl", "FieldWriter", "cell_averages",
+           "Platens", "lateral_pressure", "platen_bcs",
            "BODY", "BOTTOM", "LEFT", "RIGHT", "TOP", "Box", "Disc", "TaggedMesh", "cells_in_disc",
            "from_gmsh", "msh_sample", "rectangle_sample", "PlasticityProblem", "StepResult",
            "displacement_space", "mandel_strain", "QuadratureRule", "default_degree"]

@@ -1,6 +1,6 @@
 """Loading a part of the boundary: locate it, hold it, load it, measure the force on it.
 
-The four helpers below are the same on dolfinx 0.5 and 0.9, and they work under MPI as written
+The helpers below are the same on dolfinx 0.5 and 0.9, and they work under MPI as written
 (every call is collective: call them on every rank, in the same order)::
 
     top = boundary_facets(mesh, lambda x: np.isclose(x[1], H))               # facets (local)
@@ -8,6 +8,7 @@ The four helpers below are the same on dolfinx 0.5 and 0.9, and they work under 
     bc_bottom, _ = dirichlet_on(V, boundary_facets(mesh, lambda x: np.isclose(x[1], 0.0)))
     left = boundary_facets(mesh, lambda x: np.isclose(x[0], 0.0))
     bc_side, _ = dirichlet_on(V, left, component=0)                            # ux = 0 only
+    pin, _ = dirichlet_at(V, (0.0, 0.0), component=0)                        # one vertex
     q, load = pressure_on(mesh, pad, 50e3)                                   # 50 kPa on the pad
     problem = PlasticityProblem(V, law, [bc_bottom, bc_side], [load])
     q.value = 80e3                                                           # between steps
@@ -97,20 +98,46 @@ def dirichlet_on(V: dolfinx.fem.FunctionSpace, facets: np.ndarray,
     component: 0 (ux), 1 (uy) or None (both: `value` a scalar for both or a pair [m])."""
     mesh = V.mesh
     facets = _checked_facets(mesh, facets)
-    fdim = mesh.topology.dim - 1
+    return _dirichlet(V, mesh.topology.dim - 1, facets, value, component)
+
+
+def dirichlet_at(V: dolfinx.fem.FunctionSpace, point: Sequence[float],
+                 value: float | Sequence[float] = 0.0, component: int | None = None
+                 ) -> tuple[object, dolfinx.fem.Constant]:
+    """A Dirichlet condition at the boundary vertex at `point` (x, y) [m] → (bc, constant), e.g.
+    ``dirichlet_at(V, (0.0, 0.0), component=0)`` pins a smooth platen's corner in x (what
+    `platen_bcs` does on a rectangle).  Refused when no mesh vertex lies at `point` on any rank.
+
+    component, value: as in `dirichlet_on`."""
+    mesh = V.mesh
+    ok = np.shape(point) == (2,) and np.isfinite(point).all()
+    require("point", point, ok, "two finite coordinates (x, y) [m]")
+    x0, y0 = (float(c) for c in point)
+    vertices = dolfinx.mesh.locate_entities_boundary(
+        mesh, 0, lambda x: np.isclose(x[0], x0) & np.isclose(x[1], y0))
+    if mesh.comm.allreduce(len(vertices)) == 0:
+        raise ParameterError(f"point = {tuple(point)!r} is not a boundary vertex of the mesh (on "
+                             "any rank); expected the coordinates [m] of a mesh vertex on the "
+                             "boundary (e.g. a corner of your gmsh geometry)")
+    return _dirichlet(V, 0, vertices, value, component)
+
+
+def _dirichlet(V, dim, entities, value, component):
+    """The bc and its Constant on the `dim`-entities `entities` (checked by the callers)."""
+    mesh = V.mesh
     if component is None:
         gdim = mesh.geometry.dim
         vec = np.full(gdim, value, dtype=float) if np.ndim(value) == 0 else np.asarray(value)
         require("value", value, vec.shape == (gdim,) and np.isfinite(vec).all(),
                 f"a finite number or {gdim} finite numbers [m]")
         constant = dolfinx.fem.Constant(mesh, np.array(vec, dtype=PETSc.ScalarType))
-        dofs = dolfinx.fem.locate_dofs_topological(V, fdim, facets)
+        dofs = dolfinx.fem.locate_dofs_topological(V, dim, entities)
         return dolfinx.fem.dirichletbc(constant, dofs, V), constant
     require("component", component, component in range(mesh.geometry.dim),
             "0 (x), 1 (y) or None (all)")
     require("value", value, np.ndim(value) == 0 and np.isfinite(value), "a finite number [m]")
     constant = dolfinx.fem.Constant(mesh, PETSc.ScalarType(value))
-    dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim, facets)
+    dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), dim, entities)
     return dolfinx.fem.dirichletbc(constant, dofs, V.sub(component)), constant
 
 

@@ -23,6 +23,7 @@ from .driver import DriverError, mixed_control
 from .evolution import NoDilatancy, PeakDilatancy, ResidualFriction, TableDilatancy, psi_to_beta
 from .granular import (MODELS, GranularLaw, NoDilatancyLaw, RateDependentLaw, RateIndependentLaw,
                        return_map)
+from .gradient import GradientLaw
 from .implex import Implex
 from .law import IsotropicElastic, Law, LawState, Response
 from .mises import MisesLaw
@@ -34,4 +35,4 @@ __all__ = ["ParameterError", "PlaneStrainBoundWarning", "PeakDilatancy", "NoDila
            "triaxial_calibration", "APEX", "CONE", "ELASTIC", "return_map",
            "Implex", "driver", "DriverError", "mixed_control", "GranularLaw", "NoDilatancyLaw",
            "RateDependentLaw", "RateIndependentLaw", "IsotropicElastic", "Law", "LawState",
-           "Response", "MisesLaw"]
+           "Response", "MisesLaw", "GradientLaw"]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fenics_granular import (MisesLaw, ParameterError, PlasticityProblem, boundary_facets,
-                             dirichlet_on, displacement_space, force_on, lateral_pressure,
-                             pressure_on, rectangle_sample, traction_on)
+                             dirichlet_at, dirichlet_on, displacement_space, force_on,
+                             lateral_pressure, pressure_on, rectangle_sample, traction_on)
 
 pytestmark = pytest.mark.dolfinx
 W, H, B = 2.0, 1.0, 0.5               # block width, height, pad width [m]
@@ -78,6 +78,31 @@ def test_the_top_platen_sign():
     assert force_on(problem, facets["base"], 1) == pytest.approx(F, rel=1e-9)
 
 
+def test_a_pinned_corner_leaves_uniaxial_stress_homogeneous():
+    """Smooth base (uy = 0), a pressure p on the whole top: without more the block may slide
+    in x (refused); with the corner (0, 0) pinned in x by `dirichlet_at` the elastic
+    plane-strain state σyy = −p, σxx = 0 is homogeneous, the node at (0, 0) stays and the one
+    at (W, 0) moves by W εxx, εxx = ν(1 + ν) p / E."""
+    sample, facets = _block()
+    mesh, E, nu, p = sample.mesh, 10e6, 0.3, 20e3
+    V = displacement_space(mesh)
+    law = MisesLaw(E=E, nu=nu, sigma_y=1e9)
+    base, _ = dirichlet_on(V, facets["base"], component=1)
+    _, load = pressure_on(mesh, boundary_facets(mesh, lambda x: np.isclose(x[1], H)), p)
+    with pytest.raises(ParameterError, match="rigid"):
+        PlasticityProblem(V, law, [base], [load])
+    pin, _ = dirichlet_at(V, (0.0, 0.0), component=0)
+    problem = PlasticityProblem(V, law, [base, pin], [load])
+    assert problem.solve(dt=1.0).converged
+    problem.commit()
+    nodes = V.tabulate_dof_coordinates()[:, :2]
+    u = problem.u.x.array.reshape(-1, 2)[:len(nodes)]
+    ux = {x0: u[np.isclose(nodes[:, 0], x0) & np.isclose(nodes[:, 1], 0.0), 0] for x0 in (0, W)}
+    ux = {x0: np.concatenate(mesh.comm.allgather(v)) for x0, v in ux.items()}
+    assert len(ux[0]) and np.all(ux[0] == 0.0)
+    assert len(ux[W]) and np.allclose(ux[W], W * nu * (1 + nu) * p / E, rtol=1e-10, atol=0)
+
+
 def test_bad_input_is_refused_by_name():
     sample, facets = _block()
     mesh = sample.mesh
@@ -94,6 +119,10 @@ def test_bad_input_is_refused_by_name():
         dirichlet_on(V, facets["base"], component=2)
     with pytest.raises(ParameterError, match="^value = \\[1.0, 2.0, 3.0\\] is not allowed"):
         dirichlet_on(V, facets["base"], [1.0, 2.0, 3.0])
+    with pytest.raises(ParameterError, match=r"^point = \(0.1234, 0.0\) is not a boundary vertex"):
+        dirichlet_at(V, (0.1234, 0.0))
+    with pytest.raises(ParameterError, match="^point = 0.0 is not allowed; expected two finite"):
+        dirichlet_at(V, 0.0)
     with pytest.raises(ParameterError, match="^traction = 5.0 is not allowed; expected 2 finite"):
         traction_on(mesh, facets["pad"], 5.0)
     with pytest.raises(ParameterError, match="^pressure = nan is not allowed"):

@@ -151,10 +151,11 @@ def check_resolution(rule: QuadratureRule, length: float) -> float:
     sizes = compat.cell_diameters(rule.mesh, rule.cells)
     h = rule.mesh.comm.allreduce(float(sizes.max()) if len(sizes) else 0.0, op=MPI.MAX)
     if h > RESOLVES * length and rule.mesh.comm.rank == 0:       # once, not once per rank
-        warnings.warn(f"mesh size h = {1e3 * h:.3g} mm does not resolve the internal length "
-                      f"length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x length: "
-                      "a band then spans several cells; coarser, it is as narrow as the mesh "
-                      "allows)",
+        warnings.warn(f"longest cell edge h = {1e3 * h:.3g} mm does not resolve the internal "
+                      f"length length = {1e3 * length:.3g} mm (expected h <= {RESOLVES:g} x "
+                      "length, i.e. a gmsh mesh size <= length: its longest edges are ~1.5 x "
+                      "its mesh size; a band then spans several cells, coarser it is as narrow "
+                      "as the mesh allows)",
                       ResolutionWarning, stacklevel=4)
     return h
 

@@ -37,22 +37,28 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import require
+from . import granular
 from .granular import return_map
 from .law import Law
 
 if TYPE_CHECKING:
     from .granular import GranularLaw
+    from .params import Material
     from .law import LawState, Response
 
 
 class GradientLaw(Law):
-    """`base` (a `GranularLaw`) with the gradient friction: μ = β(εs) + μ̄(ε̇s) + g(εs − ε̄).
+    """`base` (a `GranularLaw`, or a `Material`: its `.law`) with the gradient friction:
+    μ = β(εs) + μ̄(ε̇s) + g(εs − ε̄).
     length ℓ [m] (> 0: the internal length of the ε̄ equation, which `fem` solves), g [-]
     (> 0: the gradient modulus, a friction per unit of plastic shear strain)."""
 
     nonlocal_variable = "eps_s"
 
-    def __init__(self, base: GranularLaw, length: float, g: float) -> None:
+    def __init__(self, base: GranularLaw | Material, length: float, g: float) -> None:
+        base = getattr(base, "law", base)          # a Material: its model variant's law
+        require("base", base, isinstance(base, granular.GranularLaw),
+                "a GranularLaw (the cone: Material.law) or a Material")
         require("length", length, _finite(length) and length > 0, "a finite number > 0 (m)")
         require("g", g, _finite(g) and g > 0, "a finite number > 0 (gradient modulus)")
         self.base, self.length, self.g = base, float(length), float(g)

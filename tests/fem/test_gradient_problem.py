@@ -134,8 +134,8 @@ def test_two_ranks_follow_the_one_rank_path(tmp_path):
 def test_a_coarse_mesh_is_warned_with_both_sizes():
     """The longest edge of a 40 mm Delaunay mesh (> 40 mm) against 1.5 ℓ = 30 mm; h = 10 mm is
     quiet."""
-    with pytest.warns(ResolutionWarning, match=r"mesh size h = (4\d|5\d)\.?\d* mm does not "
-                      r"resolve the internal length length = 20 mm \(expected h <= 1.5 x "
+    with pytest.warns(ResolutionWarning, match=r"longest cell edge h = (4\d|5\d)\.?\d* mm does "
+                      r"not resolve the internal length length = 20 mm \(expected h <= 1.5 x "
                       r"length"):
         build(sand(), h=40e-3, law_of=gradient)
     with warnings.catch_warnings():

@@ -9,6 +9,7 @@ from fenics_granular.errors import ParameterError
 from fenics_granular.material.coupling import long_wave_tangent
 from fenics_granular.material.gradient import GradientLaw, width_from_slope, zone_width
 from fenics_granular.material.granular import return_map
+from fenics_granular.material.mises import MisesLaw
 from fenics_granular.material.return_map import APEX, CONE
 
 from test_tangent import MATERIALS, random_states
@@ -120,6 +121,14 @@ def test_bad_parameters_are_named(kw, message):
     args = {"length": 1e-3, "g": 8.0, **kw}
     with pytest.raises(ParameterError, match=message):
         GradientLaw(MATERIALS["table"].law, **args)
+
+
+def test_the_base_is_a_cone_or_a_material():
+    """A Material stands for its law (as in PlasticityProblem); another law is refused by name."""
+    mat = MATERIALS["table"]
+    assert GradientLaw(mat, 1e-3, 8.0).base is mat.law
+    with pytest.raises(ParameterError, match="^base = MisesLaw.* expected a GranularLaw"):
+        GradientLaw(MisesLaw(E=1e6, nu=0.3, sigma_y=1e3), 1e-3, 8.0)
 
 
 def test_zone_width_refuses_hardening_and_a_weak_gradient():

@@ -156,7 +156,7 @@ def check_resolution(rule: QuadratureRule, length: float) -> float:
                       "length, i.e. a gmsh mesh size <= length: its longest edges are ~1.5 x "
                       "its mesh size; a band then spans several cells, coarser it is as narrow "
                       "as the mesh allows)",
-                      ResolutionWarning, stacklevel=4)
+                      ResolutionWarning, stacklevel=6)   # the PlasticityProblem(...) line
     return h
 
 

@@ -18,9 +18,13 @@ step sizes depends only on the Newton outcomes, so a restart repeats the same st
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from ..errors import require
 
 
 class SteppingError(RuntimeError):
@@ -29,7 +33,11 @@ class SteppingError(RuntimeError):
 
 @dataclass
 class StepControl:
-    """Step-size state (all in the scene's time unit)."""
+    """Step-size state, in the unit of the loop's "time" t (seconds, a scene's time unit, or
+    whatever the loop advances, e.g. the axial strain): the nominal step `dt_nominal` (> 0),
+    at most `max_cuts` halvings below it, growth by `grow` after a step of at most
+    `easy_iterations` Newton iterations (the plane-strain scenes take 6), the current step
+    `dt` (0: start at nominal) and the consecutive halvings `cuts`."""
 
     dt_nominal: float
     max_cuts: int = 8
@@ -39,10 +47,14 @@ class StepControl:
     cuts: int = 0               # consecutive halvings of the current step
 
     def __post_init__(self):
+        nominal = self.dt_nominal
+        ok = isinstance(nominal, numbers.Real) and math.isfinite(nominal) and nominal > 0
+        require("dt_nominal", nominal, ok, "a finite number > 0")
         if self.dt <= 0:
             self.dt = self.dt_nominal
 
     def next_dt(self, t, t_end):
+        """The step to take from t: the current one, shortened to land on t_end."""
         dt = min(self.dt, t_end - t)
         if t_end - (t + dt) < 1e-9 * self.dt_nominal:   # never leave a sliver at the end
             dt = t_end - t
@@ -59,11 +71,14 @@ class StepControl:
             raise SteppingError(
                 f"load step at t = {t:.6g} did not converge with dt = {self.dt:.3g} = "
                 f"nominal/2^{round(np.log2(self.dt_nominal / self.dt))} ({reason}); the smallest "
-                f"step allowed is nominal/2^{self.max_cuts}: raise [solver] max_cuts (--restart "
-                f"then continues from the last converged step) or change the mesh/steps")
+                f"step allowed is nominal/2^{self.max_cuts}: raise max_cuts "
+                f"(StepControl(max_cuts=...) in a loop of your own, [solver] max_cuts in a "
+                f"scene, whose --restart then continues from the last converged step) or "
+                f"change the mesh/steps")
         self.dt *= 0.5
 
     def succeeded(self, iterations):
+        """After a converged step of `iterations` Newton iterations: grow it if it was easy."""
         self.cuts = 0
         if iterations <= self.easy_iterations:
             self.dt = min(self.dt * self.grow, self.dt_nominal)

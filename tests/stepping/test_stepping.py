@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from fenics_granular.errors import ParameterError
 from fenics_granular.stepping import Checkpoint, StepControl, SteppingError, advance, truncate_csv
 
 
@@ -101,3 +102,11 @@ def test_truncate_csv_keeps_rows_up_to_the_checkpoint(tmp_path):
     p.write_text("step,x\n0,1.0\n1,2.0\n2,3.0\n3,4.0\n1")     # last row cut by the kill
     truncate_csv(p, "step", 1)
     assert p.read_text() == "step,x\n0,1.0\n1,2.0\n"
+
+
+@pytest.mark.parametrize("nominal", [0.0, -0.1, float("nan"), float("inf"), "0.1"])
+def test_a_step_control_without_a_positive_nominal_step_is_refused_by_name(nominal):
+    """dt_nominal = 0 had made next_dt return 0 and a user's `while t < t_end` loop spin."""
+    with pytest.raises(ParameterError, match="^dt_nominal = .* is not allowed; expected a finite"):
+        StepControl(nominal)
+    assert StepControl(np.float64(0.1)).dt == 0.1

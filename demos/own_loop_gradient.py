@@ -22,8 +22,8 @@
 #     PYTHONPATH=. mpirun -n 2 python3 demos/own_loop_gradient.py --mesh-size 1 --out results/own
 #
 # Units follow the command line of the package: lengths on the command line in mm, SI inside
-# (m, Pa, N per metre of thickness).  The default 4 mm mesh runs in well under a minute but
-# does not resolve ℓ = 1.2 mm (the problem warns, naming both sizes): for a band whose width
+# (m, Pa, N per metre of thickness).  The default 4 mm mesh runs in under a minute on one core
+# but does not resolve ℓ = 1.2 mm (the problem warns, naming both sizes): for a band whose width
 # is the model's and not the mesh's, take `--mesh-size 1` (h ≤ ℓ).
 
 # %%
@@ -44,10 +44,10 @@ import dolfinx.fem
 import dolfinx.fem.petsc
 import dolfinx.mesh
 import fenics_granular
-from fenics_granular.fem.petsc_options import options_from_argv
 from fenics_granular import (FieldWriter, GradientLaw, Material, PlasticityProblem, StepControl,
                              boundary_facets, dirichlet_at, dirichlet_on, displacement_space,
                              force_on, from_gmsh, pressure_on)
+from fenics_granular.fem.petsc_options import options_from_argv
 
 comm = MPI.COMM_WORLD
 say = partial(print, flush=True) if comm.rank == 0 else (lambda *args, **kw: None)
@@ -220,7 +220,7 @@ def write_frame(t):
     writer.write([problem.u, *fields.values(), *nonlocal_field], t)
 
 
-steps = 0
+steps = cuts = 0
 write_frame(eps / rate)
 while eps < eps_end - 1e-12:
     d_eps = control.next_dt(eps, eps_end)
@@ -230,6 +230,7 @@ while eps < eps_end - 1e-12:
         problem.reject()
         say(f"  step to {100 * (eps + d_eps):.3f} % failed ({result.reason_name}); cutting back")
         control.failed(eps, result.reason_name)
+        cuts += 1
         continue
     problem.commit()
     control.succeeded(result.iterations)
@@ -288,7 +289,7 @@ eps_s_max = comm.allreduce(points["eps_s"].max(), op=MPI.MAX)
 if comm.rank == 0:
     angle, width, fraction = band(*cells)
     summary = {"law": args.law, "mesh_size_mm": args.mesh_size, "imperfection": args.imperfection,
-               "length_mm": 1e3 * length, "g": g, "steps": steps,
+               "length_mm": 1e3 * length, "g": g, "steps": steps, "cut_backs": cuts,
                "newton_mean": float(history[2:, 2].mean()),
                "peak_sigma1_sigma3": float(history[i_peak, 1] / sigma_r),
                "peak_force_kN_per_m": float(-history[i_peak, 1] * W / 1e3),
@@ -304,10 +305,11 @@ if comm.rank == 0:
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     say(f"peak: sigma1/sigma3 = {summary['peak_sigma1_sigma3']:.4f}, platen force "
         f"{summary['peak_force_kN_per_m']:.3f} kN/m at eps_a = {100 * history[i_peak, 0]:.2f} %")
-    say(f"band at the end: {angle:.1f} deg from horizontal, {1e3 * width:.1f} mm wide "
-        f"({width / length:.1f} l), {100 * fraction:.1f} % of the sample" if fraction else
+    in_l = f" ({width / length:.1f} l)" if args.law == "gradient" else ""
+    say(f"band at the end: {angle:.1f} deg from horizontal, {1e3 * width:.1f} mm wide{in_l}, "
+        f"{100 * fraction:.1f} % of the sample" if fraction else
         "no band at the end (the shear rate is nowhere twice its mean)")
-    say(f"{steps} steps, {summary['newton_mean']:.2f} Newton iterations per step; max eps_s "
-        f"{eps_s_max:.4f}, max |eps_bar - eps_s| at the points {gap:.2e}")
+    say(f"{steps} steps, {cuts} cut-backs, {summary['newton_mean']:.2f} Newton iterations per "
+        f"step; max eps_s {eps_s_max:.4f}, max |eps_bar - eps_s| at the points {gap:.2e}")
     say(f"wrote {out}/history.csv, summary.json and XDMF: displacement, eps_s, rate, mu_bar"
         + (", eps_s_nonlocal (the field eps_bar)" if args.law == "gradient" else ""))

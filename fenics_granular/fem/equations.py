@@ -56,7 +56,10 @@ def mandel_strain(u: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
 
 class PlasticEquations:
     """The fields, forms and one evaluation of `PlasticityProblem` (see there for the
-    arguments; this base checks and binds them)."""
+    arguments; this base checks and binds them).  Fields: `u` (displacement, a Function of V),
+    and `field`, the nonlocal field (`nonlocal_field.NonlocalField`) when the laws are nonlocal
+    (None otherwise): ``field.function`` is ε̄, a Lagrange Function of `nonlocal_degree` named
+    ``eps_s_nonlocal`` (write it with `output.FieldWriter`)."""
 
     def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material,
                  bcs: Iterable[compat.DirichletBC],
@@ -301,9 +304,10 @@ class PlasticEquations:
     # -- measures ------------------------------------------------------------------------------
     def point_fields(self, upd: MergedResponse | None = None) -> dict[str, np.ndarray]:
         """Per-point arrays (N,) of the current (last solved or committed) values: the laws'
-        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa].
-        This rank's Gauss points only: reduce over ranks (``problem.comm.allreduce(f.max(),
-        op=MPI.MAX)``) for a global maximum or sum."""
+        fields (granular: eps_s, eps_v, rate [1/s], mu_bar, beta, regime) and p, q [Pa]; with
+        a nonlocal law also the field at the points (eps_s_nonlocal: ε̄).  This rank's Gauss
+        points only: reduce over ranks (``problem.comm.allreduce(f.max(), op=MPI.MAX)``) for a
+        global maximum or sum."""
         upd = upd or self.current
         p, q = p_q(upd.stress)
         out = {**upd.fields, "p": p, "q": q}

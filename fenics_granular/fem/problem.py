@@ -100,7 +100,10 @@ class PlasticityProblem(PlasticEquations):
     [(local cells, law), ...] (later zones win); quadrature_degree: default `default_degree`;
     petsc_options: dict, see `petsc_options` (check_options: warn of misspelled names there,
     an `OptionWarning` per near miss); apex_stiffness: fraction of C kept in the Jacobian at the
-    laws' degenerate points."""
+    laws' degenerate points; nonlocal_degree: the Lagrange degree of the nonlocal field ε̄
+    (`fem.nonlocal_field`), made when the laws have a `nonlocal_variable` (e.g.
+    `material.gradient.GradientLaw`): then every zone's law must be nonlocal too, with one
+    internal length (refused by name otherwise); ε̄ is `problem.field.function`."""
 
     def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material,
                  bcs: Iterable[compat.DirichletBC] = (),

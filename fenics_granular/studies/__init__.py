@@ -7,7 +7,8 @@ import importlib
 from pathlib import Path
 
 STUDIES = {"refinement": "refinement", "cost": "cost", "stability": "stability",
-           "experiment": "experiment", "band-width": "band_width"}
+           "experiment": "experiment", "band-width": "band_width",
+           "one-path": "one_path"}
 
 
 def add_arguments(p):
@@ -18,12 +19,14 @@ def add_arguments(p):
                    help="refinement: run the finest mesh (1 mm) for all three models, not only "
                         "rate-dependent")
     p.add_argument("--np", type=int, default=1, dest="ranks",
-                   help="MPI ranks for the finite-element runs of a study (mpirun subprocesses)")
+                   help="MPI ranks for the finite-element runs of a study (mpirun subprocesses; "
+                        "one-path: the pair's, default 2)")
     p.add_argument("--mesh-size", type=float, metavar="MM",
-                   help="experiment: the fit's mesh (default 4)")
+                   help="experiment: the fit's mesh (default 4); one-path: the runs' mesh "
+                        "(default the scene's)")
     p.add_argument("--scene", metavar="SCENE",
                    help="band-width: the plane-strain scene (default plane_strain; e.g. "
-                        "plane_strain_gradient)")
+                        "plane_strain_gradient); one-path: default plane_strain_gradient")
     p.add_argument("--levels", type=lambda s: [float(v) for v in s.split(",")], metavar="MM,MM,...",
                    help="band-width: the meshes (default 4,2,1,0.5; finished runs are reused)")
 

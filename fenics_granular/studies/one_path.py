@@ -87,18 +87,17 @@ def timeout(mesh_size):
 
 def compare(a, b, tol=TOL):
     """Row by row, histories `a` and `b` (history.csv as name -> array): the largest
-    |Δ σ1/σ3| over the scale max |σ1/σ3| of both, the index of the first row above `tol`
-    (a row only one history has counts as a difference; None: no such row) and whether the
-    Newton iterations and cut-backs of every row are equal."""
+    |Δ σ1/σ3| over the scale max |σ1/σ3| of both (over the rows both have), the index of the
+    first row above `tol` (NaN and a row only one history has count as differences; None: no
+    such row) and whether the Newton iterations and cut-backs of every row are equal."""
     sa, sb = a["sigma1_sigma3"], b["sigma1_sigma3"]
     n = min(len(sa), len(sb))
-    scale = max(np.abs(sa).max(), np.abs(sb).max())
-    rel = np.full(max(len(sa), len(sb)), np.inf)
-    rel[:n] = np.abs(sa[:n] - sb[:n]) / scale
-    above = np.flatnonzero(~(rel <= tol))        # NaN counts as a difference too
+    rel = np.abs(sa[:n] - sb[:n]) / max(np.abs(sa).max(), np.abs(sb).max())
+    above = np.flatnonzero(~(rel <= tol))
+    first = int(above[0]) if above.size else (None if len(sa) == len(sb) else n)
     same = {k: len(a[k]) == len(b[k]) and bool(np.all(a[k] == b[k]))
             for k in ("newton_iterations", "cuts")}
-    return {"max_rel_diff": float(rel.max()), "first_row": int(above[0]) if above.size else None,
+    return {"max_rel_diff": float(rel.max()), "first_row": first,
             "newton_equal": same["newton_iterations"], "cuts_equal": same["cuts"]}
 
 

@@ -60,6 +60,7 @@ def test_below_the_tolerance_the_histories_agree_and_other_differences_count():
     assert not one_path.pair_row("a", "b", result(a), result(b))["agree"]
     short = {k: v[:50] for k, v in a.items()}       # a run that stopped early parts there
     assert one_path.compare(a, short)["first_row"] == 50
+    assert one_path.compare(a, short)["max_rel_diff"] < 1e-8       # over the rows both have
     assert one_path.pair_row("a", "b", result(a), result(short))["first_step_above_tol"] == 50
     nan = copy(a)
     nan["sigma1_sigma3"][5] = np.nan
@@ -70,14 +71,16 @@ def test_below_the_tolerance_the_histories_agree_and_other_differences_count():
 @pytest.mark.mpi
 @pytest.mark.dolfinx
 def test_a_resolved_coarse_gradient_scene_takes_one_path(tmp_path):
-    """The gradient scene with ℓ = h = 16 mm (the mesh the docs ask for, h <= ℓ) to εa = 6 %, past
-    its peak: exit 0, the pair ran side by side, and the three runs' history.csv and newton.csv
-    agree — σ1/σ3 to 1e-8 of its scale, the same Newton iterations step by step.  (A test of
-    the study on a cheap well-posed problem; the 1 mm headline is the lead's command in
-    docs/studies.md.)"""
+    """The gradient scene with ℓ = h = 16 mm (the mesh the docs ask for, h <= ℓ) to εa = 6 % in
+    30 steps, past its peak: exit 0, the pair ran side by side, and the three runs' history.csv
+    and newton.csv agree — σ1/σ3 to 1e-8 of its scale, the same Newton iterations step by step.
+    A test of the study on a cheap well-posed problem (its band, ~10 ℓ, is wider than the
+    sample: it softens without localizing); the 1 mm headline is the command in
+    docs/studies.md, "One path"."""
     scene = scene_variant(tmp_path / "coarse.toml", base="plane_strain_gradient",
                           gradient={"length_mm": 16.0},
-                          loading={"axial_strain": 0.06, "steps": 60}, output={"frames": 2})
+                          loading={"axial_strain": 0.06, "steps": 30}, output={"frames": 2},
+                          solver={"checkpoint_every": 30})
     out = tmp_path / "study"
     p = subprocess.run([sys.executable, "-m", "fenics_granular", "study", "one-path", "--out",
                         str(out), "--scene", str(scene), "--mesh-size", "16"], cwd=ROOT,
@@ -87,7 +90,7 @@ def test_a_resolved_coarse_gradient_scene_takes_one_path(tmp_path):
     hist = {k: read_csv(f / "history.csv") for k, f in runs.items()}
     newton = {k: read_csv(f / "newton.csv") for k, f in runs.items()}
     ref = hist["np1"]["sigma1_sigma3"]
-    assert ref.argmax() < len(ref) - 5 and ref[-1] < ref.max() - 0.1      # past the peak
+    assert ref.argmax() < len(ref) - 3 and ref[-1] < ref.max() - 0.1      # past the peak
     for k in ("np2_a", "np2_b"):
         assert np.abs(hist[k]["sigma1_sigma3"] - ref).max() <= 1e-8 * np.abs(ref).max()
         assert np.array_equal(newton[k]["step"], newton["np1"]["step"])
@@ -95,7 +98,7 @@ def test_a_resolved_coarse_gradient_scene_takes_one_path(tmp_path):
     assert list(table["agree"]) == ["True"] * 3
     assert (table["max_rel_diff_sigma1_sigma3"] <= 1e-8).all()
     md = (out / "one_path.md").read_text()
-    assert "**ONE PATH: the three runs agree to 1e-08 in sigma1/sigma3 over all 61 rows" in md
+    assert "**ONE PATH: the three runs agree to 1e-08 in sigma1/sigma3 over all 31 rows" in md
     both, wall_a, wall_b = map(float, re.search(
         r"ran side by side for (\d+) s of its (\d+) and (\d+) s", md).groups())
     assert both >= 0.5 * min(wall_a, wall_b)

@@ -80,9 +80,10 @@ def run_three(root, scene, mesh_size, ranks):
 
 
 def timeout(mesh_size):
-    """Seconds allowed per run: 30 min, and 4 h / h[mm]² on fine meshes (the 1 mm pair took
-    ~550 s each alone on 2 ranks, twice that side by side on 2 cores)."""
-    return max(1800.0, 4 * 3600.0 / (mesh_size or 4.0) ** 2)
+    """Seconds allowed per run: 30 min, and 8 h / h[mm]² on fine meshes.  A 2-rank 1 mm run
+    took 546 s alone; side by side with another and other jobs on 2 cores the 4 mm pair took
+    4.6× a single 2-rank run's time and 15× the 1-rank run's (docs/studies.md)."""
+    return max(1800.0, 8 * 3600.0 / (mesh_size or 4.0) ** 2)
 
 
 def compare(a, b, tol=TOL):

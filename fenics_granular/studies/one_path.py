@@ -80,10 +80,10 @@ def run_three(root, scene, mesh_size, ranks):
 
 
 def timeout(mesh_size):
-    """Seconds allowed per run: 30 min, and 8 h / h[mm]² on fine meshes.  A 2-rank 1 mm run
+    """Seconds allowed per run: 1 h, and 8 h / h[mm]² on fine meshes.  A 2-rank 1 mm run
     took 546 s alone; side by side with another and other jobs on 2 cores the 4 mm pair took
     4.6× a single 2-rank run's time and 15× the 1-rank run's (docs/studies.md)."""
-    return max(1800.0, 8 * 3600.0 / (mesh_size or 4.0) ** 2)
+    return max(3600.0, 8 * 3600.0 / (mesh_size or 4.0) ** 2)
 
 
 def compare(a, b, tol=TOL):

@@ -18,7 +18,8 @@ before anything is timed, so a cold JIT cache gives the ratio of a warm one.
 limit-loads: the three collapse problems of `studies.limit_loads` (thick cylinder, Rankine's
 active wall, Prandtl's punch with and without a backtracking line search) on refined meshes:
 the error of the plateau against the closed form next to the run time, Newton iterations and
-failed steps.
+failed steps; then the cylinder and the wall on their finest meshes with the regularised
+(gradient) law beside the local law.
 
 peers: the thick cylinder of bleyerj/comet-fenicsx (the user's copy of its plasticity.py) and
 the same problem through our API, side by side (`bench_peers`; dolfinx >= 0.8, docs/peers.md).
@@ -210,7 +211,7 @@ def _say_blas(say):
 
 @benchmark("limit-loads")
 def limit_loads(args):
-    from .studies.limit_loads import bench
+    from .studies.limit_load_bench import bench
 
     return bench(print, beta=args.beta, scheme=args.scheme)
 

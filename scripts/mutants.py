@@ -319,6 +319,10 @@ GRADIENT = [
       "self.scale * (e * w + 2 * self.length ** 2 * ufl.inner(",
       "tests/fem/test_gradient_width.py::test_the_zone_width_follows_the_internal_length_and_the"
       "_gradient_modulus"),
+    m("regularised limit loads: g halved, below the cone's short-wave deficit",
+      "fenics_granular/studies/limit_load_bench.py",
+      "GRADIENT_MODULUS = 500.0", "GRADIENT_MODULUS = 250.0",
+      LIMIT + "::test_the_regularised_wall_keeps_short_waves_elliptic_and_collapses_at_rankine"),
     m("mesh distributed by PT-Scotch again (a new partition on every run)", FEM + "mesh.py",
       "                                                           graph_partitioner(fallback))",
       "                                                           None)",

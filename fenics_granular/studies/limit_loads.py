@@ -96,11 +96,11 @@ def _annulus(a, b, h):
 
 def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, steps=30,
            kind="proportional", stretch=8.0, law=None, closed=None, petsc_options=None, comm=None,
-           scheme="implicit"):
+           scheme="implicit", law_of=None):
     """Expand the cavity of a thick cylinder to `stretch` × the elastic radial displacement at
     collapse; returns a dict (see `_summary`).  Lengths [m], pressures [Pa].  `law`: another
     law than the cone (with isotropic K, G, e.g. `MisesLaw`) and its collapse `closed` = p_a/p_b;
-    `scheme`: the cone's integration (`SCHEMES`)."""
+    `scheme`: the cone's integration (`SCHEMES`); `law_of`: as in `active_wall`."""
     import dolfinx.fem
     import ufl
     from mpi4py import MPI
@@ -121,6 +121,8 @@ def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, ste
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=facets)
     n = ufl.FacetNormal(mesh)
     mat = law or cone_law(E_over_p * p_b, mu, beta, scheme)
+    if law_of is not None:
+        mat = law_of(mat)
     problem = PlasticityProblem(V, mat, bcs, [(-p_b * n, ds(OUTER))],
                                 initial_stress=[-p_b, -p_b, -p_b, 0.0], petsc_options=petsc_options)
     if law is None:
@@ -363,38 +365,3 @@ def _summary(history, its, failed, closed, wall, info):
             "failed_steps": failed, "mean_iterations": float(np.mean(its)) if its else math.nan,
             "max_iterations": int(max(its)) if its else 0, "wall_time_s": wall,
             "history": [(float(a), float(b)) for a, b in zip(d, load)]}
-
-
-BENCH = [("cavity", dict(h=h)) for h in (10e-3, 5e-3, 2.5e-3)] + \
-        [("active_wall", dict(h=h)) for h in (0.25, 0.125, 0.0625)] + \
-        [("punch", dict(h_edge=h, petsc_options=o)) for h in (0.05, 0.02, 0.01, 0.005)
-         for o in (None, BT)]
-PROBLEMS = {"cavity": cavity, "active_wall": active_wall, "punch": punch}
-
-
-def bench(say, E_over_p=(1e3, 1e5), kinds=("proportional", "varying"), beta=0.5, scheme="implicit"):
-    """Error of the plateau against the closed form next to the run time, per mesh, and the
-    ellipticity at the end (`_ellipticity`: < 0 past loss of ellipticity); rank 0 prints
-    through `say`.  `beta`: the dilatancy of the two cone problems (μ = 1; β → μ is the
-    associative limit, where det A at collapse → 0); `scheme`: their integration (`SCHEMES`)."""
-    from mpi4py import MPI
-
-    rank0 = MPI.COMM_WORLD.rank == 0
-    header = f"{'problem':12s} {'h [m]':>9s} {'E/|p|':>7s} {'loop':15s} {'error %':>8s} " \
-             f"{'steps':>5s} {'its':>5s} {'max':>3s} {'failed':>6s} {'wall s':>7s} {'det A':>9s}"
-    if rank0:
-        say(f"cylinder and wall: cone μ = 1, β = {beta:g}, {scheme}; punch: von Mises")
-        say(header)
-    for name, kw in BENCH:
-        # the weightless punch from a stress-free start scales with σy/E: one stiffness is all of
-        # them
-        for E in E_over_p[:1] if name == "punch" else E_over_p:
-            for kind in kinds:
-                cone_kw = {} if name == "punch" else {"beta": beta, "scheme": scheme}
-                r = PROBLEMS[name](E_over_p=E, kind=kind, steps=30, **cone_kw, **kw)
-                if rank0:
-                    loop = kind + (" bt" if kw.get("petsc_options") else "")
-                    say(f"{name:12s} {r['h_m']:9.4g} {E:7.0e} {loop:15s} {100 * r['error']:+8.3f} "
-                        f"{r['steps']:5d} {r['mean_iterations']:5.2f} {r['max_iterations']:3d} "
-                        f"{r['failed_steps']:6d} {r['wall_time_s']:7.2f} {r['det_min']:+9.1e}")
-    return 0

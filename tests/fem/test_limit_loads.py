@@ -9,6 +9,7 @@ import pytest
 
 from fenics_granular.errors import ParameterError
 from fenics_granular.studies import limit_loads as ll
+from fenics_granular.studies.limit_load_bench import GRADIENT_MODULUS, regularised
 
 pytestmark = pytest.mark.dolfinx
 COARSE = {"cavity": dict(h=10e-3), "active_wall": dict(h=0.25)}
@@ -134,3 +135,40 @@ def test_implex_reaches_the_non_associative_plateaus_of_the_fine_meshes(E_over_p
 def test_a_bad_scheme_is_named():
     with pytest.raises(ParameterError, match="scheme = 'explicit'"):
         ll.cavity(h=10e-3, scheme="explicit")
+
+
+@pytest.fixture(scope="module")
+def coarse_wall():
+    """The local wall on the 250 mm mesh (no failed step there): its plateau, 0.17 % above
+    Rankine's, is the load loop's approach to the plateau, not the mesh's (the same on the
+    62.5 mm mesh, bench)."""
+    return ll.active_wall(h=0.25)
+
+
+def test_the_regularised_wall_keeps_short_waves_elliptic_and_collapses_at_rankine(coarse_wall):
+    """The gradient law of `bench limit-loads` (ℓ = h, g = GRADIENT_MODULUS) on the 125 mm mesh,
+    where the local law fails 34 steps (2026-12-25): no failed step, at most 3 Newton
+    iterations, the tangent at fixed ε̄ elliptic at collapse (the field regularises), and the
+    plateau the local law's: the collapse is homogeneous, ε̄ = εs, so the field adds no
+    strength (measured 4e-5 apart; the local plateau itself is Rankine's to 0.5 %)."""
+    out = ll.active_wall(h=0.125, law_of=regularised(0.125))
+    assert out["failed_steps"] == 0 and out["max_iterations"] <= 3, out
+    assert out["det_min"] > 0.0, out
+    assert abs(out["error"]) <= 0.005 and out["last_change"] <= 1e-3, out
+    assert out["plateau"] == pytest.approx(coarse_wall["plateau"], rel=5e-4)
+
+
+@pytest.mark.parametrize("E_over_p", [1e3, 1e4])
+def test_the_short_wave_deficit_of_the_wall_scales_with_the_stiffness(E_over_p, coarse_wall):
+    """det A of the tangent at fixed ε̄ at collapse turns positive between g = 0.5 and 1 ×
+    GRADIENT_MODULUS E/|p|/10⁴ (measured crossing 333 at 10⁴ and 33 at 10³, 30 steps): the
+    deficit is a hardening g|p| that must exceed ~0.03 G, so g ∝ E/|p|; with half the modulus
+    the field leaves the short waves unstable (the old g = 8 failed 46 steps of the 62.5 mm
+    wall).  Either way the homogeneous collapse keeps Rankine's plateau."""
+    g = GRADIENT_MODULUS * E_over_p / 1e4
+    dets = {}
+    for factor in (0.5, 1.0):
+        out = ll.active_wall(h=0.25, E_over_p=E_over_p, law_of=regularised(0.25, factor * g))
+        assert out["plateau"] == pytest.approx(coarse_wall["plateau"], rel=5e-4)
+        dets[factor] = out["det_min"]
+    assert dets[0.5] < 0.0 < dets[1.0], dets

@@ -89,9 +89,17 @@ def _annulus(a, b, h):
                           (INNER, lines[3])):
             gmsh.model.addPhysicalGroup(1, [line], tag)
         gmsh.model.addPhysicalGroup(2, [surf], 1)
-        gmsh.option.setNumber("Mesh.Algorithm", 5)      # Delaunay
-        gmsh.model.mesh.generate(2)
+        _generate(gmsh)
     return build
+
+
+def _generate(gmsh, extend_from_boundary=1):
+    """Mesh the current model (Delaunay), setting every option the builders rely on: gmsh's
+    options outlive its models, and the punch's 0 left every later cylinder and wall of the
+    process far coarser than its h (the 2.5 mm cylinder: 167 cells for 2505)."""
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", extend_from_boundary)
+    gmsh.option.setNumber("Mesh.Algorithm", 5)
+    gmsh.model.mesh.generate(2)
 
 
 def cavity(h=5e-3, E_over_p=1e4, mu=1.0, beta=0.5, a=0.05, b=0.1, p_b=100e3, steps=30,
@@ -185,8 +193,7 @@ def _block(L, H, h):
         for tag, line in ((BASE, lines[0]), (FAR, lines[1]), (SURFACE, lines[2]), (WALL, lines[3])):
             gmsh.model.addPhysicalGroup(1, [line], tag)
         gmsh.model.addPhysicalGroup(2, [surf], 1)
-        gmsh.option.setNumber("Mesh.Algorithm", 5)
-        gmsh.model.mesh.generate(2)
+        _generate(gmsh)
     return build
 
 
@@ -272,9 +279,7 @@ def _half_space(b2, width, depth, h, h_edge):
                            ("DistMin", 0.04 * b2), ("DistMax", 3.0 * b2)):
             field.setNumber(grade, key, value)
         field.setAsBackgroundMesh(grade)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.Algorithm", 5)
-        gmsh.model.mesh.generate(2)
+        _generate(gmsh, extend_from_boundary=0)
     return build
 
 

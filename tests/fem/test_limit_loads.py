@@ -161,8 +161,9 @@ def test_the_regularised_wall_keeps_short_waves_elliptic_and_collapses_at_rankin
 @pytest.mark.parametrize("E_over_p", [1e3, 1e4])
 def test_the_short_wave_deficit_of_the_wall_scales_with_the_stiffness(E_over_p, coarse_wall):
     """det A of the tangent at fixed ε̄ at collapse turns positive between g = 0.5 and 1 ×
-    GRADIENT_MODULUS E/|p|/10⁴ (measured crossing 333 at 10⁴ and 33 at 10³, 30 steps): the
-    deficit is a hardening g|p| that must exceed ~0.03 G, so g ∝ E/|p|; with half the modulus
+    GRADIENT_MODULUS E/|p|/10⁴ (measured crossing 333 at 10⁴ and 33 at 10³, 30 steps): at fixed
+    ε̄ the field is a hardening g|p|/3 that must exceed Rudnicki–Rice's h_crit = 0.0112 G at the
+    shallowest point (docs/internal_length.md), so g ∝ E/|p|; with half the modulus
     the field leaves the short waves unstable (the old g = 8 failed 46 steps of the 62.5 mm
     wall).  Either way the homogeneous collapse keeps Rankine's plateau."""
     g = GRADIENT_MODULUS * E_over_p / 1e4

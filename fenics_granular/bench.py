@@ -20,6 +20,9 @@ active wall, Prandtl's punch with and without a backtracking line search) on ref
 the error of the plateau against the closed form next to the run time, Newton iterations and
 failed steps.
 
+tangent: linear solvers (MUMPS, GMRES + GAMG / BoomerAMG / a field split) of the gradient
+scene's [u, eps_bar] tangent at a checkpoint's in-band state (`bench_tangent`).
+
 peers: the thick cylinder of bleyerj/comet-fenicsx (the user's copy of its plasticity.py) and
 the same problem through our API, side by side (`bench_peers`; dolfinx >= 0.8, docs/peers.md).
 
@@ -28,10 +31,12 @@ Usage: python3 -m fenics_granular bench plane-strain [--mesh-size MM] [--steps N
            --petsc "-ksp_type gmres -pc_type gamg"
        python3 -m fenics_granular bench limit-loads [--beta 0.95] [--scheme implex]
        python3 -m fenics_granular bench peers --peer PATH [--refined-h M] [--ranks 1 2]
+       mpirun -n 2 python3 -m fenics_granular bench tangent --checkpoint OUT/checkpoint
 """
 import shlex
 import time
 
+from .bench_tangent import add_arguments as tangent_arguments   # stdlib only at import
 from .studies.limit_loads import SCHEMES      # numpy only at import (dolfinx inside its functions)
 
 BENCHMARKS = {}   # name -> function(args)
@@ -69,6 +74,7 @@ def add_arguments(parser):
     parser.add_argument("--petsc", default="", metavar="OPTIONS",
                         help='PETSc options for the Newton solver, '
                              'e.g. "-ksp_type gmres -pc_type gamg"')
+    tangent_arguments(parser)
 
 
 def run(args):
@@ -213,6 +219,12 @@ def limit_loads(args):
     from .studies.limit_loads import bench
 
     return bench(print, beta=args.beta, scheme=args.scheme)
+
+
+@benchmark("tangent")
+def tangent(args):
+    from .bench_tangent import run as run_tangent
+    return run_tangent(args)
 
 
 @benchmark("peers")

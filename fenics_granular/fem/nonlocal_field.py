@@ -178,14 +178,22 @@ def nonlocal_field(laws, rule: QuadratureRule, degree: int = 1) -> NonlocalField
     return NonlocalField(rule, length, C[0, 0] / length, degree)
 
 
-def padded_modes(modes: PETSc.NullSpace, template: PETSc.Vec) -> PETSc.NullSpace:
+def padded_modes(modes: PETSc.NullSpace, template: PETSc.Vec,
+                 field_constant: bool = False) -> PETSc.NullSpace:
     """The displacement's near-null space (rigid-body modes) extended by zero on the field's
-    rows of the block vector `template` (for algebraic multigrid on the block matrix)."""
+    rows of the block vector `template` (for algebraic multigrid on the block matrix); with
+    `field_constant` also the constant field (zero on u's rows, unit norm)."""
     vecs = []
     for m in modes.getVecs():
         v = template.duplicate()
         v.set(0.0)
         n = m.getLocalSize()
         v.array[:n] = m.array_r
+        vecs.append(v)
+    if field_constant:
+        v = template.duplicate()
+        v.set(0.0)
+        v.array[n:] = 1.0
+        v.normalize()
         vecs.append(v)
     return PETSc.NullSpace().create(vectors=vecs, comm=template.getComm())

@@ -212,24 +212,8 @@ class PlasticityProblem(PlasticEquations):
         `commit()` after a converged step, or `reject()`.  A problem without a time scale (a
         rate-independent law) still takes a dt: any dt > 0 gives the same answer, e.g. dt = 1
         per step (see `fem.boundaries`)."""
-        require("dt", dt, isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0,
-                "a finite number > 0 (s): the step's length in the material's time")
-        mode = {True: "auto", False: "none"}.get(predictor, predictor)
-        require("predictor", predictor, mode in PREDICTORS, f"one of {PREDICTORS} (or True/False)")
         t0 = time.perf_counter()
-        data = self.loads.now()
-        inputs.check_boundary_data(data)
-        if control is not None:
-            control.check_target()
-        self.dt = float(dt)
-        self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
-        self._tangent_pending = None
-        self._set_force_scale(self._start_step())
-        kind = self._predict(mode, control, data)
-        compat.set_bc(compat.petsc_vec(self.u), self.bcs)
-        self.u.x.scatter_forward()
-        self._pack(self._x)
-        self._scale_pending = True                # widened once more at the predicted state
+        kind = self._begin(dt, predictor, control)
         reason, its, lin = self._iterate(control)
         if self._options_pending and (its > 0 or kind == "tangent"):   # a linear solve read them
             release(self.snes.getOptionsPrefix(), self.options)
@@ -245,6 +229,34 @@ class PlasticityProblem(PlasticEquations):
                                       solver_setup.reason_name(reason), int(self._failures),
                                       int(lin), self.force_scale, kind, times)
         return self.last_result
+
+    def predict(self, dt: float, predictor: str | bool = "auto") -> PETSc.Vec:
+        """The unknowns at the initial guess `solve(dt, predictor)` would start from (a copy),
+        nothing iterated: e.g. for the Newton system `residual`/`jacobian` there.  Call
+        `reject()` (or `solve`) afterwards."""
+        self._begin(dt, predictor, None)
+        return self._x.copy()
+
+    def _begin(self, dt, predictor, control):
+        """Checks, dt, the committed state and the predictor into self._x; returns its kind."""
+        require("dt", dt, isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0,
+                "a finite number > 0 (s): the step's length in the material's time")
+        mode = {True: "auto", False: "none"}.get(predictor, predictor)
+        require("predictor", predictor, mode in PREDICTORS, f"one of {PREDICTORS} (or True/False)")
+        data = self.loads.now()
+        inputs.check_boundary_data(data)
+        if control is not None:
+            control.check_target()
+        self.dt = float(dt)
+        self._norms, self._times, self._x_seen, self.trial = [], {}, None, None
+        self._tangent_pending = None
+        self._set_force_scale(self._start_step())
+        kind = self._predict(mode, control, data)
+        compat.set_bc(compat.petsc_vec(self.u), self.bcs)
+        self.u.x.scatter_forward()
+        self._pack(self._x)
+        self._scale_pending = True                # widened once more at the predicted state
+        return kind
 
     def _start_step(self):
         """u ← committed, its stress into σ; returns ‖f_int‖ there."""

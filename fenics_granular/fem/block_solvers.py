@@ -1,0 +1,138 @@
+"""Linear solvers for the [u, ε̄] block tangent of a nonlocal problem (`nonlocal_field`):
+MUMPS LU, GMRES with algebraic multigrid on the whole block matrix, and GMRES with a block
+Gauss-Seidel field split, each a `BlockSolver` built by name from `SOLVERS`.
+
+Why these, and their settings (docs/benchmarks.md has the measurements):
+
+- The Krylov methods are GMRES with right preconditioning, so that ``ksp_rtol`` bounds the true
+  residual ‖b − A x‖ <= rtol ‖b‖ (left preconditioning would bound the preconditioned one) and
+  a Newton step solved so is an inexact Newton step of forcing term rtol.
+- The u rows of the block matrix are interleaved (x, y) per node and the field's rows follow
+  them on each rank; the matrix has block size 1, so monolithic AMG aggregates scalar rows.
+  Its near-null space: the rigid-body modes padded with zeros on the field (``gamg``), and
+  with the constant on the field's rows beside them (``gamg-field``): the field's operator
+  c (M + ℓ²K) is a Laplacian plus a mass, whose smooth error is the constant; without it in
+  the coarse space the field's rows are only smoothed, which is enough while the mass term
+  dominates (h >~ ℓ) and not once ℓ²/h² is large.
+- ``fieldsplit``: the u block by GAMG (block size 2, the rigid modes on its index set), then
+  the field block by BoomerAMG, multiplicatively (block Gauss-Seidel with the coupling
+  J_eu); each block one V-cycle.  The u block alone is an elasticity-like operator, where
+  GAMG with rigid modes is the standard tool; the field block is a scalar Helmholtz operator,
+  where BoomerAMG is.
+- ``hypre``: BoomerAMG on the whole matrix, scalar and without the near-null space: PCHYPRE
+  hands a matrix's near-null space to BoomerAMG as interpolation vectors, which at block size
+  1 crashed in the set-up (segmentation fault, PETSc 3.18.5 + hypre 2.26, Debian 12), so it is
+  taken off the matrix while this solver lives.  On the u block (``fieldsplit-hypre``, block
+  size 2) the rigid modes are used that way.
+"""
+from __future__ import annotations
+
+import itertools
+from typing import TYPE_CHECKING
+
+from petsc4py import PETSc
+
+from ..errors import require
+from .nonlocal_field import padded_modes
+from .solver_setup import rigid_body_modes
+
+if TYPE_CHECKING:
+    from .problem import PlasticityProblem
+
+RTOL = 1e-8
+RESTART = 100       # GMRES vectors kept: iterations below it never restart
+MAX_IT = 1000       # a preconditioner that needs more is of no use here
+_CHEBYSHEV = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}    # as petsc_options.GAMG_DEFAULTS
+_SPLIT = {"pc_type": "fieldsplit", "pc_fieldsplit_type": "multiplicative",
+          "fieldsplit_u_ksp_type": "preonly", "fieldsplit_e_ksp_type": "preonly",
+          "fieldsplit_e_pc_type": "hypre", "fieldsplit_e_pc_hypre_type": "boomeramg"}
+SOLVERS = {
+    "mumps": ("MUMPS LU (the default)",
+              {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}),
+    "gamg": ("GMRES + GAMG, rigid modes padded with 0 on eps_bar", {"pc_type": "gamg",
+                                                                    **_CHEBYSHEV}),
+    "gamg-field": ("GMRES + GAMG, rigid modes + constant eps_bar", {"pc_type": "gamg",
+                                                                    **_CHEBYSHEV}),
+    "hypre": ("GMRES + BoomerAMG (hypre)", {"pc_type": "hypre", "pc_hypre_type": "boomeramg"}),
+    "fieldsplit": ("GMRES + fieldsplit mult.: u GAMG, eps_bar BoomerAMG",
+                   {**_SPLIT, "fieldsplit_u_pc_type": "gamg",
+                    **{"fieldsplit_u_" + k: v for k, v in _CHEBYSHEV.items()}}),
+    "fieldsplit-hypre": ("GMRES + fieldsplit mult.: u BoomerAMG (2 functions), eps_bar BoomerAMG",
+                         {**_SPLIT, "fieldsplit_u_pc_type": "hypre",
+                          "fieldsplit_u_pc_hypre_type": "boomeramg"}),
+}
+_prefixes = itertools.count()
+
+
+def krylov_options(rtol: float = RTOL, restart: int = RESTART) -> dict[str, str | float]:
+    """GMRES, right-preconditioned (the true residual is tested), to ‖b − Ax‖ <= rtol ‖b‖."""
+    return {"ksp_type": "gmres", "ksp_pc_side": "right", "ksp_gmres_restart": restart,
+            "ksp_rtol": rtol, "ksp_atol": 0.0, "ksp_max_it": MAX_IT}
+
+
+class BlockSolver:
+    """A KSP of `problem`'s block matrix `A` (`problem.jacobian`) configured as SOLVERS[name],
+    its options under a prefix of its own kept in the database until `destroy` (GAMG, hypre
+    and the split's inner solvers read theirs at every set-up).  `ksp` may go to the problem's
+    SNES (`problem.snes.setKSP`) for a Newton solve with it."""
+
+    def __init__(self, name: str, problem: PlasticityProblem, A: PETSc.Mat, rtol: float = RTOL,
+                 restart: int = RESTART) -> None:
+        require("solver", name, name in SOLVERS, f"one of {sorted(SOLVERS)}")
+        require("ksp_rtol", rtol, 0 < rtol < 1, "in (0, 1)")
+        require("problem", "a local problem", problem.field is not None,
+                "a problem with a nonlocal field (its tangent is a block matrix)")
+        self.name, self.problem, self.A = name, problem, A
+        self.options = dict(SOLVERS[name][1])
+        if name != "mumps":
+            self.options = {**krylov_options(rtol, restart), **self.options}
+        self.prefix = f"fgblock{next(_prefixes)}_"
+        db = PETSc.Options()
+        for k, v in self.options.items():
+            db[self.prefix + k] = v
+        self.ksp = PETSc.KSP().create(problem.comm)
+        self.ksp.setOptionsPrefix(self.prefix)
+        self.ksp.setFromOptions()
+        self._modes = A.getNearNullSpace()          # the problem's own, put back by `destroy`
+        self._is = ()
+        if name == "gamg-field":
+            rigid = rigid_body_modes(problem.V)
+            A.setNearNullSpace(padded_modes(rigid, A.createVecLeft(), field_constant=True))
+        elif name == "hypre":
+            A.setNearNullSpace(PETSc.NullSpace())      # none (a NULL handle)
+        elif name.startswith("fieldsplit"):
+            self._split(A)
+
+    def _split(self, A):
+        """The two index sets (this rank's u rows, then its field rows), u's with block size 2
+        and the rigid modes as its near-null space (PCFieldSplit hands it to the sub-matrix)."""
+        r0, r1 = A.getOwnershipRange()
+        V = self.problem.V
+        n_u = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+        comm = A.getComm()
+        is_u = PETSc.IS().createStride(n_u, r0, 1, comm=comm)
+        is_u.setBlockSize(V.dofmap.index_map_bs)
+        is_u.compose("nearnullspace", rigid_body_modes(V))
+        is_e = PETSc.IS().createStride(r1 - r0 - n_u, r0 + n_u, 1, comm=comm)
+        self.ksp.getPC().setFieldSplitIS(("u", is_u), ("e", is_e))
+        self._is = (is_u, is_e)
+
+    def set_up(self) -> None:
+        """`ksp.setUp()` with the operator set, and the split's inner solvers' (PETSc would
+        set those up at the first application, i.e. inside the solve)."""
+        self.ksp.setOperators(self.A)
+        self.ksp.setUp()
+        if self.name.startswith("fieldsplit"):
+            for sub in self.ksp.getPC().getFieldSplitSubKSP():
+                sub.setUp()
+
+    def destroy(self) -> None:
+        """Free the KSP, put the problem's near-null space back, drop the options."""
+        if self._modes is not None:
+            self.A.setNearNullSpace(self._modes)
+        self.ksp.destroy()
+        for s in self._is:
+            s.destroy()
+        db = PETSc.Options()
+        for k in self.options:
+            db.delValue(self.prefix + k)

@@ -21,11 +21,12 @@ linear iterations, wall time and the residual norms (the quadratic tail).  Times
 are the maximum over ranks; the rank count is printed.
 
 ksp_rtol (default 1e-8): a Newton step solved to ‖r − J δ‖ <= η ‖r‖ is an inexact Newton step
-with forcing term η, so ‖r_{k+1}‖ <~ η ‖r_k‖ + C ‖r_k‖²: the quadratic term leads while
-‖r_k‖ > η/C.  The scene's Newton stops at ‖r‖ <= 1e-10 f_ref and starts from a predictor with
-‖r_0‖ ~ 1e-3 f_ref, so η = 1e-8 keeps the η-term below the stopping test from the second
-iteration on (1e-8 · 1e-3 f_ref < 1e-10 f_ref): the iteration count is Newton's with MUMPS.
-Larger η saves Krylov iterations but adds Newton iterations (measured: the Newton table).
+with forcing term η, so ‖r_{k+1}‖ <~ η ‖r_k‖ + C ‖r_k‖².  The scene's Newton stops at
+‖r‖ <= 1e-10 f_ref and starts from a predictor with ‖r_0‖ ~ 1e-2 f_ref, so with η = 1e-8 the
+η-term is at most 1e-10 f_ref (the stopping test itself) at the first iteration and ~1e-15
+f_ref at the last (‖r‖ ~ 1e-7 f_ref before it): Newton takes MUMPS's iterations (measured:
+the same residual history at 2 and 1 mm).  A looser η saves Krylov iterations (at 2 mm η =
+1e-6 kept the history, 1e-4 the count but not the last residual; docs/benchmarks.md).
 
 Usage: mpirun -n 2 python3 -m fenics_granular bench tangent --scene plane_strain_gradient \\
            --checkpoint OUT/checkpoint [--solvers mumps gamg ...] [--ksp-rtol 1e-8] [--no-newton]
@@ -72,9 +73,9 @@ def run(args):
 
 
 def restore(scene, folder, comm):
-    """(Specimen at the checkpoint's committed state with the next step's boundary data — its
-    `committed_strain` the checkpoint's εa —, the step's dt) — refused by name when the checkpoint is not of `scene` (any mesh size: the
-    checkpoint's) or not under axial control."""
+    """(Specimen at the checkpoint's committed state with the next step's boundary data, its
+    `committed_strain` the checkpoint's εa; the step's dt).  Refused by name when the checkpoint
+    is not of `scene` (at the checkpoint's mesh size) or not under axial control."""
     from .scenes.plane_strain.loading import Loading
     from .scenes.plane_strain.restart import differences
     from .scenes.plane_strain.setup import PlaneStrainSetup
@@ -113,11 +114,11 @@ def bench(specimen, dt, solvers, rtol, newton, say):
     comm = problem.comm
     solvers = ["mumps"] + [s for s in solvers if s != "mumps"]
     A, b, plastic = newton_system(problem, dt)
-    info = A.getInfo()
+    nonzeros = int(A.getInfo()["nz_used"])               # summed over ranks
     say(f"bench tangent: {comm.size} rank(s), h = {1e3 * specimen.setup.h:g} mm, "
         f"{A.getSize()[0]} dofs (u {specimen.dofs}, eps_bar {A.getSize()[0] - specimen.dofs}), "
-        f"{int(comm.allreduce(info['nz_used']))} non-zeros; the step from eps_a = "
-        f"{100 * specimen.committed_strain:.2f} to {100 * specimen.axial_strain():.2f} %, plastic points {100 * plastic:.0f} %; "
+        f"{nonzeros} non-zeros; the step from eps_a = {100 * specimen.committed_strain:.2f} to "
+        f"{100 * specimen.axial_strain():.2f} %, plastic points {100 * plastic:.0f} %; "
         f"ksp_rtol {rtol:g}")
     rows, reference = [], None
     for name in solvers:
@@ -156,7 +157,7 @@ def measure(name, problem, A, b, rtol, reference=None):
     from .memory import peak_since_reset_mb, reset_peak, resident_mb
 
     comm = problem.comm
-    solver = BlockSolver(name, problem, A, rtol)
+    solver = BlockSolver(name, A, problem.V, rtol)
     ksp, x = solver.ksp, b.duplicate()
     try:
         comm.barrier()
@@ -196,7 +197,7 @@ def newton_solve(name, problem, A, dt, rtol):
     rejected, and the SNES's own KSP put back): a table row."""
     from .fem.block_solvers import BlockSolver
 
-    solver = BlockSolver(name, problem, A, rtol)
+    solver = BlockSolver(name, A, problem.V, rtol)
     snes = problem.snes
     own = snes.getKSP()
     snes.setKSP(solver.ksp)

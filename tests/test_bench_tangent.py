@@ -5,7 +5,7 @@ ksp_rtol implies, the tables are printed, and Newton keeps MUMPS's iteration cou
 The bound: GMRES here is right-preconditioned, so it stops on the true residual,
 ‖b − A x_it‖ <= rtol ‖b‖.  For any two approximate solutions x_it, x_d of A x = b,
 ‖x_it − x_d‖ = ‖A⁻¹((A x_it − b) − (A x_d − b))‖ <= (‖r_it‖ + ‖r_d‖) / σ_min(A),
-with σ_min the smallest singular value (computed densely: the system has ~1.5e3 unknowns).
+with σ_min the smallest singular value (computed densely: the system has 613 unknowns).
 So ‖x_it − x_d‖ <= (rtol ‖b‖ + ‖r_d‖) / σ_min, MUMPS's own residual ‖r_d‖ ~ 1e-13 ‖b‖.
 """
 import warnings
@@ -76,7 +76,7 @@ def _dense(A):
 
 
 def _solve(name, specimen, A, b):
-    solver = BlockSolver(name, specimen.problem, A, RTOL)
+    solver = BlockSolver(name, A, specimen.V, RTOL)
     x = b.duplicate()
     try:
         solver.set_up()

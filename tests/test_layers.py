@@ -19,7 +19,7 @@ LAYERS = {"errors": 0, "files": 0, "tables": 0, "plots": 0, "blas": 0, "memory":
           "fem": 2,
           "scenes": 3,
           "studies": 4, "bench": 4, "bench_material": 4, "bench_peers": 4,
-          "bench_peers_worker": 4, "cli": 5, "__main__": 5, "__init__": 5}
+          "bench_peers_worker": 4, "bench_tangent": 4, "cli": 5, "__main__": 5, "__init__": 5}
 SCENES = ["plane_strain", "triaxial", "slope", "calibration"]
 
 

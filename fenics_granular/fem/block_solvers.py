@@ -13,7 +13,10 @@ Why these, and their settings (docs/benchmarks.md has the measurements):
   with the constant on the field's rows beside them (``gamg-field``): the field's operator
   c (M + ℓ²K) is a Laplacian plus a mass, whose smooth error is the constant; without it in
   the coarse space the field's rows are only smoothed, which is enough while the mass term
-  dominates (h >~ ℓ) and not once ℓ²/h² is large.
+  dominates (h >~ ℓ) and not once ℓ²/h² is large.  Both fail in the band all the same
+  (measured at 2 and 1 mm, docs/benchmarks.md): there a field row's coupling to u,
+  c ∫ w (∂εs/∂ε)·ε(δu), is ~500 times its diagonal, so point smoothers and strength-of-
+  connection tests on the scalar rows see the wrong operator.
 - ``fieldsplit``: the u block by GAMG (block size 2, the rigid modes on its index set), then
   the field block by BoomerAMG, multiplicatively (block Gauss-Seidel with the coupling
   J_eu); each block one V-cycle.  The u block alone is an elasticity-like operator, where
@@ -37,7 +40,7 @@ from .nonlocal_field import padded_modes
 from .solver_setup import rigid_body_modes
 
 if TYPE_CHECKING:
-    from .problem import PlasticityProblem
+    import dolfinx.fem
 
 RTOL = 1e-8
 RESTART = 100       # GMRES vectors kept: iterations below it never restart
@@ -71,18 +74,21 @@ def krylov_options(rtol: float = RTOL, restart: int = RESTART) -> dict[str, str 
 
 
 class BlockSolver:
-    """A KSP of `problem`'s block matrix `A` (`problem.jacobian`) configured as SOLVERS[name],
-    its options under a prefix of its own kept in the database until `destroy` (GAMG, hypre
-    and the split's inner solvers read theirs at every set-up).  `ksp` may go to the problem's
-    SNES (`problem.snes.setKSP`) for a Newton solve with it."""
+    """A KSP of the block matrix `A` of [u, field] (a nonlocal problem's `jacobian`; `V` the
+    displacement space) configured as SOLVERS[name], its options under a prefix of its own kept
+    in the database until `destroy` (GAMG, hypre and the split's inner solvers read theirs at
+    every set-up).  `ksp` may go to the problem's SNES (`problem.snes.setKSP`) for a Newton
+    solve with it."""
 
-    def __init__(self, name: str, problem: PlasticityProblem, A: PETSc.Mat, rtol: float = RTOL,
-                 restart: int = RESTART) -> None:
+    def __init__(self, name: str, A: PETSc.Mat, V: dolfinx.fem.FunctionSpace,
+                 rtol: float = RTOL, restart: int = RESTART) -> None:
         require("solver", name, name in SOLVERS, f"one of {sorted(SOLVERS)}")
         require("ksp_rtol", rtol, 0 < rtol < 1, "in (0, 1)")
-        require("problem", "a local problem", problem.field is not None,
-                "a problem with a nonlocal field (its tangent is a block matrix)")
-        self.name, self.problem, self.A = name, problem, A
+        self.n_u = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+        n_u = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+        require("A", f"a {A.getSize()[0]}-row matrix", A.getSize()[0] > n_u,
+                f"the block matrix of [u, field] (more rows than u's {n_u} dofs)")
+        self.name, self.V, self.A = name, V, A
         self.options = dict(SOLVERS[name][1])
         if name != "mumps":
             self.options = {**krylov_options(rtol, restart), **self.options}
@@ -90,13 +96,13 @@ class BlockSolver:
         db = PETSc.Options()
         for k, v in self.options.items():
             db[self.prefix + k] = v
-        self.ksp = PETSc.KSP().create(problem.comm)
+        self.ksp = PETSc.KSP().create(A.getComm())
         self.ksp.setOptionsPrefix(self.prefix)
         self.ksp.setFromOptions()
-        self._modes = A.getNearNullSpace()          # the problem's own, put back by `destroy`
+        self._modes = A.getNearNullSpace()          # A's own, put back by `destroy`
         self._is = ()
         if name == "gamg-field":
-            rigid = rigid_body_modes(problem.V)
+            rigid = rigid_body_modes(V)
             A.setNearNullSpace(padded_modes(rigid, A.createVecLeft(), field_constant=True))
         elif name == "hypre":
             A.setNearNullSpace(PETSc.NullSpace())      # none (a NULL handle)
@@ -107,9 +113,7 @@ class BlockSolver:
         """The two index sets (this rank's u rows, then its field rows), u's with block size 2
         and the rigid modes as its near-null space (PCFieldSplit hands it to the sub-matrix)."""
         r0, r1 = A.getOwnershipRange()
-        V = self.problem.V
-        n_u = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
-        comm = A.getComm()
+        V, n_u, comm = self.V, self.n_u, A.getComm()
         is_u = PETSc.IS().createStride(n_u, r0, 1, comm=comm)
         is_u.setBlockSize(V.dofmap.index_map_bs)
         is_u.compose("nearnullspace", rigid_body_modes(V))
@@ -127,7 +131,7 @@ class BlockSolver:
                 sub.setUp()
 
     def destroy(self) -> None:
-        """Free the KSP, put the problem's near-null space back, drop the options."""
+        """Free the KSP, put A's near-null space back, drop the options."""
         if self._modes is not None:
             self.A.setNearNullSpace(self._modes)
         self.ksp.destroy()

@@ -143,3 +143,16 @@ def test_a_checkpoint_of_another_scene_is_refused(checkpoint, capsys):
                  "--checkpoint", str(checkpoint[1])]) == 2
     err = capsys.readouterr().err
     assert "is not allowed with --scene plane_strain_gradient" in err and "steps" in err
+
+
+def test_the_predicted_system_is_where_newton_starts(system):
+    """`PlasticityProblem.predict` is the first iterate of `solve`: the same residual."""
+    specimen, dt, _, b, _ = system
+    problem = specimen.problem
+    x = problem.predict(dt)
+    r0 = problem.residual_vector(x).norm()
+    res = problem.solve(dt)
+    problem.reject()
+    assert res.converged and res.iterations >= 2
+    assert res.residual_norms[0] == pytest.approx(r0, rel=1e-12)
+    assert r0 == pytest.approx(b.norm(), rel=1e-12)     # the system the first tests solved

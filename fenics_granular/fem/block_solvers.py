@@ -68,8 +68,11 @@ _prefixes = itertools.count()
 
 
 def krylov_options(rtol: float = RTOL, restart: int = RESTART) -> dict[str, str | float]:
-    """GMRES, right-preconditioned (the true residual is tested), to ‖b − Ax‖ <= rtol ‖b‖."""
+    """GMRES, right-preconditioned (the true residual is tested), to ‖b − Ax‖ <= rtol ‖b‖;
+    Gram-Schmidt refined when needed: without, the Krylov basis lost orthogonality under
+    BoomerAMG (16 mm: "converged" at a true residual 3.2 rtol; 82 iterations to rtol with)."""
     return {"ksp_type": "gmres", "ksp_pc_side": "right", "ksp_gmres_restart": restart,
+            "ksp_gmres_cgs_refinement_type": "refine_ifneeded",
             "ksp_rtol": rtol, "ksp_atol": 0.0, "ksp_max_it": MAX_IT}
 
 

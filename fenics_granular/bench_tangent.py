@@ -161,8 +161,8 @@ def measure(name, problem, A, b, rtol, reference=None):
     ksp, x = solver.ksp, b.duplicate()
     try:
         comm.barrier()
-        reset_peak()
-        base = resident_mb()
+        fresh = reset_peak()             # False: the peak is the process's, "own" unknown
+        base = resident_mb() if fresh else math.nan
         t0 = time.perf_counter()
         solver.set_up()
         t1 = time.perf_counter()

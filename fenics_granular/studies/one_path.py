@@ -4,8 +4,8 @@ Runs the scene (`--scene`, default plane_strain_gradient; `--mesh-size`, default
 three times as `plane-strain` subprocesses: one run on one rank, then two runs on N ranks
 (`--np`, default 2) started at the same time, so each runs beside another job (on a 2-core
 machine, oversubscribed: that is the point).  The 1-rank run goes first so that the pair finds
-the forms compiled: two jobs compiling the same form at once under load can time out in
-FFCx's JIT wait (the suite's coarse run failed so once, 2026-12-25).  Then compares their history.csv row by row: the largest
+the forms compiled (two jobs compiling one form at once wait on each other in FFCx's JIT, 10 s
+at most).  Then compares their history.csv row by row: the largest
 difference in σ1/σ3 over the whole history relative to its scale (max |σ1/σ3|), the first row
 above 1e-8 (a row that only one run has counts as a difference), whether the Newton counts and
 cut-backs of every step are equal, and the final band width and angle.
@@ -61,7 +61,8 @@ def run(args):
 
 def run_three(root, scene, mesh_size, ranks):
     """{label: result of `run_plane_strain` with `started_s` (from the first start) and the
-    1-minute load average at its start}: one run on one rank, then two on `ranks` at once."""
+    1-minute load average at its start}, the pair first: one run on one rank, then two on
+    `ranks` at once."""
     stem = Path(scene).stem
     h = "" if mesh_size is None else f"_h{mesh_size:g}"
     t0 = time.time()
@@ -73,12 +74,12 @@ def run_three(root, scene, mesh_size, ranks):
                                reuse=False)
         return {**res, "ranks": n, "started_s": started, "load_at_start": load}
 
-    out = {"np1": one("np1", 1)}                       # first: it compiles the forms
+    first = one("np1", 1)                               # first: it compiles the forms
     pair = (f"np{ranks}_a", f"np{ranks}_b")
     with ThreadPoolExecutor(max_workers=2) as pool:     # the pair starts at the same time
         futures = [pool.submit(one, label, ranks) for label in pair]
-        out.update({label: f.result() for label, f in zip(pair, futures)})
-    return out
+        out = {label: f.result() for label, f in zip(pair, futures)}
+    return {**out, "np1": first}                        # the pair first (`overlap`)
 
 
 def timeout(mesh_size):

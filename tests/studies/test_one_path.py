@@ -1,6 +1,7 @@
 """`study one-path`: its comparison finds the row where two histories part (no dolfinx), and on
 a coarse regularised scene whose mesh resolves ℓ the two 2-rank runs, side by side, and the
 1-rank run take one path (read back from the runs' own files, not from the study's report)."""
+import os
 import re
 import subprocess
 import sys
@@ -84,7 +85,8 @@ def test_a_resolved_coarse_gradient_scene_takes_one_path(tmp_path):
     out = tmp_path / "study"
     p = subprocess.run([sys.executable, "-m", "fenics_granular", "study", "one-path", "--out",
                         str(out), "--scene", str(scene), "--mesh-size", "16"], cwd=ROOT,
-                       capture_output=True, text=True, timeout=900)
+                       capture_output=True, text=True, timeout=900,
+                       env=dict(os.environ))    # not the C environment: plane_strain_runs.run
     assert p.returncode == 0, p.stdout + p.stderr
     runs = {label: out / "runs" / f"coarse_h16_{label}" for label in ("np2_a", "np2_b", "np1")}
     hist = {k: read_csv(f / "history.csv") for k, f in runs.items()}

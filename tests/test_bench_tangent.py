@@ -20,7 +20,8 @@ from fenics_granular.studies.runs import scene_variant
 
 pytestmark = [pytest.mark.dolfinx]
 
-RTOL = 1e-8
+RTOL = 1e-10   # the bench's 1e-8 gives a bound (r/σ_min) above 1 % of ‖x‖ where the 16 mm
+               # system is worse conditioned (Debian 13, every point plastic): test tighter
 
 
 @pytest.fixture(scope="module")

@@ -110,11 +110,18 @@ def test_near_associative_cylinder_collapses_on_a_fine_mesh_without_a_failed_ste
 FINE = ((ll.cavity, 2.5e-3), (ll.active_wall, 0.0625))
 
 
+# Backward Euler's reference meshes: the cylinder's fine one; the wall's 250 mm one, where the
+# local law fails no step.  On its fine mesh the local wall is past loss of ellipticity and
+# round-off picks the path: +0.17 % on Debian 12, a band and +4.2 % on Debian 13 (2026-12-25).
+REFERENCE = ((ll.cavity, 2.5e-3), (ll.active_wall, 0.25))
+
+
 @pytest.fixture(scope="module")
 def implicit_plateaus():
-    """Backward Euler under equal increments on the fine meshes (the wall with one halved step);
-    the plateau does not depend on E/|p| (statically determinate)."""
-    return [fn(h=h, E_over_p=1e3, kind="proportional")["plateau"] for fn, h in FINE]
+    """Backward Euler under equal increments (`REFERENCE` meshes); the plateau does not depend
+    on E/|p| (statically determinate), nor, where the path is well-posed, on the mesh (the
+    wall's 0.17 % above Rankine is the load loop's approach: `coarse_wall`)."""
+    return [fn(h=h, E_over_p=1e3, kind="proportional")["plateau"] for fn, h in REFERENCE]
 
 
 @pytest.mark.parametrize("E_over_p", [1e3, 1e5])
@@ -123,8 +130,8 @@ def test_implex_reaches_the_non_associative_plateaus_of_the_fine_meshes(E_over_p
     "Limit loads": the 2.5 mm cylinder under varying increments fails 90 steps, the 62.5 mm wall
     36 and its plateau moves by 2.5 %): integrated by IMPL-EX (`material.Implex`, Δλ
     extrapolated by the problem's data ratio) no step fails, at most 3 Newton iterations a step,
-    and each plateau is backward Euler's under equal increments to 1e-3, as varying and equal
-    increments agree on the coarse meshes."""
+    and each plateau is backward Euler's under equal increments to 1e-3 (on `REFERENCE`'s
+    meshes), as varying and equal increments agree on the coarse meshes."""
     for (fn, h), plateau in zip(FINE, implicit_plateaus):
         implex = fn(h=h, E_over_p=E_over_p, kind="varying", scheme="implex")
         assert implex["failed_steps"] == 0 and implex["max_iterations"] <= 3, implex

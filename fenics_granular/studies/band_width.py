@@ -94,14 +94,11 @@ def frame_widths(out, h, adaptive, strains=None):
     """{εa: width [m] of the dominant segment} at the XDMF frames nearest to the strains
     `strains` (default WIDTH_STRAINS) of the run in `out` (cell size h [m]; `adaptive`: the
     fit for a band many cells wide, as the gradient scene measures its band)."""
-    import h5py
-
-    from ..analysis.band import analyse, polygon_areas
-    from ..scenes.plane_strain.frames import MESH, read_frames
+    from ..analysis.band import analyse
+    from ..scenes.plane_strain.frames import cell_areas, read_frames
 
     strains = WIDTH_STRAINS if strains is None else strains
-    with h5py.File(out / MESH, "r") as f:
-        area = polygon_areas(f["points"][()][f["cells"][()]])
+    area = cell_areas(out)
     frames = read_frames(out, ("rate", "mu_bar", "beta"))
     hist = read_csv(out / "history.csv")
     strain_at = np.interp([t for t, _ in frames], hist["time"], hist["axial_strain"])

@@ -12,19 +12,16 @@ whole-sample segment span both branches; the window measures the single band.
 import argparse
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from fenics_granular import plots
-from fenics_granular.analysis.band import analyse, polygon_areas
-from fenics_granular.scenes.plane_strain.frames import MESH, read_frames
+from fenics_granular.analysis.band import analyse
+from fenics_granular.scenes.plane_strain.frames import cell_areas, read_frames
 
 
 def frame(run, index):
     """(cell areas, the frame's fields) of frame `index` of `run`."""
-    with h5py.File(run / MESH, "r") as f:
-        area = polygon_areas(f["points"][()][f["cells"][()]])
-    return area, read_frames(run, ("rate", "mu_bar", "beta"))[index][1]
+    return cell_areas(run), read_frames(run, ("rate", "mu_bar", "beta"))[index][1]
 
 
 def width(area, f, h, mask):

@@ -153,6 +153,16 @@ def remove_outputs(out):
     (out / MESH).unlink(missing_ok=True)
 
 
+def cell_areas(out):
+    """Areas [m²] of the cells of `out`'s mesh.h5, in its order (that of `read_frames`)."""
+    import h5py
+
+    from ...analysis.band import polygon_areas
+
+    with h5py.File(out / MESH, "r") as f:
+        return polygon_areas(f["points"][()][f["cells"][()]])
+
+
 def read_frames(out, fields=tuple(CELL_FIELDS)):
     """[(t, {field: (N,) values in mesh.h5 order, "cell_xy": centroids [m]})] of the frames on disk,
     in order (`fields`: cell field names of `CELL_FIELDS`; () for the times only)."""

@@ -15,13 +15,19 @@ import pytest
 
 from fenics_granular import bench_tangent as bt
 from fenics_granular.cli import main
-from fenics_granular.fem.block_solvers import BlockSolver
+from fenics_granular.fem.block_solvers import SOLVERS, BlockSolver
 from fenics_granular.studies.runs import scene_variant
 
 pytestmark = [pytest.mark.dolfinx]
 
 RTOL = 1e-10   # the bench's 1e-8 gives a bound (r/σ_min) above 1 % of ‖x‖ where the 16 mm
                # system is worse conditioned (Debian 13, every point plastic): test tighter
+
+
+def test_the_cli_names_every_block_solver():
+    """`bench tangent` lists its solvers without importing PETSc (bench.py imports it for its
+    options): the list must be `fem.block_solvers.SOLVERS`' own, in its order."""
+    assert bt.SOLVER_NAMES == tuple(SOLVERS)
 
 
 @pytest.fixture(scope="module")

@@ -37,6 +37,7 @@ from petsc4py import PETSc
 
 from ..errors import require
 from .nonlocal_field import padded_modes
+from .petsc_options import GAMG_DEFAULTS as _CHEBYSHEV   # the widened eigenvalue estimate
 from .solver_setup import rigid_body_modes
 
 if TYPE_CHECKING:
@@ -45,7 +46,6 @@ if TYPE_CHECKING:
 RTOL = 1e-8
 RESTART = 100       # GMRES vectors kept: iterations below it never restart
 MAX_IT = 1000       # a preconditioner that needs more is of no use here
-_CHEBYSHEV = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}    # as petsc_options.GAMG_DEFAULTS
 _SPLIT = {"pc_type": "fieldsplit", "pc_fieldsplit_type": "multiplicative",
           "fieldsplit_u_ksp_type": "preonly", "fieldsplit_e_ksp_type": "preonly",
           "fieldsplit_e_pc_type": "hypre", "fieldsplit_e_pc_hypre_type": "boomeramg"}

@@ -47,6 +47,7 @@ import fenics_granular
 from fenics_granular import (FieldWriter, GradientLaw, Material, PlasticityProblem, StepControl,
                              boundary_facets, dirichlet_at, dirichlet_on, displacement_space,
                              force_on, from_gmsh, pressure_on)
+from fenics_granular.analysis.band import in_band
 from fenics_granular.fem.petsc_options import options_from_argv
 
 comm = MPI.COMM_WORLD
@@ -269,7 +270,7 @@ def gathered_cells():
 
 def band(points, areas, shear_rate, k=2.0):
     """Angle [deg from horizontal], width [m] and area fraction of the cells above k x mean."""
-    inside = shear_rate > k * np.average(shear_rate, weights=areas)
+    inside = in_band(shear_rate, areas, k)        # the scenes' criterion
     if inside.sum() < 3:                           # uniform flow: no band
         return np.nan, np.nan, 0.0
     x, a = points[inside], areas[inside]

@@ -35,10 +35,8 @@ import math
 import time
 from pathlib import Path
 
+from .block_solver_names import NAMES as SOLVER_NAMES
 from .errors import ParameterError, require
-
-SOLVER_NAMES = ("mumps", "gamg", "gamg-field", "hypre", "fieldsplit",
-                "fieldsplit-hypre")                                  # fem.block_solvers
 
 
 def add_arguments(parser):

@@ -14,7 +14,7 @@ import pytest
 PKG = Path(__file__).resolve().parents[1] / "fenics_granular"
 # layer of a module: what it may import from the package is its own layer and those below
 LAYERS = {"errors": 0, "files": 0, "tables": 0, "plots": 0, "blas": 0, "memory": 0,
-          "gmsh_algorithms": 0,
+          "gmsh_algorithms": 0, "block_solver_names": 0,
           "material": 1, "analysis": 1, "stepping": 1,
           "fem": 2,
           "scenes": 3,

@@ -2,6 +2,7 @@
 
     equations      the fields, forms and one evaluation (u → strain → laws → σ, tangent); reactions
     problem        PlasticityProblem: the load step on them — SNES, predictor, solve/commit/reject
+    committed_step the problem's committed step as arrays: checkpoint, restore on any partition
     constitutive   laws bound to cells (zones), stress/tangent into quadrature functions
     inputs         what the problem refuses by name: non-2D meshes, loads, inadmissible stress
     predictor      the boundary data, so that a step's initial guess follows the loading
@@ -14,6 +15,7 @@
     quadrature     Gauss-point rule, Expression evaluation, exact cell averages
     boundaries     any part of the boundary: locate, hold (Dirichlet), load (traction), force on it
     solver_setup   SNES/KSP set-up, near-nullspace, the rigid-body check of the Dirichlet data
+    block_solvers  MUMPS, AMG and field-split KSPs of the [u, ε̄] block tangent (linear_solver=)
     petsc_options  PETSc options: defaults, merging, argv, the opt-in spell check of their names
     output         DG0 Functions, XDMF (one field per file)
     compat         every dolfinx 0.5 ↔ 0.9 difference

@@ -49,7 +49,7 @@ MAX_IT = 1000       # a preconditioner that needs more is of no use here
 _SPLIT = {"pc_type": "fieldsplit", "pc_fieldsplit_type": "multiplicative",
           "fieldsplit_u_ksp_type": "preonly", "fieldsplit_e_ksp_type": "preonly",
           "fieldsplit_e_pc_type": "hypre", "fieldsplit_e_pc_hypre_type": "boomeramg"}
-SOLVERS = {
+SOLVERS = {      # in the order of block_solver_names.NAMES (tests/test_bench_tangent.py)
     "mumps": ("MUMPS LU (the default)",
               {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}),
     "gamg": ("GMRES + GAMG, rigid modes padded with 0 on eps_bar", {"pc_type": "gamg",
@@ -76,25 +76,61 @@ def krylov_options(rtol: float = RTOL, restart: int = RESTART) -> dict[str, str 
             "ksp_rtol": rtol, "ksp_atol": 0.0, "ksp_max_it": MAX_IT}
 
 
+def solver_options(name: str, rtol: float = RTOL,
+                   restart: int = RESTART) -> dict[str, str | float]:
+    """The PETSc options of SOLVERS[name] (the Krylov ones of `krylov_options` beside a
+    preconditioner); refused by name for an unknown solver or rtol outside (0, 1)."""
+    require("solver", name, name in SOLVERS, f"one of {sorted(SOLVERS)}")
+    require("ksp_rtol", rtol, 0 < rtol < 1, "in (0, 1)")
+    options = dict(SOLVERS[name][1])
+    return options if name == "mumps" else {**krylov_options(rtol, restart), **options}
+
+
+def attach(ksp: PETSc.KSP, name: str, A: PETSc.Mat, V: dolfinx.fem.FunctionSpace
+           ) -> tuple[PETSc.NullSpace | None, tuple[PETSc.IS, ...]]:
+    """What SOLVERS[name] needs beyond its options, on a `ksp` already configured with them
+    (before its first set-up) and its block matrix `A` of [u, field]: the near-null space
+    (``gamg-field``: with the constant field; ``hypre``: none), the split's index sets
+    (``fieldsplit*``).  Returns (A's own near-null space, to put back when done; the index
+    sets, to destroy then)."""
+    n_u = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+    require("A", f"a {A.getSize()[0]}-row matrix", A.getSize()[0] > n_u,
+            f"the block matrix of [u, field] (more rows than u's {n_u} dofs)")
+    modes, sets = A.getNearNullSpace(), ()
+    if name == "gamg-field":
+        rigid = rigid_body_modes(V)
+        A.setNearNullSpace(padded_modes(rigid, A.createVecLeft(), field_constant=True))
+    elif name == "hypre":
+        A.setNearNullSpace(PETSc.NullSpace())      # none (a NULL handle)
+    elif name.startswith("fieldsplit"):
+        sets = _split(ksp, A, V)
+    return modes, sets
+
+
+def _split(ksp, A, V):
+    """The two index sets (this rank's u rows, then its field rows), u's with block size 2
+    and the rigid modes as its near-null space (PCFieldSplit hands it to the sub-matrix)."""
+    r0, r1 = A.getOwnershipRange()
+    n_u, comm = V.dofmap.index_map.size_local * V.dofmap.index_map_bs, A.getComm()
+    is_u = PETSc.IS().createStride(n_u, r0, 1, comm=comm)
+    is_u.setBlockSize(V.dofmap.index_map_bs)
+    is_u.compose("nearnullspace", rigid_body_modes(V))
+    is_e = PETSc.IS().createStride(r1 - r0 - n_u, r0 + n_u, 1, comm=comm)
+    ksp.getPC().setFieldSplitIS(("u", is_u), ("e", is_e))
+    return is_u, is_e
+
+
 class BlockSolver:
     """A KSP of the block matrix `A` of [u, field] (a nonlocal problem's `jacobian`; `V` the
     displacement space) configured as SOLVERS[name], its options under a prefix of its own kept
     in the database until `destroy` (GAMG, hypre and the split's inner solvers read theirs at
     every set-up).  `ksp` may go to the problem's SNES (`problem.snes.setKSP`) for a Newton
-    solve with it."""
+    solve with it; a problem can also own one (`PlasticityProblem(linear_solver=name)`)."""
 
     def __init__(self, name: str, A: PETSc.Mat, V: dolfinx.fem.FunctionSpace,
                  rtol: float = RTOL, restart: int = RESTART) -> None:
-        require("solver", name, name in SOLVERS, f"one of {sorted(SOLVERS)}")
-        require("ksp_rtol", rtol, 0 < rtol < 1, "in (0, 1)")
-        self.n_u = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
-        n_u = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
-        require("A", f"a {A.getSize()[0]}-row matrix", A.getSize()[0] > n_u,
-                f"the block matrix of [u, field] (more rows than u's {n_u} dofs)")
+        self.options = solver_options(name, rtol, restart)
         self.name, self.V, self.A = name, V, A
-        self.options = dict(SOLVERS[name][1])
-        if name != "mumps":
-            self.options = {**krylov_options(rtol, restart), **self.options}
         self.prefix = f"fgblock{next(_prefixes)}_"
         db = PETSc.Options()
         for k, v in self.options.items():
@@ -102,27 +138,7 @@ class BlockSolver:
         self.ksp = PETSc.KSP().create(A.getComm())
         self.ksp.setOptionsPrefix(self.prefix)
         self.ksp.setFromOptions()
-        self._modes = A.getNearNullSpace()          # A's own, put back by `destroy`
-        self._is = ()
-        if name == "gamg-field":
-            rigid = rigid_body_modes(V)
-            A.setNearNullSpace(padded_modes(rigid, A.createVecLeft(), field_constant=True))
-        elif name == "hypre":
-            A.setNearNullSpace(PETSc.NullSpace())      # none (a NULL handle)
-        elif name.startswith("fieldsplit"):
-            self._split(A)
-
-    def _split(self, A):
-        """The two index sets (this rank's u rows, then its field rows), u's with block size 2
-        and the rigid modes as its near-null space (PCFieldSplit hands it to the sub-matrix)."""
-        r0, r1 = A.getOwnershipRange()
-        V, n_u, comm = self.V, self.n_u, A.getComm()
-        is_u = PETSc.IS().createStride(n_u, r0, 1, comm=comm)
-        is_u.setBlockSize(V.dofmap.index_map_bs)
-        is_u.compose("nearnullspace", rigid_body_modes(V))
-        is_e = PETSc.IS().createStride(r1 - r0 - n_u, r0 + n_u, 1, comm=comm)
-        self.ksp.getPC().setFieldSplitIS(("u", is_u), ("e", is_e))
-        self._is = (is_u, is_e)
+        self._modes, self._is = attach(self.ksp, name, A, V)
 
     def set_up(self) -> None:
         """`ksp.setUp()` with the operator set, and the split's inner solvers' (PETSc would

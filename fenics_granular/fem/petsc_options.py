@@ -2,9 +2,11 @@
 database under a prefix, and the opt-in spell check of option names.
 
 Options are merged, later wins: `DEFAULTS` < unprefixed ``snes_/ksp_/pc_/mat_/mg_/npc_``
-entries (and ``redundant_/telescope_/sub_``: the inner solvers of those PCs and of block
-Jacobi/ASM) already in the global PETSc options database (e.g. from ``petsc4py.init(sys.argv)``
-or `options_from_argv`) < the `petsc_options` dict (scene file).  `configure` writes them under
+entries (and ``redundant_/telescope_/sub_/fieldsplit_``: the inner solvers of those PCs, of
+block Jacobi/ASM and of a field split) already in the global PETSc options database (e.g. from
+``petsc4py.init(sys.argv)`` or `options_from_argv`) < the `petsc_options` dict (scene file).
+A problem's `linear_solver` (`fem.block_solvers`) puts its options between `DEFAULTS` and the
+global ones.  `configure` writes them under
 the solver's own prefix and runs ``setFromOptions``; the options PETSc reads only at set-up
 (`READ_AT_SET_UP`: MUMPS's ``mat_mumps_`` ones at the first factorisation, GAMG's levels, an
 inner PC's) stay until the problem's first solve (`release`), the others go at once.  The prefix
@@ -55,10 +57,11 @@ DEFAULTS = {
     "pc_factor_mat_solver_type": "mumps",
 }
 GAMG_DEFAULTS = {"mg_levels_ksp_chebyshev_esteig": "0,0.2,0,1.3"}
-PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_")
+PASS_THROUGH = ("snes_", "ksp_", "pc_", "mat_", "mg_", "npc_", "redundant_", "telescope_", "sub_",
+                "fieldsplit_")
 CHECKED = ("snes_", "ksp_", "pc_", "npc_")  # read in setFromOptions (mat_, mg_: later)
 # read only when the solver is set up (the factorisation, GAMG's levels, an inner PC's solver)
-READ_AT_SET_UP = ("mat_", "mg_", "redundant_", "telescope_", "sub_")
+READ_AT_SET_UP = ("mat_", "mg_", "redundant_", "telescope_", "sub_", "fieldsplit_")
 _counter = itertools.count()
 _written: set[str] = set()      # the option names `configure` left in the database
 
@@ -104,9 +107,11 @@ def _is_number(tok):
         return False
 
 
-def merged_options(petsc_options: Options | None = None) -> dict[str, str | float | bool]:
-    """DEFAULTS < global unprefixed pass-through options < `petsc_options`."""
-    opts = dict(DEFAULTS)
+def merged_options(petsc_options: Options | None = None,
+                   base: Options | None = None) -> dict[str, str | float | bool]:
+    """DEFAULTS < `base` (e.g. a `fem.block_solvers.solver_options`) < global unprefixed
+    pass-through options < `petsc_options`."""
+    opts = {**DEFAULTS, **(base or {})}
     glob = PETSc.Options().getAll()
     opts.update({k: v for k, v in glob.items() if k.startswith(PASS_THROUGH)})
     opts.update({k.lstrip("-"): v for k, v in (petsc_options or {}).items()})

@@ -50,7 +50,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from ..errors import require
-from . import compat, inputs, solver_setup
+from . import block_solvers, compat, inputs, solver_setup
 from .committed_step import CommittedStep
 from .constitutive import IN_PLANE
 # displacement_space, mandel_strain: importable from here as before
@@ -104,7 +104,11 @@ class PlasticityProblem(CommittedStep, PlasticEquations):
     laws' degenerate points; nonlocal_degree: the Lagrange degree of the nonlocal field ε̄
     (`fem.nonlocal_field`), made when the laws have a `nonlocal_variable` (e.g.
     `material.gradient.GradientLaw`): then every zone's law must be nonlocal too, with one
-    internal length (refused by name otherwise); ε̄ is `problem.field.function`."""
+    internal length (refused by name otherwise); ε̄ is `problem.field.function`;
+    linear_solver: None (the options decide: MUMPS LU by default) or the name of a
+    `fem.block_solvers.SOLVERS` entry for the [u, ε̄] block tangent of a nonlocal problem (e.g.
+    "fieldsplit", for problems whose LU factor does not fit; its options below
+    `petsc_options`, which may tune it: ``ksp_rtol``, ``fieldsplit_u_pc_type``, ...)."""
 
     def __init__(self, V: dolfinx.fem.FunctionSpace, law: Law | Material,
                  bcs: Iterable[compat.DirichletBC] = (),
@@ -116,14 +120,21 @@ class PlasticityProblem(CommittedStep, PlasticEquations):
                  quadrature_degree: int | None = None,
                  petsc_options: Mapping[str, str | float | bool] | None = None,
                  options_prefix: str | None = None, check_options: bool = False,
-                 apex_stiffness: float = 1e-6, nonlocal_degree: int = 1) -> None:
+                 apex_stiffness: float = 1e-6, nonlocal_degree: int = 1,
+                 linear_solver: str | None = None) -> None:
         super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones,
                          quadrature_degree, apex_stiffness, nonlocal_degree)
-        self.options = merged_options(petsc_options)
+        base = self._check_linear_solver(linear_solver)
+        self.options = merged_options(petsc_options, base)
         self.snes = solver_setup.create_snes(self.comm, self.options, options_prefix,
                                              check_options)
+        if linear_solver not in (None, "mumps"):
+            block_solvers.attach(self.snes.getKSP(), linear_solver, self._A, V)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
-        self._options_pending = True     # in the database until the first solve has read them
+        # in the database until the first solve has read them; a Krylov solver of the block
+        # tangent keeps its own (GAMG's levels and the split's inner solvers read theirs at
+        # every set-up: PETSc's defaults otherwise, e.g. the Chebyshev estimate)
+        self._options_pending = linear_solver in (None, "mumps")
         self._x = self._b.duplicate()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)
@@ -139,6 +150,19 @@ class PlasticityProblem(CommittedStep, PlasticEquations):
         self.points.write_stress(self.committed_trial, self.sigma)
         self.last_result = None
         solver_setup.check_constrained(self.V, self.bcs, self._rigid)
+
+    def _check_linear_solver(self, name):
+        """The options of `linear_solver` `name` (None: none), refused by name unless a
+        `block_solvers.SOLVERS` entry, and for a problem without a nonlocal field unless
+        "mumps" (the others are solvers of the block tangent)."""
+        if name is None:
+            return None
+        require("linear_solver", name, name in block_solvers.SOLVERS,
+                f"None or one of {sorted(block_solvers.SOLVERS)}")
+        require("linear_solver", name, name == "mumps" or self.field is not None,
+                "None or 'mumps' for a problem without a nonlocal field (the others solve the "
+                "[u, eps_bar] block tangent; set petsc_options for the displacement's solver)")
+        return block_solvers.solver_options(name)
 
     @property
     def committed_displacement(self) -> np.ndarray:

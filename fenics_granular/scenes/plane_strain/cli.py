@@ -16,6 +16,7 @@ import argparse
 import json
 from pathlib import Path
 
+from ...block_solver_names import NAMES as LINEAR_SOLVERS
 from ...errors import ParameterError
 from ...material.params import MODELS
 from ...stepping import SteppingError
@@ -48,6 +49,10 @@ def add_arguments(p):
     p.add_argument("--regularization-eta", type=float, metavar="ETA",
                    help="viscosity of the rate-independent runs, mu_bar = mu_l + ETA * rate "
                         "(default: the scene's [solver] regularization_eta; 0 = plain model)")
+    p.add_argument("--linear-solver", choices=LINEAR_SOLVERS, metavar="NAME",
+                   help="solver of the [u, eps_bar] tangent of a scene with [gradient], of "
+                        f"{', '.join(LINEAR_SOLVERS)} (default: the scene's [solver] "
+                        "linear_solver, mumps; docs/benchmarks.md says which when)")
     p.add_argument("--compare", action="store_true",
                    help="Figs 15-17: run all three models, the rate-dependent and rate-independent "
                         "ones also at --fine-mesh, and the rate-independent one at twice its "
@@ -60,9 +65,11 @@ def add_arguments(p):
 
 def setup_from_args(args, model, mesh_size_mm, mesh_flag="--mesh-size"):
     """The scene's setup for `model` and `mesh_size_mm` (None: the scene's; refused by the name
-    `mesh_flag`), with --steps and --regularization-eta over the scene's values."""
+    `mesh_flag`), with --steps, --regularization-eta and --linear-solver over the scene's
+    values."""
     flags = {mesh_flag: mesh_size_mm, "--steps": args.steps,
-             "--regularization-eta": args.regularization_eta}
+             "--regularization-eta": args.regularization_eta,
+             "--linear-solver": args.linear_solver}
     return PlaneStrainSetup.from_scene(args.scene, model, flags=flags)
 
 

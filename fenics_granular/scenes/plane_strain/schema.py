@@ -2,6 +2,7 @@
 default (see `scenes.schema`), and the rules between keys.  New keys belong here."""
 from __future__ import annotations
 
+from ...block_solver_names import NAMES as LINEAR_SOLVERS
 from ...gmsh_algorithms import ALGORITHMS
 from ..schema import OPTIONAL, Cross, Key, Schema, between, ge, gt, lt
 
@@ -49,6 +50,8 @@ SCHEMA = Schema("plane-strain", {
         "checkpoint_every": Key("integer", 1, ge(1), "steps"),
         "regularization_eta": Key("number", 0.0025, ge(0), "mu_bar per unit shear rate"),
         "petsc_options": Key("table", {}),
+        # the [u, eps_bar] tangent's solver (fem.block_solvers); not "mumps" only with [gradient]
+        "linear_solver": Key("string", "mumps", choices=LINEAR_SOLVERS),
     },
     "output": {
         "frames": Key("integer", 17, ge(1), "XDMF frames over the test"),
@@ -77,13 +80,18 @@ SCHEMA = Schema("plane-strain", {
     Cross("imperfection", "refine_mm",
           lambda t: not (t["sample"]["mesh_file"] and t["imperfection"]["refine_mm"]),
           lambda t: "0 with [sample] mesh_file (the file holds the mesh)"),
+    Cross("solver", "linear_solver", lambda t: t["solver"]["linear_solver"] == "mumps"
+          or "length_mm" in t["gradient"],
+          lambda t: "'mumps' without a [gradient] table (the others solve the [u, eps_bar] "
+                    "block tangent; set petsc_options for the local law's solver)"),
     Cross("solver", "petsc_options", lambda t: all(isinstance(v, (str, int, float, bool))
                                                    for v in t["solver"]["petsc_options"].values()),
           lambda t: "a table of option = string, number or boolean"),
 ))
 
 # [solver] keys a --restart may change (the cut and step limits; the rest defines the run)
-RESTART_FREE = ("max_cuts", "max_steps_factor", "snap_back", "checkpoint_every", "petsc_options")
+RESTART_FREE = ("max_cuts", "max_steps_factor", "snap_back", "checkpoint_every", "petsc_options",
+                "linear_solver")
 
 
 def _half_side(t):
@@ -96,4 +104,5 @@ def _inside(xy, sample):
 
 # command-line overrides: flag -> (table, key)
 FLAGS = {"--mesh-size": ("sample", "mesh_size_mm"), "--fine-mesh": ("sample", "mesh_size_mm"),
-         "--steps": ("loading", "steps"), "--regularization-eta": ("solver", "regularization_eta")}
+         "--steps": ("loading", "steps"), "--regularization-eta": ("solver", "regularization_eta"),
+         "--linear-solver": ("solver", "linear_solver")}

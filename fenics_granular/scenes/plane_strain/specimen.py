@@ -47,7 +47,8 @@ class Specimen:
         options = {**setup.solver.get("petsc_options", {}), **(petsc_options or {})}
         self.problem = PlasticityProblem(self.V, mat, self.platens.bcs, tractions,
                                          initial_stress=setup.initial_stress, zones=zones,
-                                         petsc_options=options, check_options=True)
+                                         petsc_options=options, check_options=True,
+                                         linear_solver=setup.solver.get("linear_solver"))
         rule = self.problem.rule
         self.rule = rule
         self.centroids = compute_midpoints(mesh, 2, rule.cells)[:, :2]

@@ -5,7 +5,9 @@ the gradient law): σ1/σ3 curves on one plot, εs and q at the end on one colou
         "local, 1 mm=RUN_DIR" "gradient, 1 mm=RUN_DIR" ...
 
 Writes DIR/fig15_compare.png (all runs), DIR/fig16_compare.png and DIR/fig17_compare.png (the
-runs given with --maps, default all) from each run's history.csv and contours.npz.
+runs given with --maps, default all) from each run's history.csv and contours.npz; with
+--log-eps Fig 16 shows log10 εs (floor 1e-4), so that a band of εs ~ 0.3 and one of ~ 5 both
+show on the one colour scale.
 """
 import argparse
 from pathlib import Path
@@ -20,6 +22,7 @@ def main():
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("runs", nargs="+", help="LABEL=RUN_DIR")
     p.add_argument("--maps", nargs="*", help="labels of the runs whose maps are drawn")
+    p.add_argument("--log-eps", action="store_true", help="Fig 16 in log10 εs")
     a = p.parse_args()
     runs = [r.rsplit("=", 1) for r in a.runs]
     a.out.mkdir(parents=True, exist_ok=True)
@@ -28,9 +31,11 @@ def main():
     eps, q = [], []
     for label, d in maps:
         with np.load(Path(d) / "contours.npz") as c:
-            eps.append((label, c["polygons"], c["eps_s"]))
+            e = np.log10(np.maximum(c["eps_s"], 1e-4)) if a.log_eps else c["eps_s"]
+            eps.append((label, c["polygons"], e))
             q.append((label, c["polygons"], c["q"] / 1e3))
-    models_side_by_side(eps, a.out / "fig16_compare.png", r"$\epsilon_s$",
+    models_side_by_side(eps, a.out / "fig16_compare.png",
+                        r"$\log_{10}\,\epsilon_s$" if a.log_eps else r"$\epsilon_s$",
                         "Fig 16: plastic shear strain at the end")
     models_side_by_side(q, a.out / "fig17_compare.png", "q [kPa]",
                         "Fig 17: deviatoric stress q at the end")

@@ -125,16 +125,17 @@ class PlasticityProblem(CommittedStep, PlasticEquations):
         super().__init__(V, law, bcs, tractions, body_force, initial_stress, zones,
                          quadrature_degree, apex_stiffness, nonlocal_degree)
         base = self._check_linear_solver(linear_solver)
+        krylov = linear_solver not in (None, "mumps")       # a Krylov solver of the block tangent
         self.options = merged_options(petsc_options, base)
         self.snes = solver_setup.create_snes(self.comm, self.options, options_prefix,
                                              check_options)
-        if linear_solver not in (None, "mumps"):
+        if krylov:
             block_solvers.attach(self.snes.getKSP(), linear_solver, self._A, V)
         self.rtol, self.atol = self.snes.getTolerances()[:2]
-        # in the database until the first solve has read them; a Krylov solver of the block
-        # tangent keeps its own (GAMG's levels and the split's inner solvers read theirs at
-        # every set-up: PETSc's defaults otherwise, e.g. the Chebyshev estimate)
-        self._options_pending = linear_solver in (None, "mumps")
+        # in the database until the first solve has read them; a Krylov block solver keeps its
+        # own (GAMG's levels and the split's inner solvers read theirs at every set-up: PETSc's
+        # defaults otherwise, e.g. the Chebyshev estimate)
+        self._options_pending = not krylov
         self._x = self._b.duplicate()
         self.snes.setFunction(self._snes_function, self._b)
         self.snes.setJacobian(self._snes_jacobian, self._A)

@@ -61,8 +61,8 @@ def run(args):
 
 def run_three(root, scene, mesh_size, ranks):
     """{label: result of `run_plane_strain` with `started_s` (from the first start) and the
-    1-minute load average at its start}, the pair first: one run on one rank, then two on
-    `ranks` at once."""
+    1-minute load average at its start}, the pair's labels first.  They run in the other
+    order: one run on one rank, then two on `ranks` at once."""
     stem = Path(scene).stem
     h = "" if mesh_size is None else f"_h{mesh_size:g}"
     t0 = time.time()

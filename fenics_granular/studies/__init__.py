@@ -26,7 +26,8 @@ def add_arguments(p):
                         "(default the scene's)")
     p.add_argument("--scene", metavar="SCENE",
                    help="band-width: the plane-strain scene (default plane_strain; e.g. "
-                        "plane_strain_gradient); one-path: default plane_strain_gradient")
+                        "plane_strain_gradient); one-path: default plane_strain_gradient; cost: "
+                        "the finite-element sweeps' scene (default plane_strain)")
     p.add_argument("--levels", type=lambda s: [float(v) for v in s.split(",")], metavar="MM,MM,...",
                    help="band-width: the meshes (default 4,2,1,0.5; finished runs are reused)")
 

@@ -2,6 +2,8 @@
 size h and over the load step Δεa, each against its own reference (finest h; most steps)."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 import dolfinx  # noqa: F401  (ImportError here means: no FE sweeps on this machine)
@@ -15,21 +17,26 @@ STEPS, STEPS_QUICK = (43, 85, 170, 340), (20, 40, 80)
 
 
 def fem_sweeps(args, model="rate-dependent"):
-    runs = args.out / "runs"
+    """Rows of the h and the Δεa sweeps of `args.scene` (default plane_strain); the runs in
+    args.out/runs (another scene's in args.out/runs/<scene>, so that one folder holds both)."""
+    scene = args.scene or "plane_strain"
+    runs = args.out / "runs" / ("" if scene == "plane_strain" else Path(scene).stem)
     levels, steps = (H_QUICK, STEPS_QUICK) if args.quick else (H_LEVELS, STEPS)
-    by_h = {h: run_plane_strain(run_folder(runs, mesh_size=h, model=model), mesh_size=h,
-                                model=model, ranks=args.ranks) for h in levels}
+
+    def run(h, n=None):
+        return run_plane_strain(run_folder(runs, mesh_size=h, model=model, steps=n), scene=scene,
+                                mesh_size=h, model=model, steps=n, ranks=args.ranks)
+
+    by_h = {h: run(h) for h in levels}
     h_step = levels[0] if args.quick else 4.0
-    default = PlaneStrainSetup.from_scene("plane_strain").steps   # that run is the h sweep's
-    own = {n: None if n == default else n for n in steps}     # the default is the h sweep's run
-    by_steps = {n: run_plane_strain(run_folder(runs, mesh_size=h_step, model=model, steps=own[n]),
-                                    mesh_size=h_step, model=model, steps=own[n], ranks=args.ranks)
-                for n in steps}
+    default = PlaneStrainSetup.from_scene(scene).steps     # that run is the h sweep's
+    by_steps = {n: run(h_step, None if n == default else n) for n in steps}
     # references: the finest mesh / most steps that ran to the end
     ok_h = [h for h in levels if by_h[h]["ok"]]
-    rows = _rows("plane strain: mesh size h [mm]", by_h, min(ok_h, default=min(levels)),
+    name = "plane strain" if scene == "plane_strain" else f"plane strain ({Path(scene).stem})"
+    rows = _rows(f"{name}: mesh size h [mm]", by_h, min(ok_h, default=min(levels)),
                  lambda h: f"h = {h:g} mm", lambda h: h)
-    rows += _rows(f"plane strain: load step (h = {h_step:g} mm)", by_steps, max(steps),
+    rows += _rows(f"{name}: load step (h = {h_step:g} mm)", by_steps, max(steps),
                   lambda n: f"{n} steps", lambda n: 0.085 / n)
     return rows
 

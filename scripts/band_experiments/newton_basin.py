@@ -18,7 +18,9 @@ from mpi4py import MPI
 from fenics_granular.bench_tangent import restore
 
 
-def norm(comm, a):
+def norm(comm, a, owned):
+    """The 2-norm over all ranks of the first `owned` entries of `a` (ghosts not counted)."""
+    a = a[:owned]
     return float(np.sqrt(comm.allreduce(float(a @ a))))
 
 
@@ -43,7 +45,9 @@ def main():
     problem.predict(dt)
     u_pred, e_pred = fields()
     problem.reject()
-    error = norm(comm, u_sol - u_pred) / norm(comm, du)
+    index_map = problem.V.dofmap.index_map
+    owned = index_map.size_local * problem.V.dofmap.index_map_bs
+    error = norm(comm, u_sol - u_pred, owned) / norm(comm, du, owned)
     say(f"predictor error |u_sol - u_pred| / |du| = {error:.3g}")
     say(f"scene's predictor: {first.iterations} iterations, residuals "
         + " ".join(f"{r:.2g}" for r in first.residual_norms))

@@ -20,7 +20,8 @@ def fem_sweeps(args, model="rate-dependent"):
     """Rows of the h and the Δεa sweeps of `args.scene` (default plane_strain); the runs in
     args.out/runs (another scene's in args.out/runs/<scene>, so that one folder holds both)."""
     scene = args.scene or "plane_strain"
-    runs = args.out / "runs" / ("" if scene == "plane_strain" else Path(scene).stem)
+    own = "" if scene == "plane_strain" else Path(scene).stem   # a scene of its own: its name
+    runs = args.out / "runs" / own
     levels, steps = (H_QUICK, STEPS_QUICK) if args.quick else (H_LEVELS, STEPS)
 
     def run(h, n=None):
@@ -33,7 +34,7 @@ def fem_sweeps(args, model="rate-dependent"):
     by_steps = {n: run(h_step, None if n == default else n) for n in steps}
     # references: the finest mesh / most steps that ran to the end
     ok_h = [h for h in levels if by_h[h]["ok"]]
-    name = "plane strain" if scene == "plane_strain" else f"plane strain ({Path(scene).stem})"
+    name = f"plane strain ({own})" if own else "plane strain"
     rows = _rows(f"{name}: mesh size h [mm]", by_h, min(ok_h, default=min(levels)),
                  lambda h: f"h = {h:g} mm", lambda h: h)
     rows += _rows(f"{name}: load step (h = {h_step:g} mm)", by_steps, max(steps),
